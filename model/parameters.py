@@ -6,7 +6,7 @@ holds no sympy and no numbers of a vehicle; the vehicle data live in
 ``model/parameter_sets/*.toml``.
 
 Each entry is ``name: (unit, kind, description)``. The kind decides what
-values are valid (see ``KIND_RULES``). ``DEFAULTS`` gives the parameters a
+values are valid (see ``KIND_RANGES``). ``DEFAULTS`` gives the parameters a
 parameter set may leave out: a number, or a list of names whose product is the
 default (``f11 = chi * Q``).
 """
@@ -48,7 +48,7 @@ PARAMETERS = {
     "h_cb": ("m", "height", "secondary suspension above the bogie centre of mass"),
     "h_ob": ("m", "height", "bogie centre of mass above the primary suspension"),
     # wheel-rail contact
-    "Q": ("N", "load", "vertical load on one wheel"),
+    "Q": ("N", "wheel load", "vertical load on one wheel"),
     "lam": ("1", "ratio", "effective conicity"),
     "chi": ("1", "ratio", "creep coefficient per unit wheel load (f11 = f33 = chi Q)"),
     "chi_s": ("1", "ratio", "spin creep coefficient (recorded; MODEL.md: f12 = f22 = 0 unless given)"),
@@ -77,18 +77,27 @@ DEFAULTS = {
     "wheelset_roll_primary": 0.0,
 }
 
-# kind -> (lowest valid value, whether the lowest value itself is valid)
-KIND_RULES = {
-    "mass": (0.0, True),
-    "inertia": (0.0, True),
-    "stiffness": (0.0, True),
-    "damping": (0.0, True),
-    "load": (0.0, True),
-    "ratio": (0.0, True),
-    "smoothing": (0.0, True),
-    "length": (0.0, False),
-    "friction": (0.0, False),
-    "speed": (0.0, False),
-    "height": (None, True),
-    "flag": (None, True),
+# kind -> (lowest, whether the lowest itself is valid, highest): the physically plausible range of a
+# railway vehicle's data in SI units, wide enough for any vehicle from a tram to a heavy freight wagon and
+# a bench model; values outside are refused, since they only produce numbers without meaning.
+KIND_RANGES = {
+    "mass": (0.0, True, 1e6),             # kg; a loaded carbody is 2e4..1.5e5
+    "inertia": (0.0, True, 1e8),          # kg m^2; a carbody's yaw inertia is 1e6..5e6
+    "stiffness": (0.0, True, 1e10),       # N/m; a rigid link or flange contact is 1e8..1e9
+    "damping": (0.0, True, 1e8),          # N s/m; a yaw damper is 1e5..1e6
+    "load": (0.0, True, 1e10),            # N, N m, N m^2: creep coefficients are 1e6..1e8
+    "wheel load": (0.0, True, 1e6),       # N; 40 t axles give 2e5; 0 (no wheel-rail forces) is linear only
+    "ratio": (0.0, True, 1e4),
+    "smoothing": (0.0, True, 5e-3),       # m
+    "length": (1e-4, True, 100.0),        # m
+    "height": (-10.0, True, 10.0),        # m
+    "friction": (0.0, False, 2.0),
+    "speed": (0.0, False, 300.0),         # m/s
+    "flag": (0.0, True, 1.0),
 }
+
+# The least mass and inertia of a coordinate (on the mass matrix's diagonal), kg and kg m^2.
+COORDINATE_MINIMUM = {"mass": 1.0, "inertia": 1e-2}
+
+# Speeds an analysis or a run may be asked for [m/s]: walking pace to 1000 km/h.
+SPEED_RANGE = (1.0 / 3.6, 1000.0 / 3.6)

@@ -6,11 +6,10 @@ import sys
 import click
 import numpy as np
 
-from .cli_common import (RailsimGroup, SimulationFailed, build_track, load_params, parameter_options, speed_ms,
-                         track_options)
+from .cli_common import (NoResult, RailsimGroup, SimulationFailed, build_track, load_params, parameter_options,
+                         speed_ms, track_options)
 from .errors import RailsimInputError
 from .parameters import parse_assignment
-from .stability import KMH
 
 
 @click.group(cls=RailsimGroup, context_settings={"help_option_names": ["-h", "--help"]})
@@ -23,12 +22,15 @@ def cli():
 def params(params_file, assignments):
     """Print the parameter set with units and sources."""
     ps = load_params(params_file, assignments)
+    from model.parameters import SPEED_RANGE
+
     from .model_info import sidecar
+    from .parameters import plausible_range
 
     meta = sidecar()["parameters"]
     click.echo(f"parameter set: {ps.name}  {ps.title}")
     click.echo(f"source: {ps.source}\n")
-    click.echo(f"{'name':<22} {'value':>14}  {'unit':<8} {'where from':<40} description")
+    click.echo(f"{'name':<22} {'value':>14}  {'unit':<8} {'plausible range':<16} {'where from':<40} description")
     for name, info in meta.items():
         if name not in ps.values:
             continue
@@ -37,8 +39,11 @@ def params(params_file, assignments):
             rule = sidecar()["defaults"][name]
             origin = f"default: {' * '.join(rule)}" if isinstance(rule, list) else "default"
         used = "" if info["index"] is not None else " [not used by the equations]"
-        click.echo(f"{name:<22} {ps.values[name]:>14.6g}  {info['unit']:<8} {origin[:40]:<40} "
-                   f"{info['description']}{used}")
+        click.echo(f"{name:<22} {ps.values[name]:>14.6g}  {info['unit']:<8} {plausible_range(name):<16} "
+                   f"{origin[:40]:<40} {info['description']}{used}")
+    low, high = SPEED_RANGE
+    click.echo(f"\nspeeds (--speed, --vmin, --vmax, ...): {low * 3.6:g} to {high * 3.6:g} km/h; "
+               "a value outside a plausible range is refused")
 
 
 @cli.command()
@@ -120,11 +125,12 @@ def critical_speed(nonlinear, method, vmin, vmax, smoothing, rates, step, tolera
     result = linear_critical_speed(ps, speed_ms(vmin, "--vmin"), speed_ms(vmax, "--vmax"))
     if as_json:
         click.echo(json.dumps({**result.to_dict(), "parameter_set": ps.name}, indent=2))
-    elif not result.found:
-        click.echo(f"stable up to {vmax:g} km/h ({vmax / KMH:.2f} m/s): no linear instability in "
-                   f"{vmin:g} to {vmax:g} km/h")
-    elif result.unstable_at_vmin:
-        click.echo(f"already unstable at {vmin:g} km/h, the bottom of the range: lower --vmin")
+    if result.unstable_at_vmin:
+        raise NoResult(f"{result.outcome}; lower --vmin")
+    if as_json:
+        return
+    if not result.found:
+        click.echo(result.outcome)
     else:
         click.echo(f"linear critical speed: {result.speed_kmh:.2f} km/h ({result.speed:.3f} m/s)")
         click.echo(f"hunting frequency: {result.mode.frequency_hz:.3f} Hz")
@@ -155,8 +161,7 @@ def rootlocus(vmin, vmax, points, out_file, params_file, assignments):
     fig = root_locus_figure(speeds, eigenvalues, dominant, critical,
                             title=f"Root locus, parameter set {ps.name}")
     save_figure(fig, path)
-    summary = (f"linear critical speed {critical.speed_kmh:.2f} km/h" if critical.found
-               else f"stable up to {vmax:g} km/h")
+    summary = critical.outcome
     click.echo(f"wrote {path}: {points} speeds from {vmin:g} to {vmax:g} km/h; {summary}")
 
 
@@ -167,31 +172,39 @@ def rootlocus(vmin, vmax, points, out_file, params_file, assignments):
 @click.option("--duration", type=float, required=True, help="Simulated time [s].")
 @track_options
 @click.option("--linear", is_flag=True, help="The linear model (no creep saturation, no flange).")
-@click.option("--method", type=click.Choice(["dopri5", "rk4"]), default="dopri5", show_default=True)
+@click.option("--method", type=click.Choice(["dopri5", "rk4"]), default="dopri5", show_default=True,
+              help="dopri5: adaptive steps; rk4: fixed steps inside its stability region.")
 @click.option("--rtol", type=float, default=1e-6, show_default=True, help="dopri5 relative tolerance.")
 @click.option("--atol", type=float, default=1e-9, show_default=True, help="dopri5 absolute tolerance.")
 @click.option("--sample-rate", type=float, default=200.0, show_default=True, help="Output samples per second [Hz].")
 @click.option("--initial", "initial", multiple=True, metavar="NAME=VALUE",
               help="Initial coordinate or velocity, e.g. y_1=0.005 [m]; repeatable.")
+@click.option("--error-check/--no-error-check", default=True, show_default=True,
+              help="Run again 10 x more accurately and refuse (exit 3) a result that differs by more "
+                   "than 0.1 % of a coordinate's range.")
 @click.option("--out", "out_file", help="Write the result: .csv, .npz or .mat.")
 @click.option("--plot", "plot_file", help="Plot the response (Figs. 3-5): .png, .pdf or .svg.")
 @click.option("--compare-speeds", help="Also run at these speeds [km/h], e.g. 200,215,230, and plot "
                                        "wheelset 1's lateral displacement at each (Figs. 6-8).")
 @click.option("--compare-plot", "compare_file", help="Figure of the --compare-speeds runs (.png, .pdf, .svg).")
 @parameter_options
-def simulate(speed, final_speed, duration, track, linear, method, rtol, atol, sample_rate,
-             initial, out_file, plot_file, compare_speeds, compare_file, params_file, assignments):
+def simulate(speed, final_speed, duration, track, linear, method, rtol, atol, sample_rate, initial, error_check,
+             out_file, plot_file, compare_speeds, compare_file, params_file, assignments):
     """Integrate the nonlinear (or linear) model over a track."""
+    from dataclasses import replace
+
     from .output import check_output_path
     from .plots import response_figure, save_figure, wheelset_figure
-    from .results import SUFFIXES
-    from .simulate import SimulationOptions, check_runnable
+    from .results import EXPORT_BYTES_PER_SAMPLE, PLOT_BYTES_PER_SAMPLE, SUFFIXES, write_together
+    from .simulate import (SimulationOptions, check_error, check_memory, check_runnable, failure_advice,
+                           result_bytes_per_sample)
     from .simulate import simulate as run
     if out_file:
         check_output_path(out_file, SUFFIXES)
     for figure in (plot_file, compare_file):
         if figure:
             check_output_path(figure, (".png", ".pdf", ".svg"))
+    _distinct_outputs({"--out": out_file, "--plot": plot_file, "--compare-plot": compare_file})
     if bool(compare_speeds) != bool(compare_file):
         raise RailsimInputError("--compare-speeds and --compare-plot go together: give both or neither")
     compare = []
@@ -214,6 +227,14 @@ def simulate(speed, final_speed, duration, track, linear, method, rtol, atol, sa
         initial=dict(parse_assignment(a, "--initial") for a in initial))
     track = build_track(**track)
     check_runnable(ps, options)
+    held = 1 + len(compare) + (1 if error_check else 0)  # results in memory at once
+    check_memory(options.sample_count(), result_bytes_per_sample(held)
+                 + (EXPORT_BYTES_PER_SAMPLE if out_file else 0) + (PLOT_BYTES_PER_SAMPLE if plot_file else 0),
+                 f"--duration {duration:g} at --sample-rate {sample_rate:g}")
+    compare_options = [replace(options, speed=speed_ms(kmh), acceleration=0.0) for kmh in compare]
+    for each in [options, *compare_options]:
+        track.check_run_length(each.distance(), ps["l"], ps["a"])
+    model = "linear" if linear else "nonlinear"
     with click.progressbar(length=int(round(duration * 1000)), label="simulating", file=sys.stderr,
                            show_eta=True, hidden=not sys.stderr.isatty()) as bar:
         state = {"done": 0}
@@ -225,28 +246,72 @@ def simulate(speed, final_speed, duration, track, linear, method, rtol, atol, sa
 
         result = run(ps, options, track, progress)
     if not result.success:
-        raise SimulationFailed(f"{result.message} ({'linear' if linear else 'nonlinear'} model at "
-                               f"{speed:g} km/h); no output written. Above the critical speed the linear "
-                               "model grows without bound: use the nonlinear model, a lower speed or a "
-                               "shorter run")
+        raise SimulationFailed(f"{result.message} ({model} model at {speed:g} km/h); no output written. "
+                               f"{failure_advice(result)}")
+    result = _established(result, ps, options, track, error_check, check_error, f"{speed:g} km/h")
+    runs = [run(ps, each, track) for each in compare_options]  # a diverged one is reported, not refused
+    runs = [_established(other, ps, each, track, error_check, check_error, f"{kmh:g} km/h") if other.success
+            else other for kmh, each, other in zip(compare, compare_options, runs)]
     y1 = result["y_1"]
     click.echo(f"{result.message}: {duration:g} s at {speed:g}"
                f"{'' if final_speed is None else f' to {final_speed:g}'} km/h, "
-               f"{'linear' if linear else 'nonlinear'} model, {method}, {result.n_steps} steps")
+               f"{model} model, {method}, {result.n_steps} steps")
+    if result.fixed_step:
+        click.echo(f"rk4: {result.fixed_step['description']}")
     click.echo(f"wheelset 1 lateral: max |y_1| = {1e3 * np.abs(y1).max():.3f} mm; "
                f"carbody lateral acceleration RMS = {np.sqrt(np.mean(result['y_c_dd'] ** 2)):.4f} m/s^2")
+    if result.error_check:
+        click.echo(f"error estimate: {_error_line(result.error_check)}")
+    for kmh, other in zip(compare, runs):
+        click.echo(f"  {kmh:g} km/h: {other.message}; max |y_1| over the last second "
+                   f"{1e3 * np.abs(other['y_1'][-int(sample_rate):]).max():.3f} mm")
+    jobs = []
     if out_file:
-        click.echo(f"wrote {result.save(out_file)}")
+        jobs.append((out_file, result.save))
     if plot_file:
-        click.echo(f"wrote {save_figure(response_figure(result), plot_file)}")
+        jobs.append((plot_file, lambda path: save_figure(response_figure(result), path)))
     if compare:
-        from dataclasses import replace
+        jobs.append((compare_file, lambda path: save_figure(wheelset_figure(runs), path)))
+    for path in write_together(jobs):
+        click.echo(f"wrote {path}")
 
-        runs = [run(ps, replace(options, speed=speed_ms(kmh), acceleration=0.0), track) for kmh in compare]
-        for kmh, other in zip(compare, runs):
-            click.echo(f"  {kmh:g} km/h: {other.message}; max |y_1| over the last second "
-                       f"{1e3 * np.abs(other['y_1'][-int(sample_rate):]).max():.3f} mm")
-        click.echo(f"wrote {save_figure(wheelset_figure(runs), compare_file)}")
+
+def _distinct_outputs(outputs):
+    """Refuse two options that name the same output file (the second would replace the first)."""
+    from pathlib import Path
+
+    seen = {}
+    for option, name in outputs.items():
+        if name:
+            path = Path(name).resolve()
+            if path in seen:
+                raise RailsimInputError(f"{seen[path]} and {option} both name '{name}': give each output "
+                                        "its own file")
+            seen[path] = option
+
+
+def _established(result, ps, options, track, error_check, check_error, where):
+    """A successful result with its error estimate; SimulationFailed if the estimate shows that
+    the tolerances do not establish it."""
+    from dataclasses import replace
+
+    if not error_check:
+        return result
+    check = check_error(ps, options, result, track)
+    if not check.established:
+        hint = ("use --method dopri5, whose error control adapts the step" if options.method == "rk4" else
+                f"tighten --rtol and --atol (e.g. --rtol {max(options.rtol / 1e4, 1e-13):.0e} "
+                f"--atol {max(options.atol / 1e4, 1e-16):.0e})")
+        raise SimulationFailed(f"result at {where} not established: {check.describe()}, more than "
+                               f"0.1 %; the motion amplifies small differences (flange impacts, "
+                               f"chaotic motion): {hint}, or shorten the run; no output written")
+    return replace(result, error_check=check.to_dict())
+
+
+def _error_line(check):
+    share = f"{100 * check['error'] / check['scale']:.2g} % of its range" if check["scale"] > 0 else "no motion"
+    return (f"at most {check['error']:.3g} in {check['coordinate']} ({share}; against a run with "
+            f"{check['companion']})")
 
 
 @cli.command()
@@ -256,13 +321,11 @@ def simulate(speed, final_speed, duration, track, linear, method, rtol, atol, sa
 def reproduce(out_dir, quick, params_file, assignments):
     """Run every study of the paper and write DIR/index.html (Figs. 3-15, the paper's numbers beside ours)."""
     import time
-    from pathlib import Path
 
+    from .output import check_output_folder
     from .reproduce import run_studies, summary, write_page
 
-    folder = Path(out_dir)
-    if not folder.parent.is_dir() or (folder.exists() and not folder.is_dir()):
-        raise RailsimInputError(f"--out {folder}: expected a folder whose parent exists")
+    folder = check_output_folder(out_dir)
     ps = load_params(params_file, assignments)
     folder.mkdir(exist_ok=True)
     start = time.perf_counter()

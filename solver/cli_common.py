@@ -4,10 +4,9 @@ import functools
 import sys
 
 import click
-import numpy as np
 
 from .errors import RailsimInputError
-from .parameters import BUILTIN_SETS, load_parameter_set, parse_assignment
+from .parameters import BUILTIN_SETS, check_speed, load_parameter_set, parse_assignment
 from .stability import KMH
 
 
@@ -45,10 +44,8 @@ def load_params(params_file, assignments):
 
 
 def speed_ms(kmh, option="--speed"):
-    """km/h from the command line -> m/s, refusing zero, negative and non-finite speeds."""
-    if not np.isfinite(kmh) or kmh <= 0:
-        raise RailsimInputError(f"{option} {kmh:g}: expected a speed in km/h greater than 0")
-    return kmh / KMH
+    """km/h from the command line -> m/s, refusing speeds outside 1 to 1000 km/h and non-finite ones."""
+    return check_speed(kmh / KMH, option)
 
 
 class SimulationFailed(click.ClickException):

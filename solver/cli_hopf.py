@@ -3,7 +3,6 @@
 import csv
 import io
 import json
-from pathlib import Path
 
 import click
 
@@ -37,6 +36,11 @@ def report_nonlinear_critical_speed(ps, method, vmin, vmax, smoothing, rates, st
             ps, method, low, high, smoothing, rates, _positive(step, "--step", "km/h") / KMH,
             _positive(tolerance, "--tolerance", "km/h") / KMH, progress=status)
     except NotFound as exc:
+        status_done()
+        if as_json:
+            click.echo(json.dumps({"method": method, "found": False, "nonlinear_critical_speed_kmh": None,
+                                   "nonlinear_critical_speed_ms": None, "reason": str(exc),
+                                   "parameter_set": ps.name}, indent=2))
         raise NoResult(f"no nonlinear critical speed by {method}: {exc}") from None
     finally:
         status_done()
@@ -45,7 +49,8 @@ def report_nonlinear_critical_speed(ps, method, vmin, vmax, smoothing, rates, st
         return
     details = result.details
     click.echo(f"nonlinear critical speed ({method}): {result.speed * KMH:.2f} km/h ({result.speed:.3f} m/s)")
-    click.echo(f"linear critical speed: {result.linear_speed * KMH:.2f} km/h")
+    click.echo("linear critical speed: " + ("none up to the top of the search" if result.linear_speed is None
+                                            else f"{result.linear_speed * KMH:.2f} km/h"))
     if method == "path":
         click.echo(f"flange smoothing: {details['flange_smoothing_m'] * 1e3:g} mm; Hopf points: "
                    + ", ".join(f"{v:.2f}" for v in details["hopf_speeds_kmh"]) + " km/h")
@@ -55,6 +60,20 @@ def report_nonlinear_critical_speed(ps, method, vmin, vmax, smoothing, rates, st
         for branch in details["branches"]:
             if branch["outcome"] != "fold":
                 click.echo(f"  {branch['label']} ended before a fold next to stable cycles: {branch['message']}")
+        check = details["confirmation"]
+        click.echo(f"  checked by runs from the cycle on {check['fold_branch']}: hunting at "
+                   f"{check['above']['speed_kmh']:.2f} km/h, "
+                   + ("still hunting" if check["below"]["hunting"] else "dying out")
+                   + f" at {check['below']['speed_kmh']:.2f} km/h")
+        simulated, completed = check["simulated_cycle"], check.get("completed_by_brute_force")
+        if simulated is not None:
+            click.echo(f"  the simulated cycle from {simulated['from_kmh']:.1f} km/h "
+                       + ("still hunts" if simulated["hunting"] else "has died out")
+                       + f" at {simulated['speed_kmh']:.2f} km/h")
+        if completed is not None:
+            low, high = completed["bracket_kmh"]
+            click.echo(f"  completed by brute force from the cycle hunting at {completed['from_kmh']:.2f} km/h: "
+                       f"it dies out between {low:.2f} and {high:.2f} km/h")
     elif method == "brute":
         low_kmh, high_kmh = details["bracket_kmh"]
         click.echo(f"hunting dies out between {low_kmh:.3f} and {high_kmh:.3f} km/h "
@@ -77,12 +96,9 @@ def _csv_text(rows):
 
 
 def _out_folder(out_dir):
-    folder = Path(out_dir)
-    if folder.exists() and not folder.is_dir():
-        raise RailsimInputError(f"--out {folder}: a file of that name exists; give a folder")
-    if not folder.parent.is_dir():
-        raise RailsimInputError(f"--out {folder}: folder '{folder.parent}' does not exist; create it first")
-    return folder
+    from .output import check_output_folder
+
+    return check_output_folder(out_dir)
 
 
 def _widths(text):
@@ -113,8 +129,9 @@ def _widths(text):
 @parameter_options
 def hopf(vmin, vmax, out_dir, smoothing, brute, rates, study, max_points, params_file, assignments):
     """Draw the Hopf bifurcation diagram (Fig. 9): limit cycles against speed, both branches."""
+    from .critical import established_speed, start_speed
     from .hopf import hopf_diagram
-    from .nonlinear import brute_force, ramp
+    from .nonlinear import brute_force, check_ramp_size, ramp
     from .output import atomic_write
     from .plots import hopf_figure, save_figure
 
@@ -123,6 +140,12 @@ def hopf(vmin, vmax, out_dir, smoothing, brute, rates, study, max_points, params
     low, high = _speeds(vmin, vmax)
     rates = tuple(_positive(r, "--rate", "m/s^2") for r in rates) or (0.1, DEFAULT_RATE)
     widths = _widths(study) if study else []
+    try:
+        top = start_speed(ps, high)  # every ramp is sized before any work: it runs 40 km/h down from about here
+    except RailsimInputError:
+        top = None  # no instability to start from: the diagram says so below
+    for rate in rates if top is not None else ():
+        check_ramp_size(top, rate)
     try:
         diagram = hopf_diagram(ps, low, high, smoothing, max_points,
                                progress=lambda label, o: status(f"path, {label}: {o.speed * KMH:.3f} km/h, "
@@ -136,9 +159,15 @@ def hopf(vmin, vmax, out_dir, smoothing, brute, rates, study, max_points, params
             status(f"ramp at {rate:g} m/s^2")
             ramps.append(ramp(ps, start, rate))
         studied = smoothing_study(ps, widths, low, high, progress=status)
+        try:
+            confirmed, reason = established_speed(ps, diagram, status)[0], None
+        except NotFound as exc:
+            confirmed, reason = None, str(exc)
     finally:
         status_done()
     summary = diagram.to_dict()
+    summary["nonlinear_critical_speed_kmh"] = None if confirmed is None else confirmed * KMH
+    summary["not_established"] = reason
     if diagram.brute is not None:
         summary["brute"] = {"nonlinear_critical_speed_kmh": diagram.brute.speed_kmh,
                             "bracket_kmh": [b * KMH for b in diagram.brute.bracket],
@@ -155,11 +184,10 @@ def hopf(vmin, vmax, out_dir, smoothing, brute, rates, study, max_points, params
         rows = [{"width_m": r["width_m"], "nonlinear_critical_speed_kmh": r["nonlinear_critical_speed_kmh"]}
                 for r in studied]
         atomic_write(folder / "smoothing.csv", lambda h: h.write(_csv_text(rows).encode()))
-    nonlinear = diagram.nonlinear_critical_speed
     click.echo(f"wrote {folder}/hopf.csv, hopf.json, hopf.png{', smoothing.csv' if studied else ''}")
     click.echo(f"linear critical speed {diagram.linear_critical_speed * KMH:.2f} km/h; nonlinear (path, "
                f"smoothing {diagram.smoothing * 1e3:g} mm): "
-               + ("none found" if nonlinear is None else f"{nonlinear * KMH:.2f} km/h"))
+               + (f"not established ({reason})" if confirmed is None else f"{confirmed * KMH:.2f} km/h, confirmed"))
     for item in diagram.branches:
         click.echo(f"  {item.label} (from {item.start_speed * KMH:.2f} km/h): {len(item.branch.orbits)} orbits; "
                    f"{item.branch.message}")
@@ -172,4 +200,5 @@ def hopf(vmin, vmax, out_dir, smoothing, brute, rates, study, max_points, params
         click.echo(f"ramp {r.rate:g} m/s^2: " + ("no collapse" if r.speed is None else f"{r.speed_kmh:.2f} km/h"))
     for row in studied:
         speed = row["nonlinear_critical_speed_kmh"]
-        click.echo(f"smoothing {row['width_m'] * 1e3:g} mm: " + ("no stable cycle" if speed is None else f"{speed:.3f} km/h"))
+        click.echo(f"smoothing {row['width_m'] * 1e3:g} mm: "
+                   + ("no stable cycle" if speed is None else f"{speed:.3f} km/h"))

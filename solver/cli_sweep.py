@@ -1,12 +1,13 @@
 """``railsim sweep``: parametric studies into an SQLite store; ``sweep export`` and ``sweep plot``."""
 
+import signal
 import sys
-from contextlib import ExitStack
+from contextlib import ExitStack, contextmanager
 from pathlib import Path
 
 import click
 
-from .cli_common import load_params, parameter_options
+from .cli_common import NoResult, load_params, parameter_options
 
 
 def _store_path(path):
@@ -20,6 +21,31 @@ def _store_path(path):
     return path
 
 
+class _Terminated(BaseException):
+    """SIGTERM arrived during a sweep (raised in the main thread, so that the sweep unwinds)."""
+
+    def __init__(self, signum):
+        super().__init__(signum)
+        self.signum = signum
+
+
+@contextmanager
+def _stop_on_sigterm():
+    """Turn SIGTERM into `_Terminated` while the sweep runs (main thread only)."""
+    def handler(signum, frame):
+        raise _Terminated(signum)
+
+    try:
+        previous = signal.signal(signal.SIGTERM, handler)
+    except ValueError:  # not the main thread: leave the signal alone
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
 @click.group(invoke_without_command=True)
 @click.option("--param", "param_specs", multiple=True, metavar="NAME=START:STOP:COUNT|A,B,C",
               help="A swept parameter (SI units); repeat for a full grid over several.")
@@ -31,15 +57,21 @@ def _store_path(path):
               help="Method of the nonlinear critical speed.")
 @click.option("--store", "store_file", default=None, metavar="FILE", help="SQLite store of the results.")
 @click.option("--workers", type=click.IntRange(1, 1024), default=None,
-              help="Worker processes (default: all cores; with --scheduler local, the cluster's).")
+              help="Worker processes (default: all cores; with --scheduler local, the cluster's). "
+                   "Not with a scheduler address: that cluster's workers run the sweep.")
 @click.option("--scheduler", default=None, metavar="ADDRESS",
               help="A Dask scheduler address (tcp://host:8786), or 'local' for a Dask LocalCluster.")
+@click.option("--worker-wait", type=click.FloatRange(min=0, min_open=True), default=60.0, show_default=True,
+              metavar="SECONDS", help="With --scheduler: how long to wait for a worker before giving up.")
 @click.option("--restart", is_flag=True, help="Discard a store made by another sweep or model and start anew.")
 @parameter_options
 @click.pass_context
-def sweep(ctx, param_specs, log_names, quantity_list, method, store_file, workers, scheduler, restart,
-          params_file, assignments):
+def sweep(ctx, param_specs, log_names, quantity_list, method, store_file, workers, scheduler, worker_wait,
+          restart, params_file, assignments):
     """Compute critical speeds over a grid of parameter values (Figs. 10-13); resumable.
+
+    Several sweeps may run at once on one store: they share its points. Ctrl-C or SIGTERM stops the
+    workers and keeps the points stored; the same command resumes.
 
     Subcommands: ``sweep export STORE`` and ``sweep plot STORE``.
     """
@@ -47,34 +79,59 @@ def sweep(ctx, param_specs, log_names, quantity_list, method, store_file, worker
         return
     from .grid import parse_grid
     from .store import Store
-    from .sweep import SweepSpec, make_runner, point_key, run_sweep, sweep_meta
+    from .sweep import RunnerFailed, SweepSpec, check_scheduler, make_runner, point_key, run_sweep, sweep_meta
 
     base = load_params(params_file, assignments)
     grid = parse_grid(param_specs, log_names, base)
     spec = SweepSpec(base, grid, tuple(q.strip() for q in quantity_list.split(",") if q.strip()), method)
     path = _store_path(store_file)
-    with ExitStack() as stack:
-        # An existing store is checked before the workers start; a new one is made only once
-        # they run (an unreachable scheduler must leave no file behind).
-        if path.exists():
-            store = stack.enter_context(Store.open(path, sweep_meta(spec), restart=restart))
-            runner = stack.enter_context(make_runner(workers, scheduler))
-        else:
-            runner = stack.enter_context(make_runner(workers, scheduler))
-            store = stack.enter_context(Store.open(path, sweep_meta(spec), restart=restart))
-        done = store.done_keys()
-        remaining = sum(point_key(grid, values) not in done for _, values in grid.points())
-        click.echo(f"sweep of {', '.join(grid.names)}: {grid.size} points, {grid.size - remaining} already in "
-                   f"{path}; computing {remaining} ({', '.join(spec.quantities)}"
-                   f"{', ' + method if 'nonlinear' in spec.quantities else ''}) on {runner.workers} workers",
-                   err=True)
-        with click.progressbar(length=remaining, label="points", show_pos=True, show_eta=True,
-                               file=sys.stderr, hidden=not sys.stderr.isatty()) as bar:
-            summary = run_sweep(spec, store, runner, progress=lambda done, total, row: bar.update(1))
+    check_scheduler(scheduler, workers if scheduler not in (None, "local") else None, name="--scheduler")
+    meta = sweep_meta(spec)
+    # Everything about the store is checked before the workers start; a new store is made only
+    # once they run (an unreachable scheduler must leave no file behind).
+    Store.check(path, meta, restart=restart)
+    stored, store = {"count": 0}, None
+    try:
+        with _stop_on_sigterm(), ExitStack() as stack:
+            runner = stack.enter_context(make_runner(workers, scheduler, base, worker_wait))
+            store = stack.enter_context(Store.open(path, meta, restart=restart))
+            done = store.done_keys()
+            stored["count"] = len(done)
+            remaining = sum(point_key(grid, values) not in done for _, values in grid.points())
+            click.echo(f"sweep of {', '.join(grid.names)}: {grid.size} points, {grid.size - remaining} already "
+                       f"in {path}; computing {remaining} ({', '.join(spec.quantities)}"
+                       f"{', ' + method if 'nonlinear' in spec.quantities else ''}) on {runner.workers} workers",
+                       err=True)
+
+            def advance(computed, total, row):
+                stored["count"] += 1
+                bar.update(1)
+
+            with click.progressbar(length=remaining, label="points", show_pos=True, show_eta=True,
+                                   file=sys.stderr, hidden=not sys.stderr.isatty()) as bar:
+                summary = run_sweep(spec, store, runner, progress=advance)
+    except RunnerFailed as exc:
+        if store is None:  # the workers never came: no store was made
+            raise NoResult(f"{exc}; then run the same command again") from None
+        raise NoResult(f"{exc}: run the same command again to resume ({_kept(stored, path)})") from None
+    except KeyboardInterrupt:
+        click.echo(f"railsim: interrupted; workers stopped; {_kept(stored, path)}: run the same command "
+                   "again to resume", err=True)
+        raise
+    except _Terminated as exc:
+        click.echo(f"railsim: stopped by {signal.Signals(exc.signum).name}; workers stopped; "
+                   f"{_kept(stored, path)}: run the same command again to resume", err=True)
+        ctx.exit(128 + exc.signum)
     rate = summary.computed / summary.seconds if summary.seconds > 0 else 0.0
-    click.echo(f"{summary.computed} points computed ({summary.failed} failed), {summary.skipped} skipped, "
+    shared = f", {summary.shared} computed by another sweep on this store" if summary.shared else ""
+    click.echo(f"{summary.computed} points computed ({summary.failed} failed), {summary.skipped} skipped{shared}, "
                f"in {summary.seconds:.1f} s on {summary.workers} workers ({rate:.1f} points/s; "
                f"start-up {summary.startup_seconds:.1f} s); store {path}")
+
+
+def _kept(stored, path):
+    count = stored["count"]
+    return f"{count} point{'' if count == 1 else 's'} stored in {path}"
 
 
 @sweep.command("export")
@@ -84,19 +141,21 @@ def sweep(ctx, param_specs, log_names, quantity_list, method, store_file, worker
               help="Write a netCDF file: an xarray Dataset with one dimension per swept parameter.")
 def export(store_file, csv_file, netcdf_file):
     """Export a sweep store as CSV and/or netCDF."""
+    from .output import check_output_path
     from .store import Store
     from .sweep_export import export_csv, export_netcdf
 
     if not (csv_file or netcdf_file):
         raise click.UsageError("give --csv FILE and/or --netcdf FILE")
+    # Every output is checked before any is written.
+    outputs = [(check_output_path(name, suffixes), write) for name, suffixes, write in
+               ((csv_file, (".csv",), export_csv), (netcdf_file, (".nc",), export_netcdf)) if name]
     with Store.read(store_file) as store:
         meta, rows = store.meta, store.rows()
-    if csv_file:
-        export_csv(meta, rows, csv_file)
-        click.echo(f"wrote {csv_file}: {len(rows)} points")
-    if netcdf_file:
-        export_netcdf(meta, rows, netcdf_file)
-        click.echo(f"wrote {netcdf_file}: dimensions {', '.join(meta['parameters'])}")
+    for path, write in outputs:
+        write(meta, rows, path)
+        click.echo(f"wrote {path}: {len(rows)} points" if write is export_csv
+                   else f"wrote {path}: dimensions {', '.join(meta['parameters'])}")
 
 
 @sweep.command("plot")

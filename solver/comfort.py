@@ -41,6 +41,8 @@ DIRECTIONS = ("lateral", "vertical")
 
 # ------------------------------------------------------------------ input checks
 
+SPERLING_BAND = (0.5, 30.0)  # [Hz] the lines Sperling's Wz combines
+
 def _rate(fs, name="fs"):
     try:
         fs = float(fs)
@@ -315,7 +317,7 @@ def sperling_weighting(f, direction="lateral"):
     return 1.25 * vertical if direction == "lateral" else vertical
 
 
-def sperling_wz(acc, fs, direction="lateral", band=(0.5, 30.0)):
+def sperling_wz(acc, fs, direction="lateral", band=SPERLING_BAND):
     """Sperling's ride index Wz of a record, from its spectrum.
 
     Each line i of the real FFT of the whole record is a sinusoid of
@@ -354,6 +356,10 @@ def sperling_wz(acc, fs, direction="lateral", band=(0.5, 30.0)):
                                 "e.g. (0.5, 30)") from None
     if not (0 < lo < hi):
         raise RailsimInputError(f"band = ({lo:g}, {hi:g}) Hz; expected 0 < lowest < highest, e.g. (0.5, 30)")
+    if hi >= fs / 2:
+        raise RailsimInputError(f"band = ({lo:g}, {hi:g}) Hz reaches the Nyquist frequency {fs / 2:g} Hz "
+                                f"(fs = {fs:g} Hz): the lines above it would be missing; sample faster "
+                                f"than {2 * hi:g} Hz")
     n = x.size
     spectrum = np.fft.rfft(x)
     freqs = np.fft.rfftfreq(n, d=1 / fs)

@@ -162,9 +162,13 @@ class Branch:
         passed, where branches meet), "amplitude" (the
         orbit left the physical range), "points" (the point budget was
         spent), "newton" (Newton failed at the smallest step, or an
-        integration failed).
+        integration failed), "degenerate" (an orbit found otherwise
+        corrected to one smaller than asked, or unstable when a stable one
+        was asked for).
     message : str
         The outcome in words, with where it happened.
+    rejected : Orbit or None
+        "degenerate": the corrected start orbit that was refused.
     """
 
     orbits: list = field(default_factory=list)
@@ -172,6 +176,7 @@ class Branch:
     hopf_speed: float | None = None
     outcome: str = ""
     message: str = ""
+    rejected: Orbit | None = None
 
     def lowest_stable_speed(self):
         """The lowest speed of a stable orbit or of a fold that ends stable ones [m/s], or None."""
@@ -248,9 +253,17 @@ def _residual(x0, flow, phase_index):
 
 
 def _tangent(jac, scale, previous=None):
-    """Unit null vector of the scaled (n+1, n+2) Jacobian, oriented like ``previous``."""
+    """Unit null vector of the scaled (n+1, n+2) Jacobian, oriented like ``previous``.
+
+    Raises NewtonFailure if the Jacobian is not finite (the variational equations overflowed).
+    """
     scaled = jac * scale
-    _, _, vt = np.linalg.svd(scaled)
+    if not np.all(np.isfinite(scaled)):
+        raise NewtonFailure("the shooting Jacobian is not finite (the variational equations overflowed)")
+    try:
+        _, _, vt = np.linalg.svd(scaled)
+    except np.linalg.LinAlgError as exc:
+        raise NewtonFailure(f"the shooting Jacobian has no tangent ({exc})") from None
     tangent = vt[-1]
     if previous is not None and tangent @ previous < 0:
         tangent = -tangent
@@ -312,7 +325,12 @@ def correct(problem, z_guess, constraint, jac_guess, options):
             # multiplier is near 1 the corrections then only amplify that noise.
             return z, flow, jac, iteration
         last_residual = size if fresh else last_residual
-        step = np.linalg.solve(np.vstack([jac * scale / rows[:, None], row]), -residual)
+        try:
+            step = np.linalg.solve(np.vstack([jac * scale / rows[:, None], row]), -residual)
+        except np.linalg.LinAlgError as exc:
+            raise NewtonFailure(f"the Newton step near {z[n + 1] * 3.6:.3f} km/h has no solution ({exc})") from None
+        if not np.all(np.isfinite(step)):
+            raise NewtonFailure(f"the Newton step near {z[n + 1] * 3.6:.3f} km/h is not finite")
         norm = np.linalg.norm(step)
         if norm > options.max_correction:  # far from the orbit: a damped step, then a fresh Jacobian
             step *= options.max_correction / norm
@@ -382,7 +400,8 @@ def continue_from_hopf(problem, x0, period, speed, options, progress=None):
     return branch
 
 
-def continue_from_orbit(problem, x0, period, speed, options, progress=None, both_ways=True):
+def continue_from_orbit(problem, x0, period, speed, options, progress=None, both_ways=True, min_amplitude=0.0,
+                        require_stable=False):
     """Follow the branch through an orbit found otherwise (a simulation's limit cycle).
 
     Parameters
@@ -397,6 +416,13 @@ def continue_from_orbit(problem, x0, period, speed, options, progress=None, both
     progress : callable, optional
     both_ways : bool
         Also follow the branch toward higher speeds.
+    min_amplitude : float
+        The corrected orbit must have at least this amplitude; a smaller one
+        (Newton drawn to the equilibrium, which closes for any period) ends
+        the branch with outcome "degenerate" and no orbits.
+    require_stable : bool
+        So does an unstable corrected orbit (a simulation settles only on
+        stable cycles: Newton went to another one).
 
     Returns
     -------
@@ -413,6 +439,15 @@ def continue_from_orbit(problem, x0, period, speed, options, progress=None, both
                                           replace(options, max_iterations=4 * options.max_iterations), -row)
     except NewtonFailure as failure:
         return Branch(outcome="newton", message=f"the simulated cycle does not close: {failure}")
+    first = _orbit(z, flow, 0.0)
+    if not first.amplitude >= min_amplitude:
+        return Branch(outcome="degenerate", rejected=first,
+                      message=f"the corrected orbit's amplitude {first.amplitude:.3g} is below {min_amplitude:.3g}: "
+                              "Newton left the cycle it started on")
+    if require_stable and not first.stable:
+        return Branch(outcome="degenerate", rejected=first,
+                      message=f"the corrected orbit is unstable (leading Floquet multiplier "
+                              f"{first.leading_multiplier:.4f}): Newton left the cycle it started on")
     lower = _follow(problem, z, flow, jac, down, options, progress)
     if not both_ways:
         return lower
@@ -442,6 +477,7 @@ def _follow(problem, z, flow, jac, tangent, options, progress):
         try:
             z_new, flow_new, jac_new, iterations = correct(
                 problem, z + ds * tangent * scale, (tangent, tangent @ (z / scale) + ds), jac, options)
+            tangent_new = _tangent(jac_new, scale, tangent)
         except NewtonFailure as failure:
             if ds / 2 < options.min_step:
                 branch.outcome = "newton"
@@ -449,7 +485,6 @@ def _follow(problem, z, flow, jac, tangent, options, progress):
                 break
             ds /= 2
             continue
-        tangent_new = _tangent(jac_new, scale, tangent)
         if tangent_new @ tangent < options.min_tangent_cosine and ds / 2 >= options.min_step:
             ds /= 2  # the branch turns sharply (or another one is near): a shorter step
             continue
@@ -525,9 +560,9 @@ def _locate_fold(problem, z, tangent, jac, ds, slope_end, arclength, options):
         try:
             z_t, flow_t, jac_t, _ = correct(problem, z + target * tangent * scale,
                                             (tangent, tangent @ (z / scale) + target), jac, options)
+            g = _tangent(jac_t, scale, tangent)[n + 1]
         except NewtonFailure:
             return None
-        g = _tangent(jac_t, scale, tangent)[n + 1]
         if abs(g) < options.fold_tolerance:
             return _orbit(z_t, flow_t, arclength + target)
         if np.sign(g) == np.sign(gb):

@@ -5,6 +5,10 @@ class RailsimInputError(ValueError):
     """Bad input from a file, the command line or a call (exit status 2 in the CLI)."""
 
 
+class RailsimOutputError(RailsimInputError):
+    """An output that cannot be written: an unwritable folder, a directory in its place, a full disk."""
+
+
 class ParameterError(RailsimInputError):
     """One or more parameter values are missing, unknown or out of range."""
 
@@ -15,3 +19,7 @@ class ParameterError(RailsimInputError):
         else:
             super().__init__("\n".join([f"{len(self.problems)} problems with the parameters:",
                                         *(f"  - {p}" for p in self.problems)]))
+
+    def __reduce__(self):
+        # Rebuilt from its list of problems, so that it survives pickling (sweep workers).
+        return type(self), (self.problems,)

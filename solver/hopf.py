@@ -9,7 +9,7 @@ cycles, is the nonlinear critical speed.
 """
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.optimize import brentq
@@ -18,15 +18,23 @@ from .continuation import Branch, ContinuationOptions, Flow, continue_from_hopf,
 from .errors import RailsimInputError
 from .integrate import STATUS_TEXT, SUCCESS
 from .linear import check_speed, state_matrix
-from .model_info import coordinates
-from .nonlinear import HuntingNotFound, end_state, settle
+from .model_info import coordinates, sidecar
+from .nonlinear import HuntingNotFound, HuntingRun, end_state, settle
 from .shooting import WHEELSET_Y, flow
 from .simulate import SimulationOptions, simulate
 from .stability import KMH, linear_critical_speed
 
 N = len(coordinates())
+LINEAR_CEILING = 600 / KMH  # the linear critical speed is sought up to this, or the top of the range [m/s]
 HOPF_START_AMPLITUDE = 1e-5  # wheelset displacement of the first orbit next to a Hopf point [m]
 SEED_ABOVE_HOPF = 10 / KMH  # the hunting cycle is sought this far above the highest Hopf point [m/s]
+SEED_STEP = 10 / KMH  # where the simulated hunting is not periodic, the next try is this much slower [m/s]
+SEED_TRIES = 12  # speeds tried for a periodic simulated cycle at most
+SEED_RUN = 10.0  # length of each run that settles the simulated cycle at a speed tried [s]
+HUNTING_THRESHOLD = 1e-3  # a run hunts when a wheelset moves more than this [m]
+PERIODIC_SPREAD = 0.01  # a periodic run's times between crossings differ by less than this share
+CYCLE_SHARE = 0.5  # the corrected cycle keeps at least this share of the simulated amplitude
+PUSH = 3e-3  # a run near an unstable cycle is pushed off it this far (largest wheelset displacement) [m]
 
 
 class VehicleShooting:
@@ -127,7 +135,30 @@ def hopf_start(p, speed, amplitude):
     return x0, 2 * np.pi / values[k].imag, wheelset
 
 
-def cycle_start(result, wheelset):
+def crossing_times(result, wheelset):
+    """Times where ``wheelset`` crosses the track centre outward (y_i turns positive) [s].
+
+    Parameters
+    ----------
+    result : SimulationResult
+    wheelset : int
+        0..3.
+
+    Returns
+    -------
+    indices : ndarray of int, shape (k,)
+        The first sample after each crossing.
+    times : ndarray, shape (k,)
+        The crossings, interpolated linearly between samples [s].
+    """
+    y = result.q[:, WHEELSET_Y[wheelset]]
+    indices = np.flatnonzero((y[:-1] < 0) & (y[1:] >= 0)) + 1
+    before, after = y[indices - 1], y[indices]
+    dt = result.time[indices] - result.time[indices - 1]
+    return indices, result.time[indices - 1] - before / (after - before) * dt
+
+
+def cycle_start(result, wheelset, spread=PERIODIC_SPREAD, count=6):
     """A point of a simulated limit cycle where ``wheelset`` crosses the centre outward.
 
     Parameters
@@ -136,22 +167,34 @@ def cycle_start(result, wheelset):
         A run settled on the cycle at constant speed, sampled finely (1 kHz or more).
     wheelset : int
         0..3.
+    spread : float
+        The run is periodic when its last ``count`` times between crossings
+        differ by less than this share of their mean.
+    count : int
 
     Returns
     -------
     x0 : ndarray, shape (2n,)
         The state at the last sample after y_i turned positive, with y_i set to 0.
     period : float
-        The mean time between the last few such crossings [s].
+        The mean time between the last ``count`` crossings [s].
+
+    Raises
+    ------
+    ValueError
+        Fewer than ``count`` cycles in the run, or not periodic.
     """
-    y = result.q[:, WHEELSET_Y[wheelset]]
-    crossings = np.flatnonzero((y[:-1] < 0) & (y[1:] >= 0)) + 1
-    if crossings.size < 4:
-        raise ValueError("fewer than four cycles in the run")
-    last = crossings[-1]
+    indices, times = crossing_times(result, wheelset)
+    if indices.size < count + 1:
+        raise ValueError(f"fewer than {count} cycles in the run")
+    periods = np.diff(times[-count - 1:])
+    variation = (periods.max() - periods.min()) / periods.mean()
+    if variation > spread:
+        raise ValueError(f"not periodic: the times between crossings vary by {variation:.1%}")
+    last = indices[-1]
     x0 = np.concatenate([result.q[last], result.qd[last]])
     x0[WHEELSET_Y[wheelset]] = 0.0
-    return x0, float(np.mean(np.diff(result.time[crossings[-4:]])))
+    return x0, float(periods.mean())
 
 
 class NoBifurcation(RailsimInputError):
@@ -194,6 +237,9 @@ class HopfDiagram:
     branches : list of DiagramBranch
     brute : TimeDomainResult or None
         The brute-force runs overlaid on the diagram.
+    hunting : HuntingRun or None
+        The run settled on the hunting cycle at ``hunting_start`` (None if
+        it does not hunt there, or no branch was seeded).
     compute_seconds : float
         Of the path-following.
     """
@@ -204,6 +250,7 @@ class HopfDiagram:
     hopf_speeds: list
     branches: list
     brute: object = None
+    hunting: object = None
     compute_seconds: float = 0.0
 
     @property
@@ -279,7 +326,7 @@ def path_parameters(params, smoothing):
 
 
 def hopf_diagram(params, vmin=None, vmax=None, smoothing=1e-4, max_points=150, seed=True,
-                 stop_at_fold=False, progress=None):
+                 stop_at_fold=False, progress=None, cycle_points=None):
     """Follow the limit cycles from every Hopf point in [vmin, vmax], and through the hunting cycle.
 
     Parameters
@@ -293,13 +340,17 @@ def hopf_diagram(params, vmin=None, vmax=None, smoothing=1e-4, max_points=150, s
         Orbits per branch at most.
     seed : bool
         Also follow the branch through the cycle a simulation settles on at
-        the top of the range (or 10 km/h above the highest Hopf point).
+        the top of the range (or 10 km/h above the highest Hopf point), or
+        lower where that run is not periodic (``cycle_branch``).
     stop_at_fold : bool
         End each branch at its first fold next to stable cycles: enough for
         the nonlinear critical speed where the cycles born at a Hopf point
         turn stable there (a subcritical Hopf bifurcation).
     progress : callable, optional
         Called as ``progress(label, orbit)`` after each orbit.
+    cycle_points : int, optional
+        Orbits at most on the branch through the simulated cycle (default
+        ``max_points``): that branch may run far before its fold.
 
     Returns
     -------
@@ -315,9 +366,9 @@ def hopf_diagram(params, vmin=None, vmax=None, smoothing=1e-4, max_points=150, s
     if params["mu"] * params["Q"] <= 0:
         raise RailsimInputError("the nonlinear model needs mu > 0 and Q > 0 (the adhesion limit mu Q)")
     p = params.vector()
-    critical = linear_critical_speed(params)
+    critical = linear_critical_speed(params, vmax=max(LINEAR_CEILING, vmax or 0.0))
     if not critical.found:
-        raise NoBifurcation("the centred motion is stable up to 600 km/h: no Hopf bifurcation to follow")
+        raise NoBifurcation(f"{critical.outcome}: no Hopf bifurcation to follow")
     vmin = 0.5 * critical.speed if vmin is None else vmin
     vmax = 1.15 * critical.speed if vmax is None else vmax
     check_speed(vmin)
@@ -336,10 +387,11 @@ def hopf_diagram(params, vmin=None, vmax=None, smoothing=1e-4, max_points=150, s
                                     _labelled(progress, label))
         diagram.branches.append(DiagramBranch(label, speed, branch))
     if seed:
-        speed = diagram.hunting_start
-        branch = _branch_through_hunting(params, p, speed, options, _labelled(progress, "cycle"), not stop_at_fold)
-        if branch is not None:
-            diagram.branches.append(DiagramBranch("cycle", speed, branch))
+        diagram.hunting = settled_hunting(params, diagram.hunting_start)
+        if diagram.hunting is not None:
+            cycle_options = replace(options, max_points=cycle_points or max_points)
+            diagram.branches.append(cycle_branch(params, diagram.hunting, cycle_options, "cycle",
+                                                 _labelled(progress, "cycle"), not stop_at_fold))
     diagram.compute_seconds = time.perf_counter() - start_time
     return diagram
 
@@ -348,19 +400,134 @@ def _labelled(progress, label):
     return None if progress is None else (lambda orbit: progress(label, orbit))
 
 
-def _branch_through_hunting(params, p, speed, options, progress, both_ways):
-    """The branch through the cycle a simulation settles on at ``speed``; None if it does not hunt."""
+def settled_hunting(params, speed):
+    """The hunting cycle a simulation settles on at ``speed`` [m/s] (``nonlinear.settle``), or None.
+
+    Returns
+    -------
+    HuntingRun or None
+        None if the vehicle does not hunt there.
+    """
     try:
         settled, amplitudes = settle(params, speed)
     except HuntingNotFound:
         return None
-    wheelset = int(np.argmax(amplitudes))
+    return HuntingRun(speed, amplitudes, True, end_state(settled))
+
+
+def cycle_branch(params, run, options, label="cycle", progress=None, both_ways=False):
+    """The branch through the periodic cycle a simulation settles on, from a hunting run down.
+
+    Where the run at ``run.speed`` is not periodic (the two bogies hunting
+    apart, or a cycle not yet settled), or its cycle does not close, the
+    speed steps down by SEED_STEP, each run starting from the last one's end,
+    until a run is periodic and Newton's method turns it into a stable cycle
+    with at least CYCLE_SHARE of its amplitude (not the centred motion,
+    which closes for any period, nor an unstable cycle nearby).
+
+    Parameters
+    ----------
+    params : ParameterSet
+        Smoothed for the path (``path_parameters``).
+    run : HuntingRun
+        A hunting state and its speed.
+    options : ContinuationOptions
+        Its speed range's bottom is the lowest speed tried.
+    label : str
+    progress : callable, optional
+        Called as ``progress(orbit)``.
+    both_ways : bool
+        Also follow the branch toward higher speeds.
+
+    Returns
+    -------
+    DiagramBranch
+        With no orbits, and the reason in the branch's message, if no
+        periodic cycle was found.
+    """
+    p = params.vector()
+    speed, state, tried = run.speed, run.state, []
+    for _ in range(SEED_TRIES):
+        if speed < options.speed_range[0]:
+            break
+        coarse = simulate(params, SimulationOptions(speed=speed, duration=SEED_RUN, initial=state))
+        if not coarse.success:
+            tried.append(f"{speed * KMH:.1f} km/h: the run {coarse.message}")
+            break
+        amplitudes = _last_amplitudes(coarse)
+        if amplitudes.max() < HUNTING_THRESHOLD:
+            tried.append(f"{speed * KMH:.1f} km/h: the hunting died out")
+            break
+        wheelset = int(np.argmax(amplitudes))
+        branch = _try_cycle(params, p, coarse, speed, wheelset, amplitudes.max(), options, progress, both_ways)
+        if branch.orbits:
+            return DiagramBranch(label, speed, branch)
+        tried.append(f"{speed * KMH:.1f} km/h: {branch.message}")
+        speed, state = speed - SEED_STEP, end_state(coarse)
+    message = "no periodic simulated cycle to follow (" + "; ".join(tried) + ")"
+    return DiagramBranch(label, run.speed, Branch(outcome="degenerate", message=message))
+
+
+def _last_amplitudes(result, window=1.0):
+    """Largest |y_i| of each wheelset over the run's last ``window`` seconds [m], shape (4,)."""
+    last = result.time >= result.time[-1] - window
+    return np.max(np.abs(result.q[last][:, WHEELSET_Y]), axis=0)
+
+
+def _try_cycle(params, p, coarse, speed, wheelset, amplitude, options, progress, both_ways):
+    """The branch through the cycle of a settled run, or an empty Branch saying why not.
+
+    A run can linger near a weakly unstable cycle (the two bogies' hunting
+    drifts slowly from one phase relation to another): Newton then finds
+    that cycle. The run is then pushed off it along its unstable Floquet
+    direction, both ways, and each push settles and is tried again.
+    """
+    branch = _cycle_from_run(params, p, coarse, speed, wheelset, amplitude, options, progress, both_ways)
+    if branch.orbits or branch.rejected is None or branch.rejected.stable:
+        return branch
+    for push in _unstable_pushes(p, branch.rejected, wheelset):
+        state = dict(zip(sidecar()["states"], map(float, push)))
+        pushed = simulate(params, SimulationOptions(speed=speed, duration=SEED_RUN, initial=state))
+        if not pushed.success:
+            continue
+        retry = _cycle_from_run(params, p, pushed, speed, wheelset, amplitude, options, progress, both_ways)
+        if retry.orbits:
+            return retry
+    return branch
+
+
+def _cycle_from_run(params, p, coarse, speed, wheelset, amplitude, options, progress, both_ways):
+    """The branch through the cycle of a settled run (fine resampling, Newton), or an empty Branch."""
     try:
-        _, period = cycle_start(settled, wheelset)  # a first estimate from the settling run
-        fine = simulate(params, SimulationOptions(speed=speed, duration=max(1.0, 5 * period), sample_rate=2000.0,
-                                                  initial=end_state(settled)))
+        indices, times = crossing_times(coarse, wheelset)
+        estimate = float(np.median(np.diff(times[-7:]))) if indices.size >= 3 else 0.2
+        fine = simulate(params, SimulationOptions(speed=speed, duration=max(1.0, 10 * estimate),
+                                                  sample_rate=2000.0, initial=end_state(coarse)))
+        if not fine.success:
+            raise ValueError(f"the fine run {fine.message}")
         x0, period = cycle_start(fine, wheelset)
-    except ValueError:  # not periodic enough to start from (fewer than four cycles)
-        return None
+    except ValueError as exc:
+        return Branch(outcome="degenerate", message=str(exc))
     return continue_from_orbit(VehicleShooting(p, period, wheelset), x0, period, speed, options, progress,
-                               both_ways=both_ways)
+                               both_ways=both_ways, min_amplitude=CYCLE_SHARE * amplitude, require_stable=True)
+
+
+def _unstable_pushes(p, orbit, wheelset):
+    """The states of an unstable orbit pushed PUSH along its leading Floquet direction, both ways.
+
+    Returns
+    -------
+    list of ndarray, shape (2n,)
+        Empty if the flow fails.
+    """
+    problem = VehicleShooting(p, orbit.period, wheelset)
+    result = problem.flow(orbit.state, orbit.period, orbit.speed, True)
+    if not result.ok:
+        return []
+    values, vectors = np.linalg.eig(result.monodromy)
+    direction = vectors[:, np.argmax(np.abs(values))].real
+    size = np.max(np.abs(direction[WHEELSET_Y]))
+    if not size > 0:
+        return []
+    direction *= PUSH / size
+    return [orbit.state + direction, orbit.state - direction]

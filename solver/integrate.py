@@ -4,12 +4,23 @@ Two methods share one vector field (the vehicle at speed v(t) = v0 + accel t
 over a track, the generated nonlinear or linear right-hand side):
 
 - ``dopri5``: Dormand-Prince 5(4), local extrapolation, error control on
-  rtol/atol per state, steps ending exactly on every output time;
+  rtol/atol per state, steps ending exactly on every output time and on every
+  crossing of a flange corner (below);
 - ``rk4``: the classical fixed-step Runge-Kutta method, ``substeps`` steps
-  per output interval.
+  per output interval (``solver.simulate`` chooses them inside RK4's stability
+  region).
+
+The exact flange dead band has a corner at |y_i - eta_i| = delta_fl: the force
+is continuous, its derivative jumps by k_fl. A step over the corner loses the
+method's order (its error grows like the step squared times the jump), and
+the embedded estimate does not see it reliably. dopri5 therefore locates each
+crossing of the switching functions g_i = |y_i - eta_i| - c (c each of
+``corners``) and ends a step there (secant on g, to within ``EVENT_SLIVER``
+of either end of the step), so that every step integrates a smooth field.
 
 A run stops early with a status when the state is no longer finite, when a
-wheelset leaves the physical range, or when the step size collapses.
+wheelset leaves the physical range (more than ``y_limit`` off the track's
+centre line, |y_i - eta_i|), or when the step size collapses.
 """
 
 import numba
@@ -47,6 +58,8 @@ B = A[6].copy()
 # b - b*, the embedded error estimate (7 stages, FSAL).
 E = np.array([71 / 57600, 0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40])
 
+EVENT_SLIVER = 1e-4  # a step may run this fraction of itself past a flange corner (its error ~ sliver^2)
+
 
 @numba.njit(cache=True)
 def vector_field(t, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, rates, geometry, u, out):
@@ -83,14 +96,37 @@ def error_norm(K, x, x_new, step, rtol, atol):
 
 
 @numba.njit(cache=True)
-def _check(x, y_limit):
+def _check(x, u, y_limit):
+    """SUCCESS, NOT_FINITE, or OUT_OF_RANGE if a wheelset is more than ``y_limit`` [m] off the
+    track's centre line (|y_i - eta_i|, eta_i in ``u``)."""
     for k in range(x.size):
         if not np.isfinite(x[k]):
             return NOT_FINITE
-    for k in WHEELSET_Y:
-        if abs(x[k]) > y_limit:
+    for i in range(4):
+        if abs(x[WHEELSET_Y[i]] - u[i]) > y_limit:
             return OUT_OF_RANGE
     return SUCCESS
+
+
+@numba.njit(cache=True)
+def _switching(x, u, corners, g):
+    """Fill ``g`` (4 * len(corners),) with |y_i - eta_i| - c for each wheelset i and corner c [m]."""
+    for i in range(4):
+        w = abs(x[WHEELSET_Y[i]] - u[i])
+        for k in range(corners.size):
+            g[i * corners.size + k] = w - corners[k]
+
+
+@numba.njit(cache=True)
+def _crossing(g_old, g_new):
+    """Fraction of a step at which the first switching function changes sign, by linear
+    interpolation (2.0 if none does)."""
+    first = 2.0
+    for m in range(g_old.size):
+        if (g_old[m] > 0.0) != (g_new[m] > 0.0):
+            theta = g_old[m] / (g_old[m] - g_new[m])
+            first = min(first, theta)
+    return first
 
 
 @numba.njit(cache=True)
@@ -105,7 +141,7 @@ def _record(k, t, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_k
 
 @numba.njit(cache=True)
 def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, offsets,
-              law_kind, law, geometry, rtol, atol, substeps, y_limit, max_steps):
+              law_kind, law, geometry, rtol, atol, substeps, y_limit, max_steps, corners):
     """Integrate from t_out[0] and record the state at every output time.
 
     Parameters
@@ -132,6 +168,9 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
     y_limit : float
         A wheelset further than this from the track centre [m] ends the run.
     max_steps : int
+    corners : ndarray, shape (c,)
+        Clearances [m] at which the flange force has a corner (delta_fl for the exact dead
+        band); dopri5 ends a step on each crossing. Empty: none (the linear model).
 
     Returns
     -------
@@ -159,13 +198,17 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
     f = np.empty(n2)
     t = t_out[0]
     n_steps = n_rejected = n_fev = 0
-    status = _check(x, y_limit)
+    g_old = np.empty(4 * corners.size)
+    g_new = np.empty(4 * corners.size)
+    forced = 0.0  # > 0: the next step's length, ending on a flange corner [s]
     _record(0, t, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, held, geometry, u, f,
             times, states, derivatives, inputs)
+    status = _check(x, u, y_limit)  # u: the track under the wheelsets at t
     n_fev += 1
     if status != SUCCESS:
         return status, 1, times, states, derivatives, inputs, n_steps, n_rejected, n_fev, t
     K[0] = f
+    _switching(x, u, corners, g_old)
     h = min(t_out[1] - t_out[0], 1e-3) if k_out > 1 else 0.0
     for j in range(1, k_out):
         target = t_out[j]
@@ -187,7 +230,7 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
                 t += h_fixed
                 n_steps += 1
                 n_fev += 4
-                status = _check(x, y_limit)
+                status = _check(x, u, y_limit)
                 if status != SUCCESS:
                     return status, j, times, states, derivatives, inputs, n_steps, n_rejected, n_fev, t
             t = target
@@ -195,8 +238,9 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
             while t < target:
                 if n_steps + n_rejected >= max_steps:
                     return TOO_MANY_STEPS, j, times, states, derivatives, inputs, n_steps, n_rejected, n_fev, t
-                last = h >= (target - t) * (1 - 1e-6)  # no sliver of a step left before target
-                step = target - t if last else h
+                size = forced if forced > 0.0 else h
+                last = size >= (target - t) * (1 - 1e-6)  # no sliver of a step left before target
+                step = target - t if last else size
                 if step < 1e-14 * max(1.0, abs(t)):
                     return STEP_TOO_SMALL, j, times, states, derivatives, inputs, n_steps, n_rejected, n_fev, t
                 for s in range(1, 7):
@@ -209,20 +253,33 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
                 x_new[:] = stage  # stage 7 is evaluated at the 5th-order solution (FSAL)
                 n_fev += 6
                 err = error_norm(K, x, x_new, step, rtol, atol)
+                if err <= 1.0 and corners.size > 0:
+                    _switching(x_new, u, corners, g_new)  # u holds the track under the wheelsets at t + step
+                    theta = _crossing(g_old, g_new)
+                    if EVENT_SLIVER < theta < 1.0 - EVENT_SLIVER:
+                        # a flange corner inside the step (not within a sliver of either end): retry
+                        # it ending just past the corner
+                        forced = step * (theta + 0.5 * EVENT_SLIVER)
+                        n_rejected += 1  # counted as a rejected step
+                        continue
                 if err <= 1.0:
                     t = target if last else t + step
                     x[:] = x_new
                     K[0] = K[6]
+                    g_old[:] = g_new
                     n_steps += 1
-                    status = _check(x, y_limit)
+                    status = _check(x, u, y_limit)
                     if status != SUCCESS:
                         return status, j, times, states, derivatives, inputs, n_steps, n_rejected, n_fev, t
-                    grow = 5.0 if err == 0.0 else min(5.0, 0.9 * err ** -0.2)
-                    if not last or step >= h:
-                        h = step * grow
+                    if forced == 0.0:  # a step shortened onto a corner says nothing of the step size
+                        grow = 5.0 if err == 0.0 else min(5.0, 0.9 * err ** -0.2)
+                        if not last or step >= h:
+                            h = step * grow
+                    forced = 0.0
                 else:
                     n_rejected += 1
                     h = step * max(0.2, 0.9 * err ** -0.2)
+                    forced = 0.0
         if law_kind >= 0:  # the controller's sample: new rates, and x' with them for the next step
             sample_rates(law_kind, law, geometry, x, held)
         _record(j, t, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, held, geometry, u, f,

@@ -6,15 +6,8 @@ import numpy as np
 
 from generated import vehicle
 
-from .errors import RailsimInputError
 from .model_info import coordinates, sidecar
-
-
-def check_speed(speed):
-    """Raise RailsimInputError unless ``speed`` [m/s] is a finite number > 0."""
-    if not np.isfinite(speed) or speed <= 0:
-        raise RailsimInputError(f"speed {speed * 3.6:g} km/h: expected a speed > 0 "
-                                "(Eq. 14 divides the creep forces by v)")
+from .parameters import check_speed  # noqa: F401  (used here and by importers)
 
 
 @dataclass(frozen=True)

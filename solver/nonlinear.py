@@ -20,16 +20,27 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import RailsimInputError
+from .integrate import OUT_OF_RANGE
 from .model_info import sidecar
 from .simulate import SimulationOptions, simulate
 from .stability import KMH
 
 WHEELSETS = ("y_1", "y_2", "y_3", "y_4")
 START_OFFSET = 5e-3  # lateral offset of every wheelset for the settling run [m]
+HUNTING_FLOOR = 1e-3  # a run whose amplitude picks up again to this or more still hunts [m]
+# A ramp's run keeps every sample: time, 34 states and their rates, 6 inputs, held twice while the
+# pieces are joined, and the speed and envelope arrays; refused above RAMP_MEMORY_LIMIT.
+RAMP_BYTES_PER_SAMPLE = 8 * (2 * (1 + 34 + 34 + 6) + 4)
+RAMP_MEMORY_LIMIT = 1 << 30  # [bytes]
+SIMULATED_PER_SECOND = 150.0  # simulated seconds per second of computing, about (for the message)
 
 
 class HuntingNotFound(RailsimInputError):
     """No hunting at the start speed: the search cannot begin."""
+
+
+class RunFailed(RailsimInputError):
+    """A run of a time-domain search failed (diverged, or the integration collapsed)."""
 
 
 @dataclass(frozen=True)
@@ -109,8 +120,9 @@ def _run(params, speed, duration, initial, acceleration=0.0, sample_rate=200.0):
     result = simulate(params, SimulationOptions(speed=speed, duration=duration, initial=initial,
                                                 acceleration=acceleration, sample_rate=sample_rate))
     if not result.success:
-        raise RailsimInputError(f"the run at {speed * KMH:.2f} km/h {result.message}; the hunting "
-                                "cycle leaves the model's range: lower the start speed")
+        why = ("the hunting cycle leaves the model's range: lower the start speed" if result.status == OUT_OF_RANGE
+               else "a numerical failure of the time integration")
+        raise RunFailed(f"the run at {speed * KMH:.2f} km/h {result.message}; {why}")
     return result
 
 
@@ -148,7 +160,7 @@ def settle(params, speed, chunk=5.0, longest=60.0, window=1.0, threshold=1e-3, s
 
 
 def brute_force(params, start, step=1.0 / KMH, tolerance=0.1 / KMH, duration=30.0, window=1.0,
-                hold_fraction=0.9, lowest=None, progress=None):
+                hold_fraction=0.9, lowest=None, progress=None, initial=None):
     """Step the speed down from ``start`` until the hunting dies out, then bisect.
 
     Parameters
@@ -167,6 +179,9 @@ def brute_force(params, start, step=1.0 / KMH, tolerance=0.1 / KMH, duration=30.
         Give up below this speed [m/s] (default: start / 2).
     progress : callable, optional
         Called as ``progress(run)`` after each run.
+    initial : HuntingRun, optional
+        A hunting state at ``start`` to begin from, instead of settling on
+        the cycle from an offset of every wheelset.
 
     Returns
     -------
@@ -174,17 +189,18 @@ def brute_force(params, start, step=1.0 / KMH, tolerance=0.1 / KMH, duration=30.
     """
     _check_positive(step=step, tolerance=tolerance, duration=duration, window=window)
     lowest = start / 2 if lowest is None else lowest
-    settled, amplitudes = settle(params, start)
-    initial = end_state(settled)
-    runs = [HuntingRun(start, amplitudes, True, initial)]
+    if initial is None:
+        settled, amplitudes = settle(params, start)
+        runs = [HuntingRun(start, amplitudes, True, end_state(settled))]
+    else:
+        runs = [HuntingRun(start, initial.amplitudes, True, initial.state)]
+    initial = runs[0].state
     if progress:
         progress(runs[-1])
     high_state, high = initial, start
 
     def attempt(speed, state, previous):
-        result = _run(params, speed, duration, state)
-        amps = _amplitudes(result, window)
-        run = HuntingRun(speed, amps, bool(amps.max() >= hold_fraction * previous), end_state(result))
+        run = hunting_run(params, speed, state, previous, duration, window, hold_fraction)
         runs.append(run)
         if progress:
             progress(run)
@@ -209,6 +225,86 @@ def brute_force(params, start, step=1.0 / KMH, tolerance=0.1 / KMH, duration=30.
         else:
             low = middle
     return TimeDomainResult("brute", 0.5 * (low + high), (low, high), runs)
+
+
+def hunting_run(params, speed, state, reference, duration=30.0, window=1.0, hold_fraction=0.9):
+    """One run at ``speed`` from ``state``, judged as brute force judges its steps.
+
+    Parameters
+    ----------
+    params : ParameterSet
+    speed : float
+        [m/s].
+    state : dict of str to float
+        The start state, by state name.
+    reference : float
+        The amplitude the run starts from [m].
+    duration, window, hold_fraction : float
+        As in ``brute_force``.
+
+    Returns
+    -------
+    HuntingRun
+        ``hunting`` when the amplitude over the last window is at least
+        ``hold_fraction`` of ``reference``. A run that falls short is
+        continued as long again: a hunting that dies out keeps falling,
+        so where the amplitude climbs back, after the first window, to where
+        it had fallen (and HUNTING_FLOOR or more), the hunting holds, only
+        irregular (the bogies' cycles beating), and the continuation is
+        returned as hunting.
+    """
+    result = _run(params, speed, duration, state)
+    amplitudes = _amplitudes(result, window)
+    run = HuntingRun(speed, amplitudes, bool(amplitudes.max() >= hold_fraction * reference), end_state(result))
+    if run.hunting:
+        return run
+    longer = _run(params, speed, duration, run.state)
+    climbed = _amplitudes(longer, duration - window)  # over all but the first window
+    if climbed.max() >= max(run.amplitude, HUNTING_FLOOR):
+        return HuntingRun(speed, _amplitudes(longer, window), True, end_state(longer))
+    return run
+
+
+def step_down(params, run, stop, last_step, step=10 / KMH, duration=10.0, final_duration=30.0,
+              loose_fraction=0.5):
+    """From a hunting run, step the speed down to ``stop``, each run from the last one's end.
+
+    The steps down to ``stop + last_step`` are at most ``step`` and only
+    carry the cycle along (a run there has died out when it loses more than
+    ``1 - loose_fraction`` of its amplitude: the cycle's own amplitude
+    changes with the speed); the last one, from there to ``stop``, is
+    judged as brute force judges its steps.
+
+    Parameters
+    ----------
+    params : ParameterSet
+    run : HuntingRun
+        Where to start (its speed, state and amplitude).
+    stop : float
+        The last speed [m/s].
+    last_step : float
+        The last step [m/s].
+    step : float
+        Largest speed step before it [m/s].
+    duration, final_duration : float
+        Length of the runs on the way and of the last one [s].
+    loose_fraction : float
+
+    Returns
+    -------
+    list of HuntingRun
+        In order; the last is at ``stop`` or is the first that died out.
+    """
+    runs, speed = [], run.speed
+    while speed > stop:
+        speed = stop if speed <= stop + last_step + 1e-9 else max(stop + last_step, speed - step)
+        final = speed == stop
+        run = hunting_run(params, speed, run.state, run.amplitude, final_duration if final else duration,
+                          hold_fraction=0.9 if final else loose_fraction)
+        runs.append(run)
+        if not run.hunting:
+            break
+    return runs
 
 
 def _hunting_amplitude(runs, speed):
@@ -236,8 +332,7 @@ def ramp(params, start, rate, stop=None, collapse_fraction=0.5, sample_rate=100.
     TimeDomainResult
         ``speed`` None if the hunting held down to ``stop``.
     """
-    _check_positive(rate=rate)
-    stop = max(start - 40 / KMH, start / 2) if stop is None else stop
+    stop = check_ramp_size(start, rate, stop, sample_rate)
     initial = end_state(settle(params, start)[0])
     result = _run(params, start, (start - stop) / rate, initial, acceleration=-rate, sample_rate=sample_rate)
     envelope, width = _envelope(result)
@@ -246,6 +341,46 @@ def ramp(params, start, rate, stop=None, collapse_fraction=0.5, sample_rate=100.
     speed = float(result.speed[collapsed[0]]) if collapsed.size else None
     return TimeDomainResult("ramp", speed, rate=rate, time=result.time, speed_history=result.speed,
                             envelope=envelope)
+
+
+def check_ramp_size(start, rate, stop=None, sample_rate=100.0):
+    """Refuse a ramp whose run would need more than RAMP_MEMORY_LIMIT of samples.
+
+    Parameters
+    ----------
+    start, rate, stop, sample_rate : float
+        As in ``ramp`` [m/s, m/s^2, m/s, Hz].
+
+    Returns
+    -------
+    float
+        The stop speed [m/s].
+
+    Raises
+    ------
+    RailsimInputError
+        With the run's length, samples and memory, and the slowest rate that fits.
+    """
+    _check_positive(rate=rate)
+    stop = max(start - 40 / KMH, start / 2) if stop is None else stop
+    duration = (start - stop) / rate
+    samples = duration * sample_rate
+    needed = samples * RAMP_BYTES_PER_SAMPLE
+    if needed > RAMP_MEMORY_LIMIT:
+        slowest = (start - stop) * sample_rate * RAMP_BYTES_PER_SAMPLE / RAMP_MEMORY_LIMIT
+        raise RailsimInputError(
+            f"ramp rate {rate:g} m/s^2: from {start * KMH:.1f} to {stop * KMH:.1f} km/h the run lasts "
+            f"{duration:.3g} s, {samples:.3g} samples at {sample_rate:g} Hz, about {_size(needed)} of memory "
+            f"(and ~{duration / SIMULATED_PER_SECOND:.2g} s of computing); the limit is {_size(RAMP_MEMORY_LIMIT)}: "
+            f"give a rate of at least {slowest:.2g} m/s^2")
+    return stop
+
+
+def _size(nbytes):
+    for unit in ("B", "KiB", "MiB", "GiB", "TiB"):
+        if nbytes < 1024 or unit == "TiB":
+            return f"{nbytes:.3g} {unit}"
+        nbytes /= 1024
 
 
 def _envelope(result):

@@ -1,4 +1,4 @@
-"""Output files written whole or not at all."""
+"""Output files written whole or not at all, with the user's umask, into folders checked first."""
 
 import os
 import tempfile
@@ -6,39 +6,111 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import RailsimInputError
+from .errors import RailsimOutputError
 
 
-def check_output_path(path, suffixes):
-    """The output path as a Path, after checking its folder and suffix.
+def _umask():
+    """The process's file-creation mask (read without changing it where the system allows)."""
+    try:
+        with open("/proc/self/status") as status:
+            for line in status:
+                if line.startswith("Umask:"):
+                    return int(line.split()[1], 8)
+    except OSError:
+        pass
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+def check_writable_folder(folder, what):
+    """Refuse a folder that is missing, not a folder, or in which a file cannot be created.
+
+    The check creates and removes a temporary file, since permission bits do
+    not tell (root, read-only mounts, immutable folders, ACLs).
 
     Raises
     ------
-    RailsimInputError
-        If the folder does not exist or the suffix is not one of ``suffixes``.
+    RailsimOutputError
+    """
+    folder = Path(folder)
+    if not folder.is_dir():
+        reason = "is not a folder" if folder.exists() else "does not exist; create it first"
+        raise RailsimOutputError(f"{what}: folder '{folder}' {reason}")
+    try:
+        with tempfile.TemporaryFile(dir=folder):
+            pass
+    except OSError as exc:
+        raise RailsimOutputError(f"{what}: cannot write into folder '{folder}' ({exc.strerror}); "
+                                 "choose a writable folder") from None
+
+
+def check_output_path(path, suffixes):
+    """The output path as a Path, after checking its suffix, its folder and what is in its place.
+
+    Parameters
+    ----------
+    path : str or Path
+    suffixes : tuple of str
+        Accepted suffixes, lower case with the dot (``(".csv", ".npz")``).
+
+    Raises
+    ------
+    RailsimOutputError
+        If the suffix is not one of ``suffixes``, a folder stands at ``path``,
+        or the folder is missing or not writable.
     """
     path = Path(path)
     if path.suffix.lower() not in suffixes:
-        raise RailsimInputError(f"output file '{path}': expected a name ending in {' or '.join(suffixes)}")
-    if not path.parent.is_dir():
-        raise RailsimInputError(f"output file '{path}': folder '{path.parent}' does not exist; create it first")
+        raise RailsimOutputError(f"output file '{path}': expected a name ending in {' or '.join(suffixes)}")
+    if path.is_dir():
+        raise RailsimOutputError(f"output file '{path}' is a folder; give a file name")
+    check_writable_folder(path.parent, f"output file '{path}'")
     return path
+
+
+def check_output_folder(folder, what="--out"):
+    """The output folder as a Path: an existing writable folder, or one whose parent is writable.
+
+    Raises
+    ------
+    RailsimOutputError
+    """
+    folder = Path(folder)
+    if folder.exists():
+        if not folder.is_dir():
+            raise RailsimOutputError(f"{what} {folder}: a file of that name exists; expected a folder")
+        check_writable_folder(folder, f"{what} {folder}")
+    else:
+        check_writable_folder(folder.parent, f"{what} {folder}")
+    return folder
 
 
 def atomic_write(path, write):
     """Call ``write(file_object)`` on a temporary file, then move it to ``path``.
 
-    A failure at any point leaves no file at ``path`` (nor a temporary one).
+    The file gets the mode a plain ``open`` would give it (0666 less the
+    umask). A failure at any point leaves ``path`` as it was and no
+    temporary file.
+
+    Raises
+    ------
+    RailsimOutputError
+        If the system refuses the write (a full disk, a lost permission).
     """
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    tmp = None
     try:
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
         with os.fdopen(fd, "wb") as handle:
             write(handle)
+        os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    except OSError as exc:
+        raise RailsimOutputError(f"cannot write '{path}' ({exc.strerror or exc}); nothing was written") from None
+    finally:
+        if tmp is not None and Path(tmp).exists():
+            Path(tmp).unlink()
 
 
 def write_arrays(path, arrays):

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from model.parameters import KIND_RULES
+from model.parameters import COORDINATE_MINIMUM, KIND_RANGES, SPEED_RANGE
 
 from .errors import ParameterError, RailsimInputError
 from .model_info import sidecar
@@ -89,17 +89,46 @@ def _unknown(name):
 def _range_problem(name, value, meta, on_mass_diagonal):
     """The problem with one value, or None."""
     unit, kind = meta[name]["unit"], meta[name]["kind"]
-    low, inclusive = KIND_RULES[kind]
+    low, inclusive, high = KIND_RANGES[kind]
     shown = "" if unit == "1" else f" {unit}"
     if not math.isfinite(value):
         return f"parameter '{name}' = {value} is not finite; expected a finite number in {unit}"
-    if name in on_mass_diagonal and value <= 0:
-        return f"{name} = {value:g}{shown}: a mass or inertia of a coordinate must be > 0"
     if kind == "flag" and value not in (0.0, 1.0):
         return f"{name} = {value:g}: a switch must be 0 or 1"
-    if low is not None and (value < low or (value == low and not inclusive)):
-        return f"{name} = {value:g}{shown}: a {kind} must be {'>=' if inclusive else '>'} {low:g}"
+    if name in on_mass_diagonal and value < COORDINATE_MINIMUM[kind]:
+        return (f"{name} = {value:g}{shown}: a {kind} of a coordinate must be >= {COORDINATE_MINIMUM[kind]:g}"
+                f"{shown}")
+    if value < low or (value == low and not inclusive) or value > high:
+        bracket = "[" if inclusive else "("
+        return (f"{name} = {value:g}{shown} is outside the plausible range of a {kind}, "
+                f"{bracket}{low:g}, {high:g}]{shown}; check the value and its unit (SI)")
     return None
+
+
+def plausible_range(name):
+    """The plausible range of a parameter as text, e.g. ``"[0, 1e+10] N/m"`` (``railsim params``)."""
+    meta = sidecar()["parameters"][name]
+    low, inclusive, high = KIND_RANGES[meta["kind"]]
+    if meta["kind"] == "flag":
+        return "0 or 1"
+    if name in sidecar()["mass_parameters"]:
+        low, inclusive = COORDINATE_MINIMUM[meta["kind"]], True
+    unit = "" if meta["unit"] == "1" else f" {meta['unit']}"
+    return f"{'[' if inclusive else '('}{low:g}, {high:g}]{unit}"
+
+
+def check_speed(speed, what="speed"):
+    """Refuse a speed [m/s] that is not finite or outside ``SPEED_RANGE`` (1 to 1000 km/h).
+
+    Raises
+    ------
+    RailsimInputError
+    """
+    low, high = SPEED_RANGE
+    if not (math.isfinite(speed) and low * (1 - 1e-12) <= speed <= high * (1 + 1e-12)):
+        raise RailsimInputError(f"{what} {speed * 3.6:g} km/h ({speed:g} m/s): expected a speed from "
+                                f"{low * 3.6:g} to {high * 3.6:g} km/h")
+    return float(speed)
 
 
 def _validated(given, set_name):
@@ -164,11 +193,14 @@ def parse_parameter_table(data, origin):
                 problems.append(f"{origin}: entry '{name}' must be a number or a table with 'value' "
                                 f"(and optional 'unit', 'source'); got keys {sorted(entry)}")
                 continue
-            unit = entry.get("unit")
+            unit, source = entry.get("unit"), entry.get("source", origin)
+            if not isinstance(source, str) or (unit is not None and not isinstance(unit, str)):
+                problems.append(f"{origin}: entry '{name}': 'unit' and 'source' must be text in quotes, "
+                                f"e.g. {{ value = 885e3, unit = \"N/m\", source = \"Table 1\" }}")
+                continue
             if name in meta and unit is not None and unit != meta[name]["unit"]:
                 problems.append(f"{origin}: '{name}' has unit '{unit}'; expected '{meta[name]['unit']}' "
                                 f"(values are in SI units)")
-            source = entry.get("source", origin)
             entry = entry["value"]
         try:
             given[name] = _as_float(name, entry)

@@ -6,7 +6,7 @@ none) and raises on failure; adding one is a function and an entry in
 points into tasks.
 """
 
-from .critical import nonlinear_critical_speed
+from .critical import NotFound, nonlinear_critical_speed
 from .errors import RailsimInputError
 from .stability import KMH, linear_critical_speed
 
@@ -17,15 +17,30 @@ COMFORT_TRACK = {"spectrum": "erri-low", "seed": 1, "band": (3.0, 150.0), "track
 
 
 def linear(params, method):
-    """The linear critical speed [km/h] and the hunting frequency [Hz] there."""
+    """The linear critical speed [km/h] and the hunting frequency [Hz] there (None: stable up to 600 km/h).
+
+    Raises
+    ------
+    NotFound
+        If already unstable at the bottom of the range (no critical speed: a failed point).
+    """
     result = linear_critical_speed(params)
+    if result.unstable_at_vmin:
+        raise NotFound(result.outcome)
     if not result.found:
         return {"linear_critical_speed_kmh": None, "linear_frequency_hz": None}
     return {"linear_critical_speed_kmh": result.speed * KMH, "linear_frequency_hz": result.mode.frequency_hz}
 
 
 def nonlinear(params, method):
-    """The nonlinear critical speed [km/h] by ``method`` (path, brute or ramp)."""
+    """The nonlinear critical speed [km/h] by ``method`` (path, brute or ramp).
+
+    Raises
+    ------
+    NotFound
+        When the method does not establish it (the path's fold unconfirmed, a branch stopped on its
+        budget, a run failed): a failed point, with the reason.
+    """
     return {"nonlinear_critical_speed_kmh": nonlinear_critical_speed(params, method).speed * KMH}
 
 
@@ -47,7 +62,7 @@ def comfort(params, method):
 
 
 QUANTITIES = {"linear": linear, "nonlinear": nonlinear, "comfort": comfort}
-COST = {"linear": 0.005, "nonlinear": {"path": 1.5, "brute": 4.0, "ramp": 3.0}, "comfort": 0.5}
+COST = {"linear": 0.005, "nonlinear": {"path": 4.0, "brute": 6.0, "ramp": 3.0}, "comfort": 0.5}
 
 
 def point_cost(quantities, method):

@@ -2,14 +2,20 @@
 
 import io
 import json
+import os
+import secrets
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
+from .errors import RailsimOutputError
 from .model_info import coordinates
 from .output import atomic_write, check_output_path, write_arrays
 
 SUFFIXES = (".csv", ".npz", ".mat")
+EXPORT_BYTES_PER_SAMPLE = 2500  # peak memory of ``save`` per sample: the table, CSV text and its bytes [B]
+PLOT_BYTES_PER_SAMPLE = 1000  # ... of a response figure's lines [B]
 
 
 @dataclass(frozen=True)
@@ -41,7 +47,12 @@ class SimulationResult:
         The SimulationOptions that produced it.
     track_description : dict
     n_steps, n_rejected, n_fev : int
-        Accepted and rejected steps, right-hand-side evaluations.
+        Accepted and rejected steps (a step retried to end on a flange corner counts as
+        rejected), right-hand-side evaluations.
+    fixed_step : dict or None
+        rk4: its substeps per sample, step [s] and stability limit (``solver.simulate.FixedStep``).
+    error_check : dict or None
+        The estimate of the global error by a more accurate run (``solver.simulate.ErrorCheck``).
     """
 
     time: np.ndarray
@@ -61,6 +72,8 @@ class SimulationResult:
     n_steps: int = 0
     n_rejected: int = 0
     n_fev: int = 0
+    fixed_step: dict = None
+    error_check: dict = None
 
     @property
     def success(self):
@@ -93,6 +106,7 @@ class SimulationResult:
             "options": self.options, "track": self.track_description,
             "status": self.status, "message": self.message, "t_end": self.t_end,
             "n_steps": self.n_steps, "n_rejected": self.n_rejected, "n_fev": self.n_fev,
+            "fixed_step": self.fixed_step, "error_check": self.error_check,
         }
 
     def save(self, path):
@@ -114,3 +128,43 @@ class SimulationResult:
             arrays["metadata"] = np.array(meta)
             write_arrays(path, arrays)
         return path
+
+
+def write_together(jobs):
+    """Write several output files so that a failure leaves none of them half-done.
+
+    Each file is first written whole under a hidden temporary name beside its target (same
+    suffix), and only when every one is written are they all moved into place.
+
+    Parameters
+    ----------
+    jobs : list of (path, write)
+        ``write(path)`` writes one file at ``path`` (``SimulationResult.save``, ``save_figure``).
+
+    Returns
+    -------
+    list of Path
+        The targets, in order.
+
+    Raises
+    ------
+    RailsimOutputError
+        If one cannot be written; no target has then been changed.
+    """
+    staged = []
+    try:
+        for path, write in jobs:
+            path = Path(path)
+            temporary = path.with_name(f".{path.stem}.{secrets.token_hex(4)}.partial{path.suffix}")
+            staged.append((temporary, path))
+            write(temporary)
+        for temporary, path in staged:
+            os.replace(temporary, path)
+    except (OSError, RailsimOutputError) as exc:
+        detail = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
+        detail = detail.replace(str(temporary), str(path))
+        raise RailsimOutputError(f"cannot write '{path}' ({detail}); none of the outputs was written") from None
+    finally:
+        for temporary, _ in staged:
+            temporary.unlink(missing_ok=True)
+    return [path for _, path in staged]

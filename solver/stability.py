@@ -14,7 +14,8 @@ from scipy.optimize import brentq
 from generated import vehicle
 
 from .errors import RailsimInputError
-from .linear import filled, check_speed, state_matrix
+from .linear import filled, state_matrix
+from .parameters import check_speed
 from .model_info import bodies, body_of_coordinate, coordinates
 
 KMH = 3.6  # km/h per m/s
@@ -128,15 +129,18 @@ class CriticalSpeed:
     Attributes
     ----------
     found : bool
-        False when the range holds no instability ("stable up to vmax").
+        True only when the centred motion is stable at ``vmin`` and loses
+        stability inside the range.
     speed : float or None
-        [m/s], refined to ``tolerance``.
+        [m/s], refined to ``tolerance``; None unless found.
     vmin, vmax : float
         Searched range [m/s].
     mode : Mode or None
-        The mode that crosses, at the critical speed.
+        The mode that crosses, at the critical speed; the least damped mode
+        at ``vmin`` when already unstable there.
     unstable_at_vmin : bool
-        True if already unstable at the bottom of the range.
+        True if already unstable at the bottom of the range: the critical
+        speed lies below ``vmin``, if anywhere.
     """
 
     found: bool
@@ -150,14 +154,28 @@ class CriticalSpeed:
     def speed_kmh(self):
         return None if self.speed is None else self.speed * KMH
 
+    @property
+    def outcome(self):
+        """The result in one sentence."""
+        if self.found:
+            return f"linear critical speed {self.speed_kmh:.2f} km/h ({self.speed:.3f} m/s)"
+        if self.unstable_at_vmin:
+            return (f"the centred motion is already unstable at {self.vmin * KMH:g} km/h, the bottom of the "
+                    f"range (least damped mode {self.mode.eigenvalue.real:+.4g} 1/s, "
+                    f"{self.mode.frequency_hz:.3g} Hz): the critical speed, if any, lies below it")
+        return (f"stable up to {self.vmax * KMH:g} km/h: the centred motion is stable from {self.vmin * KMH:g} "
+                f"to {self.vmax * KMH:g} km/h, no linear instability in the range")
+
     def to_dict(self):
         """The JSON of ``railsim critical-speed --linear --json``."""
         result = {
             "linear_critical_speed_kmh": self.speed_kmh,
             "linear_critical_speed_ms": self.speed,
-            "frequency_hz": self.mode.frequency_hz if self.mode else None,
-            "dominant_bodies": list(self.mode.dominant_bodies) if self.mode else [],
+            "frequency_hz": self.mode.frequency_hz if self.found else None,
+            "dominant_bodies": list(self.mode.dominant_bodies) if self.found else [],
             "found": self.found,
+            "unstable_at_vmin": self.unstable_at_vmin,
+            "outcome": self.outcome,
             "search_range_kmh": [self.vmin * KMH, self.vmax * KMH],
         }
         if self.mode:
@@ -170,6 +188,8 @@ def linear_critical_speed(params, vmin=5 / KMH, vmax=600 / KMH, step=10 / KMH, t
 
     The largest real part of the eigenvalues is scanned on a grid of ``step``
     and the first sign change refined by Brent's method to ``tolerance``.
+    Already unstable at ``vmin`` is no critical speed: the result is then not
+    found, with ``unstable_at_vmin`` set.
 
     Parameters
     ----------
@@ -181,13 +201,14 @@ def linear_critical_speed(params, vmin=5 / KMH, vmax=600 / KMH, step=10 / KMH, t
     -------
     CriticalSpeed
     """
-    check_speed(vmin)
+    check_speed(vmin, "vmin")
+    check_speed(vmax, "vmax")
     if not vmax > vmin:
         raise RailsimInputError(f"speed range {vmin * KMH:g} to {vmax * KMH:g} km/h: expected vmax > vmin")
     p = params.vector()
     grid = np.append(np.arange(vmin, vmax, step), vmax)
     if max_real_part(p, grid[0]) >= 0:
-        return CriticalSpeed(True, float(grid[0]), vmin, vmax, modes(params, grid[0])[0], unstable_at_vmin=True)
+        return CriticalSpeed(False, None, vmin, vmax, modes(params, grid[0])[0], unstable_at_vmin=True)
     for low, high in zip(grid[:-1], grid[1:]):
         if max_real_part(p, high) >= 0:
             speed = brentq(lambda v: max_real_part(p, v), low, high, xtol=tolerance / 4)

@@ -23,7 +23,9 @@ For the random and measured tracks the leading wheelset is at X = s and the
 others meet the same point later. Those two are sampled on a uniform grid
 and interpolated with a cubic (Catmull-Rom) between the samples; outside the
 sampled range their deviation is 0, so a run should start with every
-wheelset on the record (``extent``) to avoid a step at the start.
+wheelset on the record (``extent``) to avoid a step at the start. A run that
+would take the leading wheelset past the record's end is refused
+(``check_run_length``): the track would silently turn perfect there.
 
 The time integrator runs inside numba: it gets ``kind``, ``coeffs`` and
 ``samples`` (plain float64 arrays, see ``arrays()``) and ``offsets(l, a)``,
@@ -33,7 +35,6 @@ and calls ``track_deviation`` or ``wheelset_deviations``.
 import difflib
 import math
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import ClassVar
 
 import numba
@@ -233,6 +234,12 @@ class _Track:
     def extent(self):
         """(first, last) position [m] where the profile is defined (infinite for periodic)."""
         return (-math.inf, math.inf)
+
+    def check_run_length(self, distance, l, a):
+        """Raise RailsimInputError if a run of ``distance`` [m] leaves the track's record.
+
+        The analytic tracks are defined everywhere (a bump is 0 off it by definition).
+        """
 
 
 # --------------------------------------------------------------------------------------------
@@ -487,6 +494,24 @@ class _SampledTrack(_Track):
         x0, dx = self.coeffs
         return (float(x0), float(x0 + (self.samples.size - 1) * dx))
 
+    def check_run_length(self, distance, l, a):
+        """Raise RailsimInputError if the leading wheelset would run past the record's end.
+
+        Parameters
+        ----------
+        distance : float
+            Distance the vehicle travels over the run [m].
+        l, a : float
+            Half distances of the bogie centres and of the axles [m].
+        """
+        reach = distance + float(np.max(self.offsets(l, a)))
+        first, last = self.extent()
+        if reach > last:
+            raise RailsimInputError(
+                f"{self._record_name()} covers {first:g} to {last:g} m, but the run takes the leading "
+                f"wheelset to {reach:.6g} m; beyond the record the track would be perfect (0): "
+                f"{self._longer_hint(reach)}, or shorten the run")
+
 
 def _band(where, band):
     if isinstance(band, str):
@@ -576,6 +601,12 @@ class RandomTrack(_SampledTrack):
         object.__setattr__(self, "coeffs", np.array([0.0, dx]))
         object.__setattr__(self, "samples", _synthesise(spec, int(seed), band, n, dx))
 
+    def _record_name(self):
+        return f"the random track ({self.track_length:g} m synthesised)"
+
+    def _longer_hint(self, reach):
+        return f"synthesise a track length of at least {math.ceil(reach):g} m"
+
     @property
     def omega_band(self):
         """(Omega_lo, Omega_hi) = 2 pi / (longest, shortest wavelength) [rad/m]."""
@@ -661,6 +692,12 @@ class MeasuredTrack(_SampledTrack):
         object.__setattr__(self, "coeffs", np.array([position[0], dx]))
         object.__setattr__(self, "samples", np.ascontiguousarray(np.interp(grid, position, deviation)))
 
+    def _record_name(self):
+        return f"track file '{self.path}'"
+
+    def _longer_hint(self, reach):
+        return f"use a record that reaches {math.ceil(reach):g} m"
+
     def describe(self):
         """JSON-ready description for result metadata."""
         return {"kind": self.name, "path": self.path, "n_points": self.n_points, "dx_m": self.dx,
@@ -670,11 +707,31 @@ class MeasuredTrack(_SampledTrack):
                 "max_abs_m": float(np.max(np.abs(self.samples)))}
 
 
-def _read_csv(path, where):
-    """Positions, deviations (ndarrays) and the line number of each point."""
-    expected = "expected a CSV file of position [m], lateral deviation [m]"
+MAX_LINE_CHARS = 1000  # a longer line of a track file is refused unread
+QUOTE_CHARS = 40  # at most this much of a bad line is quoted in a message
+
+
+def _quote(line):
+    """``repr`` of the start of a line, at most ``QUOTE_CHARS`` characters of it."""
+    return repr(line) if len(line) <= QUOTE_CHARS else f"{line[:QUOTE_CHARS]!r}... ({len(line)} characters)"
+
+
+def _numbered_lines(path, where, expected):
+    """(number, text) of each line of a text file, refusing a line longer than ``MAX_LINE_CHARS``
+    before reading it whole."""
     try:
-        text = Path(path).read_text(encoding="utf-8-sig")
+        with open(path, encoding="utf-8-sig") as handle:
+            number = 0
+            while True:
+                raw = handle.readline(MAX_LINE_CHARS + 1)
+                if not raw:
+                    return
+                number += 1
+                if len(raw) > MAX_LINE_CHARS and not raw.endswith("\n"):
+                    raise RailsimInputError(
+                        f"{where}, line {number}: longer than {MAX_LINE_CHARS} characters (it starts "
+                        f"{raw[:QUOTE_CHARS]!r}); {expected}, one point a line")
+                yield number, raw.rstrip("\r\n")
     except FileNotFoundError:
         raise RailsimInputError(f"{where} does not exist; {expected}") from None
     except IsADirectoryError:
@@ -683,8 +740,13 @@ def _read_csv(path, where):
         raise RailsimInputError(f"{where} is not a text file (not UTF-8); {expected}") from None
     except OSError as exc:
         raise RailsimInputError(f"{where} cannot be read ({exc.strerror or exc}); {expected}") from None
+
+
+def _read_csv(path, where):
+    """Positions, deviations (ndarrays) and the line number of each point."""
+    expected = "expected a CSV file of position [m], lateral deviation [m]"
     rows, lines, seen_content = [], [], False
-    for number, raw in enumerate(text.splitlines(), start=1):
+    for number, raw in _numbered_lines(path, where, expected):
         line = raw.strip()
         if not line or line.startswith("#"):
             continue
@@ -700,11 +762,11 @@ def _read_csv(path, where):
         if values is None:
             if first:
                 continue  # the header line
-            raise RailsimInputError(f"{where}, line {number}: {line!r} is not numeric; expected two "
+            raise RailsimInputError(f"{where}, line {number}: {_quote(line)} is not numeric; expected two "
                                     "numbers: position [m], lateral deviation [m]")
         if len(values) != 2:
             columns = f"{len(values)} column{'s' if len(values) != 1 else ''}"
-            raise RailsimInputError(f"{where}, line {number}: {columns} in {line!r}; expected 2: "
+            raise RailsimInputError(f"{where}, line {number}: {columns} in {_quote(line)}; expected 2: "
                                     "position [m], lateral deviation [m]")
         for name, value in zip(("position", "lateral deviation"), values):
             if not math.isfinite(value):

@@ -248,3 +248,16 @@ def test_sperling_wz_matches_the_tabulated_correction_factor(direction, table, f
     amplitude = 0.5  # [m/s^2]
     tabulated = 0.896 * ((100 * amplitude) ** 3 * table(f) / f) ** 0.1
     assert sperling_closed_form(amplitude, f, direction) == pytest.approx(tabulated, rel=0.03)
+
+
+def test_sperling_refuses_a_band_past_nyquist():
+    """At 50 Hz sampling the lines stop at 25 Hz: Wz over (0.5, 30) Hz would silently miss
+    25-30 Hz, so it is refused with the rate needed (60 Hz)."""
+    with pytest.raises(RailsimInputError, match="sample faster than 60 Hz"):
+        sperling_wz(sine(0.3, 1.5, 10.0, fs=50.0), 50.0)
+
+
+def test_cli_comfort_refuses_a_rate_too_low_for_its_assessment(run_cli):
+    result = run_cli("comfort", "--duration", "8", "--sample-rate", "50")
+    assert result.exit_code == 2
+    assert "--sample-rate 50 Hz" in result.stderr and "more than 60 Hz" in result.stderr

@@ -10,6 +10,8 @@ T = 2 pi / (omega + b r^2), and the non-trivial Floquet multiplier
 exp(T (2 r^2 - 4 r^4)) (unstable below the fold's radius, stable above it).
 """
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
@@ -263,3 +265,26 @@ def test_failing_flow_gives_newton_outcome():
     assert not branch.orbits and not branch.folds and branch.hopf_speed is None
     assert f"{V_H * 3.6:.3f} km/h" in branch.message  # the speed it failed at, in the module's km/h
     assert "step size too small" in branch.message  # the flow's own reason is passed on
+
+
+def test_orbit_start_below_the_required_amplitude_is_degenerate():
+    """A start corrected onto the circle r = 0.9 is refused when at least 0.95 is asked: no orbits."""
+    speed = analytic_speed(R_START)
+    period = 2 * np.pi / (OMEGA + B * R_START ** 2)
+    branch = continue_from_orbit(BautinShooting(), np.array([R_START + 0.01, 0.0]), period, speed,
+                                 ORBIT_OPTIONS, min_amplitude=0.95)
+    assert branch.outcome == "degenerate" and not branch.orbits
+    assert "0.9" in branch.message and "0.95" in branch.message  # the corrected radius and the bound
+
+
+def test_unstable_orbit_start_is_degenerate_when_a_stable_one_is_asked():
+    """r = 0.5 < sqrt(1/2) lies on the unstable side (multiplier exp(T (2 r^2 - 4 r^4)) = exp(T / 4) > 1)."""
+    r = 0.5
+    speed, period = analytic_speed(r), 2 * np.pi / (OMEGA + B * r ** 2)
+    start = np.array([r + 0.01, 0.0])
+    refused = continue_from_orbit(BautinShooting(), start, period, speed, ORBIT_OPTIONS, require_stable=True)
+    assert refused.outcome == "degenerate" and not refused.orbits
+    assert f"{analytic_multiplier(r, period):.4f}" in refused.message  # the corrected orbit's multiplier
+    followed = continue_from_orbit(BautinShooting(), start, period, speed,
+                                   replace(ORBIT_OPTIONS, max_points=3), both_ways=False)
+    assert followed.orbits and not followed.orbits[0].stable  # the same start is followed when allowed

@@ -3,12 +3,14 @@ fold (nonlinear critical speed) by path-following against brute force and a ramp
 
 import csv
 import json
+import time
 
 import numpy as np
 import pytest
 
 from solver.continuation import ContinuationOptions, continue_from_hopf
 from solver.critical import nonlinear_critical_speed
+from solver.errors import RailsimInputError
 from solver.hopf import VehicleShooting, hopf_diagram, hopf_points, hopf_start, path_parameters
 from solver.integrate import SUCCESS
 from solver.nonlinear import brute_force, end_state, ramp, settle
@@ -206,3 +208,83 @@ def test_cli_nonlinear_range_without_the_fold(run_cli):
     result = run_cli("critical-speed", "--nonlinear", "--vmin", "212", "--vmax", "230")
     assert result.exit_code == 3
     assert "no stable limit cycle" in result.stderr and "left the speed range 212 to 230 km/h" in result.stderr
+
+
+# --- where the simulated cycle is taken, the speed ceiling, the ramp's size -----------------
+
+
+class _Run:
+    """Just what ``cycle_start`` reads of a SimulationResult: time [s] and coordinates q."""
+
+    def __init__(self, time, y4):
+        self.time = time
+        self.q = np.zeros((time.size, 17))
+        self.q[:, 15] = y4  # y_4
+        self.qd = np.zeros_like(self.q)
+
+
+def test_cycle_start_takes_periodic_runs_only():
+    """A sine of period 0.15 s gives that period (crossings interpolated between 2 kHz samples);
+    two incommensurate frequencies (both bogies hunting apart) are refused as not periodic."""
+    from solver.hopf import cycle_start
+
+    t = np.arange(0.0, 2.0, 5e-4)
+    _, period = cycle_start(_Run(t, 8e-3 * np.sin(2 * np.pi * t / 0.15 + 0.3)), 3)
+    # Linear interpolation of a sine's zero crossing errs by ~(omega dt)^2 / 24 of dt: far below 1e-6 s.
+    assert period == pytest.approx(0.15, abs=1e-6)
+    beating = 8e-3 * np.sin(2 * np.pi * t / 0.15) + 6e-3 * np.sin(2 * np.pi * t / 0.11)
+    with pytest.raises(ValueError, match="not periodic"):
+        cycle_start(_Run(t, beating), 3)
+
+
+def test_vmax_above_600_kmh_is_searched(table1):
+    """With conicity 0.018 the centred motion loses stability at 642.4 km/h: a range up to 750 km/h
+    finds that Hopf point (it was refused as stable up to 600 km/h)."""
+    params = table1.with_values(lam=0.018)
+    reference = linear_critical_speed(params, vmax=1000 / KMH).speed  # the eigenvalue scan, to 1000 km/h
+    diagram = hopf_diagram(params, vmin=620 / KMH, vmax=750 / KMH, smoothing=SMOOTHING, max_points=3, seed=False)
+    assert diagram.hopf_speeds[0] == pytest.approx(reference, abs=0.01 / KMH)  # both refined to <= 0.01 km/h
+    assert diagram.linear_critical_speed == pytest.approx(reference, abs=0.01 / KMH)
+
+
+def test_cli_brute_force_above_the_linear_critical_speed_is_no_answer(run_cli):
+    """Above the linear critical speed (642.4 km/h at conicity 0.018) the vehicle must hunt; a brute-force
+    "collapse" there (the cycle shrinking toward a supercritical Hopf point) is not reported: exit 3."""
+    result = run_cli("critical-speed", "--nonlinear", "--method", "brute", "--set", "lam=0.018", "--vmax", "700",
+                     "--step", "20", "--tolerance", "10")
+    assert result.exit_code == 3, result.output
+    assert "above the linear critical speed 642.41 km/h" in result.stderr
+
+
+def test_ramp_size_limit_is_the_memory_of_its_samples():
+    """The slowest rate allowed: 40 km/h at 100 Hz fills RAMP_MEMORY_LIMIT at RAMP_BYTES_PER_SAMPLE."""
+    from solver.nonlinear import RAMP_BYTES_PER_SAMPLE, RAMP_MEMORY_LIMIT, check_ramp_size
+
+    start = 225 / KMH
+    slowest = (40 / KMH) * 100.0 * RAMP_BYTES_PER_SAMPLE / RAMP_MEMORY_LIMIT  # span / rate * rate_hz * bytes
+    assert check_ramp_size(start, 1.01 * slowest) == pytest.approx(185 / KMH)
+    with pytest.raises(RailsimInputError, match="give a rate of at least"):
+        check_ramp_size(start, 0.99 * slowest)
+
+
+@pytest.mark.parametrize("command", [("critical-speed", "--nonlinear", "--method", "ramp"), ("hopf", "--no-brute")])
+def test_cli_ramp_too_slow_is_refused_up_front(run_cli, tmp_path, command):
+    """--rate 1e-9: 40 km/h take 1.11e10 s, 1.11e12 samples at 100 Hz; refused with the size, exit 2,
+    before any run (and no folder)."""
+    out = tmp_path / "diagram"
+    extra = ("--out", out) if command[0] == "hopf" else ()
+    began = time.perf_counter()
+    result = run_cli(*command, *extra, "--rate", "1e-9")
+    assert result.exit_code == 2, result.output
+    assert "1.11e+12 samples at 100 Hz" in result.stderr and "TiB" in result.stderr
+    assert time.perf_counter() - began < 5  # the eigenvalues only: no settling run, no path
+    assert not out.exists()
+
+
+def test_cli_nonlinear_json_not_found(run_cli):
+    """Not established: exit 3 and, with --json, found false, a null speed and the reason."""
+    result = run_cli("critical-speed", "--nonlinear", "--vmin", "212", "--vmax", "230", "--json")
+    assert result.exit_code == 3
+    summary = json.loads(result.stdout)
+    assert summary["found"] is False and summary["nonlinear_critical_speed_kmh"] is None
+    assert "left the speed range 212 to 230 km/h" in summary["reason"]

@@ -83,13 +83,16 @@ def test_dopri5_error_shrinks_with_tolerance(table1):
 
 def test_rk4_fourth_order(table1):
     """Halving the step divides the error by 2^4 = 16 (order 3.7 to 4.3 allowed for
-    round-off and the pre-asymptotic range). Steps inside RK4's stability region:
-    the stiffest eigenvalue at 150 km/h is about -2400 1/s."""
+    round-off and the pre-asymptotic range). Steps inside RK4's stability region: the
+    stiffest eigenvalue at 150 km/h is about -2400 1/s, so h <= 2.785 / 2400 = 1.16 ms, and
+    the 32 substeps of a 10 ms interval (0.31 ms) are also within the half of it that
+    ``solver.simulate`` asks for, so they are used as given."""
     errors = []
-    for substeps in (16, 32, 64):
+    for substeps in (32, 64, 128):
         options = SimulationOptions(speed=150 / KMH, duration=0.5, linear=True, method="rk4",
                                     substeps=substeps, sample_rate=100, initial={"y_1": 0.004})
         result = simulate(table1, options)
+        assert result.fixed_step["substeps"] == substeps and not result.fixed_step["raised"]
         errors.append(np.abs(states(result)[-1] - exact_free_response(table1, options)[-1]).max())
     orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
     assert ((orders > 3.7) & (orders < 4.3)).all(), orders
@@ -142,3 +145,94 @@ def test_linear_model_diverges_above_critical_speed(table1, critical):
                                                 initial={"y_1": 0.005}))
     assert not result.success and "diverged" in result.message and 0 < result.t_end < 20.0
     assert np.isfinite(result.q).all() and result.time[-1] <= result.t_end
+
+
+# --------------------------------------------------------------------------------------------
+# rk4's step inside its stability region
+# --------------------------------------------------------------------------------------------
+
+def test_rk4_stability_radius_closed_forms():
+    """On the negative real axis |R(-x)| = 1 where R(-x) = 1 (R > -1 there), i.e. the real root
+    of x^3/24 - x^2/6 + x/2 - 1 = 0 (2.7853); on the imaginary axis
+    |R(iy)|^2 = 1 - y^6/72 + y^8/576 = 1 at y = 2 sqrt(2). Growing modes impose nothing."""
+    from solver.simulate import rk4_stability_radius
+
+    roots = np.roots([1 / 24, -1 / 6, 1 / 2, -1])
+    real_root = roots[np.abs(roots.imag) < 1e-12].real[0]
+    radius = rk4_stability_radius(np.array([-5.0, -1e-9 + 3j, 0.1 + 2j]))
+    assert radius[0] == pytest.approx(real_root, abs=2e-3)  # the scan's resolution, 1e-3
+    assert radius[1] == pytest.approx(2 * np.sqrt(2), abs=2e-3)
+    assert radius[2] == np.inf
+
+
+@pytest.mark.parametrize("kmh, sample_rate", [(20, 200), (200, 20)])
+def test_rk4_default_step_is_stable_and_accurate(table1, kmh, sample_rate):
+    """rk4 at its default 10 substeps per sample would step 0.5 ms (20 km/h) and 5 ms (200 km/h,
+    20 Hz) against creep modes of -18000 and -1800 1/s: h |lambda| = 9, outside RK4's region,
+    and the old runs ended 3 mm (20 km/h) and 6 mm (200 km/h) off. Now the step is raised to
+    within half the stability limit. Against DOP853 at rtol 1e-11 on the same generated rhs,
+    within 1 micrometre over 2 s (2e-4 of the 5 mm start): fourth order at h |lambda_slow| < 0.1."""
+    options = SimulationOptions(speed=kmh / KMH, duration=2.0, method="rk4", sample_rate=sample_rate,
+                                initial={"y_1": 0.005})
+    result = simulate(table1, options)
+    reference = simulate_reference(table1, options, FlatTrack(), method="DOP853", rtol=1e-11, atol=1e-14)
+    assert result.success and reference.success
+    assert np.abs(result.q - reference.y[:17].T).max() < 1e-6
+    # The substeps follow from the fastest eigenvalue of A, computed here independently.
+    fastest = np.abs(np.linalg.eigvals(linearize(table1, options.speed).state)).max()
+    expected = int(np.ceil((1 / sample_rate) / (0.5 * 2.7853 / fastest)))
+    assert result.fixed_step["raised"] and abs(result.fixed_step["substeps"] - expected) <= 1
+
+
+def test_rk4_ramp_uses_the_slowest_speed(table1):
+    """The creep modes scale as 1/v: over a ramp from 150 down to 20 km/h the step is set by
+    20 km/h, the end of the run, as for a run at constant 20 km/h."""
+    from solver.simulate import fixed_step
+
+    ramp = SimulationOptions(speed=150 / KMH, duration=1.0, acceleration=(20 - 150) / KMH, method="rk4")
+    constant = SimulationOptions(speed=20 / KMH, duration=1.0, method="rk4")
+    assert fixed_step(table1.vector(), ramp).substeps == fixed_step(table1.vector(), constant).substeps > 10
+
+
+# --------------------------------------------------------------------------------------------
+# Stiff flange contact: the corner of the dead band
+# --------------------------------------------------------------------------------------------
+
+STIFF = {"k_oy": 1e9, "k_fl": 1e9}
+
+
+def test_stiff_flange_contact_error_follows_tolerance():
+    """k_oy = k_fl = 1e9 N/m, wheelset 1 started 2.9 mm into the flange at 200 km/h: in 50 ms it
+    leaves and meets the flange several times. Against LSODA (another method) at rtol 1e-12,
+    the error of the default tolerances stays within 100 x rtol of the displacements (as for
+    the smooth model above), and 100 x tighter rtol gives at least 10 x smaller errors. Before
+    dopri5 ended its steps on the flange corners, the steps over the corner's jump in stiffness
+    made 8e-6 m at rtol 1e-6 and 1.9e-6 m at 1e-8 (no tolerance proportionality)."""
+    from solver.parameters import load_parameter_set
+
+    params = load_parameter_set(None, STIFF)
+    base = dict(speed=200 / KMH, duration=0.05, sample_rate=1000, initial={"y_1": 0.012})
+    reference = simulate_reference(params, SimulationOptions(**base), FlatTrack(), method="LSODA",
+                                   rtol=1e-12, atol=1e-15)
+    exact = reference.y[:17].T
+    errors = []
+    for rtol in (1e-6, 1e-8):
+        result = simulate(params, SimulationOptions(rtol=rtol, atol=rtol * 1e-3, **base))
+        assert result.success
+        errors.append(np.abs(result.q - exact).max())
+    assert errors[0] <= 100 * 1e-6 * np.abs(exact).max()
+    assert errors[1] < errors[0] / 10
+
+
+def test_wheelset_range_is_measured_from_the_track():
+    """The physical range (50 mm) is about the track's centre line: wheelsets that follow a slow
+    70 mm lateral bump (200 m long, allowed up to 0.1 m) are not diverged."""
+    from solver.parameters import load_parameter_set
+    from solver.track import BumpTrack
+
+    params = load_parameter_set()
+    track = BumpTrack(height=0.07, length=200.0)
+    result = simulate(params, SimulationOptions(speed=100 / KMH, duration=5.0, sample_rate=50), track)
+    assert result.success, result.message
+    assert np.abs(result["y_1"]).max() > 0.06  # far past 50 mm from the straight line
+    assert np.abs(result["y_1"] - result.track[:, 0]).max() < 0.01  # on the track all along

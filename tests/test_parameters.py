@@ -40,16 +40,22 @@ def test_vector_follows_sidecar_order(table1):
 
 @pytest.mark.parametrize("overrides, fragment", [
     ({"k_yo": 1.0}, "did you mean"),
-    ({"m_c": 0.0}, "must be > 0"),
-    ({"I_oz": -5.0}, "must be > 0"),          # on the mass matrix's diagonal
-    ({"I_oy": -5.0}, "must be >= 0"),         # an inertia not on the diagonal
-    ({"k_oy": -1.0}, "stiffness must be >= 0"),
-    ({"rho_cy": -1.0}, "damping must be >= 0"),
-    ({"Q": -1.0}, "load must be >= 0"),
-    ({"e": 0.0}, "length must be > 0"),
+    ({"m_c": 0.0}, "mass of a coordinate must be >= 1 kg"),
+    ({"I_oz": -5.0}, "inertia of a coordinate must be >= 0.01"),   # on the mass matrix's diagonal
+    ({"I_oy": -5.0}, "plausible range of a inertia, [0, 1e+08]"),  # an inertia not on the diagonal
+    ({"k_oy": -1.0}, "plausible range of a stiffness, [0, 1e+10] N/m"),
+    ({"rho_cy": -1.0}, "plausible range of a damping, [0, 1e+08]"),
+    ({"Q": -1.0}, "plausible range of a wheel load, [0, 1e+06] N"),
+    ({"e": 0.0}, "plausible range of a length, [0.0001, 100] m"),
     ({"gyro_lateral": 0.5}, "must be 0 or 1"),
     ({"k_oy": math.nan}, "not finite"),
     ({"k_oy": math.inf}, "not finite"),
+    # Absurd magnitudes give eigenvalues of 1e140 and more: refused with the range, not computed.
+    ({"k_oy": 1e300}, "plausible range of a stiffness"),
+    ({"m_c": 1e-300}, "mass of a coordinate must be >= 1 kg"),
+    ({"m_c": 1e7}, "plausible range of a mass, [0, 1e+06] kg"),
+    ({"Q": 1e7}, "plausible range of a wheel load"),
+    ({"mu": 0.0}, "plausible range of a friction, (0, 2]"),
 ])
 def test_bad_values_are_named(overrides, fragment):
     with pytest.raises(ParameterError) as info:

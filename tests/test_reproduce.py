@@ -67,4 +67,4 @@ def test_a_failed_study_is_reported_and_the_others_run(run_cli, tmp_path):
 
 def test_reproduce_needs_a_parent_folder(run_cli, tmp_path):
     result = run_cli("reproduce", "--out", tmp_path / "missing" / "page")
-    assert result.exit_code == 2 and "parent exists" in result.stderr
+    assert result.exit_code == 2 and "does not exist; create it first" in result.stderr

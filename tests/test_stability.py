@@ -116,3 +116,24 @@ def test_root_locus_shapes(table1):
 def test_bad_speed(table1, speed):
     with pytest.raises(RailsimInputError, match="speed"):
         modes(table1, speed)
+
+
+def test_unstable_at_the_lower_bound_is_not_a_critical_speed(table1):
+    """Without primary lateral stiffness a slow mode is unstable already at 5 km/h (found
+    independently from M, C, K by scipy's generalized eigensolver): no critical speed in the
+    range, and in a sweep a failed point with that reason, not 5.0 km/h."""
+    from solver.critical import NotFound
+    from solver.quantities import linear as linear_quantity
+
+    loose = table1.with_values(k_oy=0.0)
+    system = linearize(loose, 5 / KMH)
+    n = system.mass.shape[0]
+    zero, eye = np.zeros((n, n)), np.eye(n)
+    pencil = scipy.linalg.eigvals(np.block([[zero, eye], [-system.stiffness, -system.damping]]),
+                                  np.block([[eye, zero], [zero, system.mass]]))
+    assert pencil.real.max() > 0
+    result = linear_critical_speed(loose)
+    assert not result.found and result.speed is None and result.unstable_at_vmin
+    assert "already unstable at 5 km/h" in result.outcome
+    with pytest.raises(NotFound, match="already unstable at 5 km/h"):
+        linear_quantity(loose, "path")

@@ -204,11 +204,11 @@ def test_sqlite_file_without_format_is_not_a_store(tmp_path):
 
 
 def test_creation_cut_short_leaves_no_store(tmp_path, monkeypatch):
-    # The new store is moved into place only when complete; stop it just before that.
+    # The new store is linked into place only when complete; stop it just before that.
     def interrupted(*args):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(solver.store.os, "replace", interrupted)
+    monkeypatch.setattr(solver.store.os, "link", interrupted)
     with pytest.raises(KeyboardInterrupt):
         Store.open(tmp_path / "sweep.db", make_meta())
     assert list(tmp_path.iterdir()) == []  # no store, and no temporary file left behind

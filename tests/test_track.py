@@ -403,3 +403,63 @@ def test_make_track_refuses_bad_requests(kind, options, fragments):
         make_track(kind, **options)
     for fragment in fragments:
         assert fragment in str(info.value), str(info.value)
+
+
+# ------------------------------------------------------------------ bad lines are quoted short
+
+
+@pytest.mark.parametrize("bad", ["2.5," + "x" * 900, "2.5," + "1" * 500 + ",7"])
+def test_a_long_malformed_line_is_quoted_short(tmp_path, bad):
+    """A malformed line under the length limit is named by its start only: the message stays a
+    line long, whatever the line's length."""
+    with pytest.raises(RailsimInputError) as info:
+        MeasuredTrack(write(tmp_path, _with(10, bad)))
+    message = str(info.value)
+    assert "line 12" in message and repr(bad[:40]) in message and f"({len(bad)} characters)" in message
+    assert len(message) < 300, len(message)
+
+
+def test_a_huge_line_is_refused_unread(tmp_path):
+    """A 20 MB line (a file without line breaks, a binary dump) is refused after its first
+    MAX_LINE_CHARS characters, with a message of a line."""
+    path = tmp_path / "huge.csv"
+    with open(path, "w") as handle:
+        handle.write("position,deviation\n0,0\n")
+        handle.write("1," + "0" * 20_000_000 + "\n2,0\n3,0\n")
+    with pytest.raises(RailsimInputError) as info:
+        MeasuredTrack(path)
+    message = str(info.value)
+    assert "line 3" in message and "longer than 1000 characters" in message
+    assert len(message) < 300, len(message)
+
+
+# ------------------------------------------------------------------ a run must stay on the record
+
+
+@pytest.mark.parametrize("kind", ["file", "psd"])
+def test_run_past_the_end_of_a_sampled_track_is_refused(tmp_path, kind):
+    """A 200 m record and a 10 s run at 150 km/h: the leading wheelset would reach
+    41.667 m/s x 10 s = 416.667 m, past the record's end, where the track would silently be
+    perfect. Refused with both lengths; a 4 s run (166.7 m) stays on the record and runs."""
+    from solver.parameters import load_parameter_set
+    from solver.simulate import SimulationOptions, simulate
+
+    x = np.arange(0.0, 200.5, 0.5)
+    if kind == "file":
+        track = MeasuredTrack(write(tmp_path, "x,eta\n" + "\n".join(f"{p},{0.002 * np.sin(p / 3)}" for p in x)))
+    else:
+        track = RandomTrack("erri-low", seed=1, track_length=200.0)
+    assert track.extent()[1] == pytest.approx(200.0, abs=0.25)
+    params = load_parameter_set()
+    with pytest.raises(RailsimInputError) as info:
+        simulate(params, SimulationOptions(speed=150 / 3.6, duration=10.0), track)
+    message = str(info.value)
+    assert "416.667 m" in message and f"{track.extent()[1]:g} m" in message
+    assert simulate(params, SimulationOptions(speed=150 / 3.6, duration=4.0, sample_rate=50), track).success
+
+
+def test_analytic_tracks_have_no_end():
+    """A bump is 0 off it by definition and a periodic track never ends: no run is refused."""
+    for track in (BumpTrack(height=0.005, length=10.0), PeriodicTrack(amplitude=0.003, wavelength=20.0),
+                  FlatTrack()):
+        assert track.check_run_length(1e6, L_HALF, A_HALF) is None

@@ -1,0 +1,129 @@
+"""Where numba caches railsim's compiled kernels: a folder named by the sources, or nowhere.
+
+numba keys a cached function on its own file only, so a kernel that inlined
+a function of another module (the integrator inlines the generated
+right-hand side) would load stale machine code after that module changed.
+Here every railsim kernel is cached in ``BASE/<digest>/``, where the digest
+covers every source file of the packages that defines a kernel, numba's and
+Python's versions: any edit of one means a new folder and fresh compilation.
+
+BASE is the first writable of ``$NUMBA_CACHE_DIR/railsim``, the package's
+own ``__pycache__``, ``$XDG_CACHE_HOME`` (or ``~/.cache``)``/railsim`` and
+the temporary folder. When none is writable (a read-only install and home,
+as in containers and on HPC nodes) the kernels compile in memory in every
+process, after a one-line notice on stderr.
+
+`configure` runs on the import of ``solver`` and ``generated``, before any
+kernel is defined.
+"""
+
+import hashlib
+import os
+import re
+import sys
+import tempfile
+from pathlib import Path
+
+import numba
+from numba.core import caching, dispatcher
+
+PACKAGES = [Path(__file__).resolve().parent, Path(__file__).resolve().parent.parent / "generated"]
+
+_state = {"folder": None, "configured": False}
+
+
+KERNEL = re.compile(rb"^\s*@numba\.n?jit\b", re.MULTILINE)  # a line that defines a kernel
+
+
+def source_digest(packages=PACKAGES):
+    """sha256 (hex, 16 characters) of every ``*.py`` file below ``packages`` that defines a numba
+    kernel, and of numba's and Python's versions."""
+    digest = hashlib.sha256(f"numba {numba.__version__} python {sys.version}".encode())
+    for package in packages:
+        for path in sorted(Path(package).glob("*.py")):
+            text = path.read_bytes()
+            if KERNEL.search(text):
+                digest.update(path.name.encode() + b"\0" + text + b"\0")
+    return digest.hexdigest()[:16]
+
+
+def candidate_folders():
+    """Where the cache may go, in order of preference."""
+    folders = []
+    if os.environ.get("NUMBA_CACHE_DIR"):
+        folders.append(Path(os.environ["NUMBA_CACHE_DIR"]) / "railsim")
+    folders.append(PACKAGES[0] / "__pycache__" / "numba")
+    home_cache = os.environ.get("XDG_CACHE_HOME") or (Path.home() / ".cache")
+    folders.append(Path(home_cache) / "railsim" / "numba")
+    try:
+        folders.append(Path(tempfile.gettempdir()) / f"railsim-numba-{os.getuid() if hasattr(os, 'getuid') else 0}")
+    except FileNotFoundError:  # no usable temporary folder either
+        pass
+    return folders
+
+
+def _writable(folder):
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=folder):
+            pass
+        return True
+    except OSError:
+        return False
+
+
+def _ours(py_file):
+    path = Path(py_file).resolve()
+    return any(path.parent == package for package in PACKAGES)
+
+
+class _RailsimLocator(caching._SourceFileBackedLocatorMixin, caching._CacheLocator):
+    """A numba cache locator for railsim's kernels: ``BASE/<digest>/<file's folder>``."""
+
+    def __init__(self, py_func, py_file):
+        self._py_file = py_file
+        self._lineno = py_func.__code__.co_firstlineno
+        self._cache_path = str(_state["folder"] / Path(py_file).resolve().parent.name)
+
+    def get_cache_path(self):
+        return self._cache_path
+
+    @classmethod
+    def from_function(cls, py_func, py_file):
+        if _state["folder"] is None or not _ours(py_file):
+            return None
+        return super().from_function(py_func, py_file)
+
+
+_enable_caching = dispatcher.Dispatcher.enable_caching
+
+
+def _enable_caching_unless_ours(self):
+    # No writable folder: railsim's kernels compile in memory; anyone else's cache as numba decides.
+    if not _ours(self.py_func.__code__.co_filename):
+        _enable_caching(self)
+
+
+def configure():
+    """Choose the cache folder once per process (see the module's docstring).
+
+    Returns
+    -------
+    Path or None
+        The folder of this source digest, or None when compiling in memory.
+    """
+    if _state["configured"]:
+        return _state["folder"]
+    _state["configured"] = True
+    digest = source_digest()
+    tried = candidate_folders()
+    for base in tried:
+        if _writable(base / digest):
+            _state["folder"] = base / digest
+            caching.CacheImpl._locator_classes.insert(0, _RailsimLocator)
+            return _state["folder"]
+    dispatcher.Dispatcher.enable_caching = _enable_caching_unless_ours
+    print(f"railsim: notice: no writable folder for the compiled-code cache (tried {', '.join(map(str, tried))}); "
+          "compiling in memory, which adds some seconds to each run. Set NUMBA_CACHE_DIR to a writable folder "
+          "to keep the compiled code.", file=sys.stderr)
+    return None

@@ -1,0 +1,102 @@
+"""The nonlinear critical speed by path-following against brute force over the primary lateral stiffness.
+
+Brute force (``solver.nonlinear.brute_force``) is the independent reference:
+it only steps the speed down from the hunting a simulation settles on, with
+the exact flange, and never solves for a cycle. Over k_oy the hunting cycle
+that sets the critical speed changes: up to about 1.1 MN/m it is the one born
+at the Hopf points (their branches fold in flange contact); from about
+2.8 MN/m it is a flange-contact cycle 90 km/h below the Hopf branches' folds,
+reached only through the cycle the simulation settles on.
+"""
+
+import pytest
+
+from solver.critical import established_speed, nonlinear_critical_speed, start_speed
+from solver.hopf import hopf_diagram, settled_hunting
+from solver.nonlinear import brute_force
+from solver.stability import KMH
+
+# k_oy [N/m]: both ends of 0.2..5 MN/m (Table 1's 0.885 MN/m is in test_hopf), two points of the
+# 40-point sweep 0.2..3 MN/m (where the path gave the Hopf branches' 278.6 km/h; at the first of them
+# two flange cycles fold 1 km/h apart) and a rigid primary (1e9 N/m).
+K_OY = [2e5, 2856410.2564102565, 2928205.1282051285, 5e6, 1e9]
+AGREEMENT = 2 / KMH  # path (0.1 mm flange smoothing) and brute force (exact flange) [m/s]
+
+
+@pytest.fixture(scope="module")
+def with_k_oy(table1):
+    return lambda k_oy: table1.with_values(k_oy=k_oy)
+
+
+@pytest.fixture(scope="module")
+def brute_speed(with_k_oy):
+    """Brute force's nonlinear critical speed [m/s] by k_oy, each computed once.
+
+    5 km/h steps from the same start as the command's brute force, bisected to
+    0.25 km/h: the bracket is far inside the 2 km/h asked, and a 5 km/h step
+    carries a flange-contact cycle (its amplitude changes by a few %).
+    """
+    speeds = {}
+
+    def speed(k_oy):
+        if k_oy not in speeds:
+            params = with_k_oy(k_oy)
+            result = brute_force(params, start_speed(params), step=5 / KMH, tolerance=0.25 / KMH)
+            assert result.speed is not None
+            speeds[k_oy] = result.speed
+        return speeds[k_oy]
+
+    return speed
+
+
+@pytest.mark.parametrize("k_oy", K_OY)
+def test_path_agrees_with_brute_force(with_k_oy, brute_speed, k_oy):
+    """Path and brute force within 2 km/h, and the path's fold confirmed by runs either side of it."""
+    path = nonlinear_critical_speed(with_k_oy(k_oy), "path")
+    brute = brute_speed(k_oy)
+    # Measured differences 0.0 to 0.7 km/h (the path's 0.1 mm smoothing and the bracket).
+    assert abs(path.speed - brute) < AGREEMENT, (path.speed * KMH, brute * KMH)
+    check = path.details["confirmation"]
+    assert check["above"]["hunting"] and not check["below"]["hunting"]
+    # The simulated cycle has died out 1 km/h below the answer, or it outlived every branch's stable
+    # cycles and brute force from it gave the answer.
+    simulated = check["simulated_cycle"]
+    assert simulated is None or not simulated["hunting"] or "completed_by_brute_force" in check
+
+
+def test_branch_stopped_on_its_budget_is_not_an_answer(with_k_oy, brute_speed):
+    """k_oy = 1e9 N/m: the flange-contact cycle runs from 278 km/h down to its fold at 191 km/h; its
+    branch cut at 60 orbits (the old budget) ends near 243 km/h, still stable. That orbit is no answer:
+    a run from it still hunts 1 km/h lower, and the cycle is followed from there to its fold."""
+    rigid = with_k_oy(1e9)
+    diagram = hopf_diagram(rigid, stop_at_fold=True, max_points=60, cycle_points=60)
+    assert all(b.branch.outcome == "points" for b in diagram.branches)
+    budget_end = diagram.nonlinear_critical_speed  # the old answer: 243.3 km/h
+    speed, check = established_speed(rigid, diagram, lambda text: None)
+    assert check["below"]["hunting"] is False and check["fold_branch"] != "cycle"
+    assert budget_end > speed + 40 / KMH
+    assert abs(speed - brute_speed(1e9)) < AGREEMENT  # measured 191.2 km/h
+
+
+def test_simulated_cycle_below_the_path_fold_is_followed(with_k_oy, brute_speed):
+    """Without the seeded branch, the Hopf branch's fold (191.7 km/h at 5 MN/m) is refuted by the
+    simulated cycle, which still hunts 1 km/h below it; its branch, followed from there, gives the fold."""
+    params = with_k_oy(5e6)
+    diagram = hopf_diagram(params, stop_at_fold=True, max_points=60, seed=False)
+    hopf_fold = diagram.nonlinear_critical_speed
+    diagram.hunting = settled_hunting(params.with_values(flange_smoothing=1e-4), diagram.hunting_start)
+    speed, check = established_speed(params, diagram, lambda text: None)
+    assert check["fold_branch"] == "cycle 2"
+    assert speed < hopf_fold - 1 / KMH
+    # Brute force from the simulated cycle: measured 189.25 km/h (1 km/h steps), 189.24 (5 km/h).
+    assert abs(speed - brute_speed(5e6)) < AGREEMENT
+
+
+def test_brute_force_steps_through_irregular_hunting(with_k_oy):
+    """At 3 MN/m the hunting above about 255 km/h is irregular (the bogies' cycles beat, the amplitude
+    swings by more than 10 %): brute force in 1 km/h steps must carry on through it to the fold
+    (it stopped at 264.6 km/h). Reference: the confirmed path, 190.63 km/h."""
+    params = with_k_oy(3e6)
+    brute = nonlinear_critical_speed(params, "brute")
+    path = nonlinear_critical_speed(params, "path")
+    assert abs(brute.speed - path.speed) < AGREEMENT, (brute.speed * KMH, path.speed * KMH)

@@ -1,0 +1,91 @@
+"""The compiled-code cache: never stale after an edit, and never a crash when nothing is writable.
+
+Both tests run a copy of the packages in a fresh interpreter, so that the
+checkout's own cache is not touched.
+"""
+
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+PACKAGES = ("solver", "generated", "model")
+
+
+def _copy_packages(target):
+    for name in PACKAGES:
+        shutil.copytree(ROOT / name, target / name, ignore=shutil.ignore_patterns("__pycache__"))
+
+
+def _python(code, cwd, env_extra=None):
+    env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_CACHE_DIR", "XDG_CACHE_HOME")}
+    env.update({"PYTHONPATH": str(cwd), "PYTHONDONTWRITEBYTECODE": "1", **(env_extra or {})})
+    return subprocess.run([sys.executable, *code], cwd=cwd, env=env, capture_output=True, text=True, timeout=300)
+
+
+CALLEE = "import numba\n\n\n@numba.njit(cache=True)\ndef value():\n    return {}\n"
+CALLER = ("import numba\n\nfrom .probe_callee import value\n\n\n"
+          "@numba.njit(cache=True)\ndef doubled():\n    return 2.0 * value()\n")
+
+
+def test_an_edit_to_an_inlined_kernel_is_never_served_stale(tmp_path):
+    """numba keys a cached kernel on its own file: a caller that inlined a kernel of another module
+    would keep the old machine code. railsim's cache folder is named by all its numba sources."""
+    _copy_packages(tmp_path)
+    (tmp_path / "solver" / "probe_callee.py").write_text(CALLEE.format("1.0"))
+    (tmp_path / "solver" / "probe_caller.py").write_text(CALLER)
+    env = {"HOME": str(tmp_path / "home")}
+    run = ["-c", "import solver.probe_caller as c; print(c.doubled())"]
+    first = _python(run, tmp_path, env)
+    assert first.returncode == 0 and first.stdout.strip() == "2.0", first.stderr
+    assert _python(run, tmp_path, env).stdout.strip() == "2.0"  # now from the cache
+    (tmp_path / "solver" / "probe_callee.py").write_text(CALLEE.format("5.0"))
+    edited = _python(run, tmp_path, env)
+    assert edited.returncode == 0 and edited.stdout.strip() == "10.0", edited.stderr
+
+
+@pytest.fixture
+def read_only_tree(tmp_path):
+    """The packages on a read-only file system, which is also HOME and the temporary folder."""
+    folder = tmp_path / "ro"
+    folder.mkdir()
+    if subprocess.run(["mount", "-t", "tmpfs", "-o", "size=64m", "tmpfs", str(folder)]).returncode != 0:
+        pytest.skip("cannot mount a tmpfs here (needs root)")
+    try:
+        _copy_packages(folder)
+        subprocess.run(["mount", "-o", "remount,ro", str(folder)], check=True)
+        yield folder
+    finally:
+        subprocess.run(["umount", str(folder)])
+
+
+def test_read_only_install_and_home(read_only_tree):
+    """The containers' case: the cache goes to the temporary folder; every command runs."""
+    env = {"HOME": str(read_only_tree)}
+    helped = _python(["-m", "solver.cli", "--help"], read_only_tree, env)
+    assert helped.returncode == 0 and "railsim" in helped.stdout, helped.stderr
+    result = _python(["-m", "solver.cli", "critical-speed", "--json"], read_only_tree, env)
+    assert result.returncode == 0 and result.stderr == "", result.stderr
+    assert '"linear_critical_speed_kmh": 215.2' in result.stdout  # Table 1's 215.27 km/h
+
+
+def test_nothing_writable_compiles_in_memory(read_only_tree):
+    """No writable folder at all (the temporary folders too, in a private mount namespace)."""
+    if shutil.which("unshare") is None:
+        pytest.skip("needs unshare")
+    # The tree is seen at /mnt, since the read-only /tmp put over the real one hides tmp_path.
+    hide = ("mount --bind \"$0\" /mnt && mount -t tmpfs -o ro tmpfs /tmp && mount -t tmpfs -o ro tmpfs /var/tmp "
+            "&& cd /mnt && exec \"$@\"")
+    wrapper = ["unshare", "-m", "--propagation", "private", "sh", "-c", hide, str(read_only_tree), sys.executable]
+    env = {**{k: v for k, v in os.environ.items() if k not in ("NUMBA_CACHE_DIR", "XDG_CACHE_HOME")},
+           "PYTHONPATH": "/mnt", "HOME": "/mnt", "TMPDIR": "/mnt"}
+    result = subprocess.run([*wrapper, "-m", "solver.cli", "critical-speed", "--json"], cwd=read_only_tree,
+                            env=env, capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr
+    assert '"linear_critical_speed_kmh": 215.2' in result.stdout
+    notices = [line for line in result.stderr.splitlines() if line.strip()]
+    assert len(notices) == 1 and "compiling in memory" in notices[0] and "NUMBA_CACHE_DIR" in notices[0]

@@ -1,0 +1,266 @@
+"""``railsim simulate`` and ``comfort`` on runs that must be refused, interrupted or reported
+honestly: results whose error is not established, unbounded runs, Ctrl-C, failures of the
+nonlinear model, outputs that cannot all be written, nonsense comfort options."""
+
+import os
+import random
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from solver.errors import RailsimOutputError
+from solver.reference import simulate_reference
+from solver.simulate import SimulationOptions
+from solver.track import FlatTrack
+
+ROOT = Path(__file__).resolve().parents[1]
+STIFF = ("--set", "k_oy=1e9", "--set", "k_fl=1e9", "--initial", "y_1=0.012")
+
+
+def files(folder):
+    return sorted(p.name for p in folder.iterdir())
+
+
+# --------------------------------------------------------------------------------------------
+# rk4 says how many steps it took
+# --------------------------------------------------------------------------------------------
+
+def test_rk4_summary_names_its_substeps(run_cli):
+    """20 km/h: the fastest creep mode is -18046 1/s (``eig``), RK4's real-axis limit 2.785 / 18046
+    = 0.154 ms, half of it 0.077 ms: ceil(5 ms / 0.077 ms) = 65 steps per 200 Hz sample."""
+    result = run_cli("simulate", "--speed", 20, "--duration", 0.5, "--initial", "y_1=0.005", "--method", "rk4")
+    assert result.exit_code == 0, result.stderr
+    assert "rk4: 65 steps of 7.69e-05 s per sample (raised" in result.stdout
+
+
+# --------------------------------------------------------------------------------------------
+# Stiff flange contact: a result that the tolerances do not establish is refused
+# --------------------------------------------------------------------------------------------
+
+def test_chaotic_stiff_contact_is_not_reported_at_default_tolerances(run_cli, tmp_path):
+    """k_oy = k_fl = 1e9 N/m, 12 mm start, 1 s at 200 km/h: the flange impacts amplify a 1e-12 m
+    change of the start to 8e-6 m by the end, so rtol 1e-6 cannot give the end state (it gave
+    1.13 mm against the converged -0.65 mm, with exit 0). Refused with exit 3 and no file."""
+    out = tmp_path / "run.csv"
+    result = run_cli("simulate", "--speed", 200, "--duration", 1, *STIFF, "--out", out)
+    assert result.exit_code == 3, result.stdout
+    assert "not established" in result.stderr and "--rtol" in result.stderr
+    assert files(tmp_path) == []
+
+
+def test_stiff_contact_at_tight_tolerances_agrees_with_lsoda(run_cli, tmp_path, table1):
+    """The same run at rtol 1e-11 passes its error check and ends within 0.02 mm of LSODA at
+    rtol 1e-10 (another method, on the same generated rhs). 0.02 mm: twice the 0.01 mm that a
+    1e-12 m change of the start makes at the end, the problem's own conditioning."""
+    from solver.parameters import load_parameter_set
+
+    out = tmp_path / "run.npz"
+    result = run_cli("simulate", "--speed", 200, "--duration", 1, *STIFF, "--rtol", 1e-11, "--atol", 1e-14,
+                     "--out", out)
+    assert result.exit_code == 0, result.stderr
+    assert "error estimate: at most" in result.stdout
+    with np.load(out) as data:
+        end = float(data["y_1"][-1])
+    params = load_parameter_set(None, {"k_oy": 1e9, "k_fl": 1e9})
+    options = SimulationOptions(speed=200 / 3.6, duration=1.0, initial={"y_1": 0.012})
+    reference = simulate_reference(params, options, FlatTrack(), method="LSODA", rtol=1e-10, atol=1e-13)
+    assert abs(end - reference.y[9][-1]) < 2e-5
+
+
+# --------------------------------------------------------------------------------------------
+# Unbounded runs are refused up front
+# --------------------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("duration", ["1e6", "1e300"])
+def test_run_too_big_for_memory_is_refused(run_cli, monkeypatch, duration):
+    """With 8 GB available a run may hold 4 GB. 1e6 s at 200 Hz is 2e8 samples of
+    (1 + 34 + 34 + 6) x 8 = 600 B, held three times at the peak (its chunks, the result and the
+    error check's companion): 2e8 x 1800 B = 360 GB. Refused at once with the size and the fix."""
+    import solver.simulate
+
+    monkeypatch.setattr(solver.simulate, "available_memory", lambda: 8e9)
+    start = time.perf_counter()
+    result = run_cli("simulate", "--speed", 200, "--duration", duration)
+    assert result.exit_code == 2
+    assert "lower the sample rate or the duration" in result.stderr and "8 GB available" in result.stderr
+    if duration == "1e6":
+        assert "2e+08 output samples, about 360 GB" in result.stderr
+    assert time.perf_counter() - start < 5  # refused, not run
+    assert len(result.stderr.strip().splitlines()) == 1
+
+
+def test_run_that_fits_is_not_refused(run_cli, monkeypatch):
+    """1 s at 200 Hz is 201 samples, 0.4 MB: runs with 8 GB available."""
+    import solver.simulate
+
+    monkeypatch.setattr(solver.simulate, "available_memory", lambda: 8e9)
+    assert run_cli("simulate", "--speed", 200, "--duration", 1).exit_code == 0
+
+
+def test_memory_estimate_counts_every_result_held():
+    """The library's estimate: (copies + 1) x 600 B per sample."""
+    from solver.simulate import SAMPLE_BYTES, result_bytes_per_sample
+
+    assert SAMPLE_BYTES == 600
+    assert result_bytes_per_sample(1) == 1200 and result_bytes_per_sample(3) == 2400
+
+
+def test_comfort_too_big_for_memory_is_refused(run_cli, monkeypatch):
+    """comfort holds every law's result: 1e6 s at 500 Hz with 2 laws is far beyond 8 GB."""
+    import solver.simulate
+
+    monkeypatch.setattr(solver.simulate, "available_memory", lambda: 8e9)
+    result = run_cli("comfort", "--duration", "1e6", "--damper", "passive,skyhook")
+    assert result.exit_code == 2
+    assert "5e+08 output samples" in result.stderr and "2 damper law(s)" in result.stderr
+
+
+# --------------------------------------------------------------------------------------------
+# Ctrl-C
+# --------------------------------------------------------------------------------------------
+
+RUN_UNTIL_READY = (
+    "import sys\n"
+    "from solver.cli import main\n"
+    "print('ready', flush=True)\n"
+    "sys.exit(main(sys.argv[1:]))\n"
+)
+
+
+def test_ctrl_c_always_ends_with_aborted():
+    """SIGINT at random moments of a long run (numba cache loading, the stability checks, the
+    integration, the error check): every time "Aborted!" and exit 1, never a SystemError or a
+    traceback. The run (3000 s hunting at 300 km/h) lasts far longer than the latest signal."""
+    rng = random.Random(20261215)
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    for delay in [rng.uniform(0.0, 2.0) for _ in range(4)]:
+        process = subprocess.Popen(
+            [sys.executable, "-c", RUN_UNTIL_READY, "simulate", "--speed", "300", "--duration", "3000",
+             "--sample-rate", "20", "--initial", "y_1=0.005"],
+            cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        try:
+            assert process.stdout.readline().strip() == "ready"
+            time.sleep(delay)
+            process.send_signal(signal.SIGINT)
+            stdout, stderr = process.communicate(timeout=60)
+        finally:
+            process.kill()
+        assert process.returncode == 1, (delay, stdout, stderr)
+        assert "Aborted!" in stderr, (delay, stderr)
+        assert "Traceback" not in stderr and "SystemError" not in stderr, (delay, stderr)
+
+
+# --------------------------------------------------------------------------------------------
+# What a failure of the nonlinear model says
+# --------------------------------------------------------------------------------------------
+
+def test_nonlinear_failure_does_not_blame_the_linear_model(run_cli):
+    """An 80 mm lateral kink over 3 m at 200 km/h with a soft flange (k_fl = 1e5 N/m): the
+    wheelsets cannot follow and leave the 50 mm range. The message speaks of derailment and the
+    model's range, not of the linear model's growth above the critical speed."""
+    result = run_cli("simulate", "--speed", 200, "--duration", 1, "--track", "bump", "--height", 0.08,
+                     "--length", 3, "--set", "k_fl=1e5")
+    assert result.exit_code == 3
+    assert "left the physical range" in result.stderr and "derails or climbs the flange" in result.stderr
+    assert "linear model grows" not in result.stderr
+
+
+def test_linear_failure_still_explains_the_growth(run_cli):
+    result = run_cli("simulate", "--speed", 300, "--duration", 10, "--linear", "--initial", "y_1=0.005")
+    assert result.exit_code == 3
+    assert "Above the critical speed the linear model grows without bound" in result.stderr
+
+
+# --------------------------------------------------------------------------------------------
+# Outputs: all or none
+# --------------------------------------------------------------------------------------------
+
+def test_a_failing_figure_leaves_no_result_file(run_cli, tmp_path, monkeypatch):
+    """The disk fills while the figure is written, after the CSV: exit 2, one message, and neither
+    the CSV nor any temporary file is left (they are moved into place only when all are written)."""
+    import solver.plots
+
+    def full_disk(fig, path):
+        Path(path).write_bytes(b"\x89PNG partial")
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(solver.plots, "save_figure", full_disk)
+    out, plot = tmp_path / "r.csv", tmp_path / "p.png"
+    result = run_cli("simulate", "--speed", 150, "--duration", 1, "--out", out, "--plot", plot)
+    assert result.exit_code == 2
+    assert "No space left on device" in result.stderr and "none of the outputs was written" in result.stderr
+    assert f"'{plot}'" in result.stderr  # the target's name, not a temporary one
+    assert files(tmp_path) == []
+
+
+def test_write_together_writes_all(tmp_path):
+    from solver.results import write_together
+
+    jobs = [(tmp_path / "a.csv", lambda p: Path(p).write_text("a")),
+            (tmp_path / "b.png", lambda p: Path(p).write_text("b"))]
+    assert write_together(jobs) == [tmp_path / "a.csv", tmp_path / "b.png"]
+    assert files(tmp_path) == ["a.csv", "b.png"] and (tmp_path / "b.png").read_text() == "b"
+
+    def fails(path):
+        raise RailsimOutputError(f"cannot write '{path}' (disk full); nothing was written")
+
+    with pytest.raises(RailsimOutputError, match="none of the outputs"):
+        write_together([(tmp_path / "c.csv", lambda p: Path(p).write_text("c")), (tmp_path / "d.png", fails)])
+    assert files(tmp_path) == ["a.csv", "b.png"]
+
+
+def test_unwritable_plot_folder_is_refused_before_the_run(run_cli, tmp_path):
+    """A figure folder that is a file: refused before any computation, and --out not written."""
+    blocker = tmp_path / "blocker"
+    blocker.write_text("")
+    out = tmp_path / "r.csv"
+    result = run_cli("simulate", "--speed", 150, "--duration", 1, "--out", out, "--plot", blocker / "p.png")
+    assert result.exit_code == 2 and not out.exists()
+
+
+def test_two_outputs_of_one_name_are_refused(run_cli, tmp_path):
+    """--plot and --compare-plot naming one file: the second figure would replace the first."""
+    figure = tmp_path / "f.png"
+    result = run_cli("simulate", "--speed", 150, "--duration", 1, "--plot", figure, "--compare-speeds", 100,
+                     "--compare-plot", tmp_path / "." / "f.png")
+    assert result.exit_code == 2 and "both name" in result.stderr
+    assert files(tmp_path) == []
+
+
+# --------------------------------------------------------------------------------------------
+# comfort: nonsense options
+# --------------------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("settle", ["-1", "nan", "inf"])
+def test_comfort_refuses_a_bad_settling_time(run_cli, settle):
+    result = run_cli("comfort", "--duration", 8, "--settle", settle)
+    assert result.exit_code == 2
+    assert f"--settle {settle}" in result.stderr and "finite number >= 0" in result.stderr
+
+
+def test_comfort_refuses_a_run_past_its_random_track(run_cli):
+    """30 s at 180 km/h covers 1500 m: a 1000 m random track would end 500 m before the run does."""
+    result = run_cli("comfort", "--track", "psd", "--spectrum", "erri-low", "--track-length", 1000)
+    assert result.exit_code == 2
+    assert "covers 0 to 1000 m" in result.stderr and "1500 m" in result.stderr
+
+
+def test_comfort_reports_how_much_its_figures_move_with_the_tolerances(run_cli):
+    """Each law is run again at 10 x tighter tolerances. The passive damper's motion is smooth:
+    its figures move by far less than 0.1 % (the error follows rtol = 1e-6). The verdicts are the
+    same in both runs, or the command would refuse (exit 3)."""
+    import json
+
+    result = run_cli("comfort", "--duration", 8, "--track", "psd", "--spectrum", "erri-low", "--seed", 1,
+                     "--track-length", 600, "--json")
+    assert result.exit_code == 0, result.stderr
+    check = json.loads(result.stdout)["tolerance_check"]
+    assert check["companion"] == "rtol 1e-07, atol 1e-10"
+    assert set(check["relative_change"]) == {"peak_lateral_acc", "rms_lateral_acc", "wd_rms_p95", "sperling_wz",
+                                             "bogie_sliding_rms"}
+    assert max(check["relative_change"].values()) < 1e-3
