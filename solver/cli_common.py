@@ -20,13 +20,27 @@ class InputProblem(click.ClickException):
 
 
 class RailsimGroup(click.Group):
-    """Turns the project's input errors into ``InputProblem``."""
+    """Turns the project's input errors into ``InputProblem``, and Ctrl-C anywhere into click's Abort."""
 
     def invoke(self, ctx):
         try:
             return super().invoke(ctx)
         except RailsimInputError as exc:
             raise InputProblem(str(exc)) from None
+        except SystemError as exc:
+            # Ctrl-C while a numba kernel runs surfaces as "CPUDispatcher(...) returned a result with
+            # an exception set", caused (through a chain of such) by the KeyboardInterrupt.
+            if _caused_by_interrupt(exc):
+                raise click.Abort() from None
+            raise
+
+
+def _caused_by_interrupt(exc, depth=100):
+    while exc is not None and depth > 0:
+        if isinstance(exc, KeyboardInterrupt):
+            return True
+        exc, depth = exc.__cause__ or exc.__context__, depth - 1
+    return False
 
 
 def parameter_options(command):

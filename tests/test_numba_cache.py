@@ -77,15 +77,16 @@ def test_nothing_writable_compiles_in_memory(read_only_tree):
     """No writable folder at all (the temporary folders too, in a private mount namespace)."""
     if shutil.which("unshare") is None:
         pytest.skip("needs unshare")
-    # The tree is seen at /mnt, since the read-only /tmp put over the real one hides tmp_path.
-    hide = ("mount --bind \"$0\" /mnt && mount -t tmpfs -o ro tmpfs /tmp && mount -t tmpfs -o ro tmpfs /var/tmp "
-            "&& cd /mnt && exec \"$@\"")
-    wrapper = ["unshare", "-m", "--propagation", "private", "sh", "-c", hide, str(read_only_tree), sys.executable]
+    # /tmp and /var/tmp made read-only in place (their contents, the tree and maybe the venv, stay visible).
+    hide = ("for d in /tmp /var/tmp; do mount --rbind $d $d && mount -o remount,bind,ro $d || exit 99; done; "
+            "exec \"$@\"")
+    wrapper = ["unshare", "-m", "--propagation", "private", "sh", "-c", hide, "sh", sys.executable]
     env = {**{k: v for k, v in os.environ.items() if k not in ("NUMBA_CACHE_DIR", "XDG_CACHE_HOME")},
-           "PYTHONPATH": "/mnt", "HOME": "/mnt", "TMPDIR": "/mnt"}
+           "PYTHONPATH": str(read_only_tree), "HOME": str(read_only_tree), "TMPDIR": str(read_only_tree)}
     result = subprocess.run([*wrapper, "-m", "solver.cli", "critical-speed", "--json"], cwd=read_only_tree,
                             env=env, capture_output=True, text=True, timeout=300)
     assert result.returncode == 0, result.stderr
     assert '"linear_critical_speed_kmh": 215.2' in result.stdout
     notices = [line for line in result.stderr.splitlines() if line.strip()]
     assert len(notices) == 1 and "compiling in memory" in notices[0] and "NUMBA_CACHE_DIR" in notices[0]
+    assert f"{read_only_tree}/solver/__pycache__" in notices[0]  # the copy ran, not the checkout

@@ -155,6 +155,25 @@ def test_ctrl_c_always_ends_with_aborted():
         assert "Traceback" not in stderr and "SystemError" not in stderr, (delay, stderr)
 
 
+def test_ctrl_c_during_path_following_ends_with_aborted():
+    """The same for the nonlinear critical speed, whose shooting flow runs in numba outside the
+    time integrator's chunks."""
+    rng = random.Random(20261216)
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    for delay in [rng.uniform(0.3, 1.5) for _ in range(3)]:
+        process = subprocess.Popen([sys.executable, "-c", RUN_UNTIL_READY, "critical-speed", "--nonlinear"],
+                                   cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        try:
+            assert process.stdout.readline().strip() == "ready"
+            time.sleep(delay)
+            process.send_signal(signal.SIGINT)
+            stdout, stderr = process.communicate(timeout=60)
+        finally:
+            process.kill()
+        assert process.returncode == 1, (delay, stdout, stderr)
+        assert "Aborted!" in stderr and "Traceback" not in stderr, (delay, stderr)
+
+
 # --------------------------------------------------------------------------------------------
 # What a failure of the nonlinear model says
 # --------------------------------------------------------------------------------------------
