@@ -122,7 +122,7 @@ def nonlinear_critical_speed(params, method="path", vmin=None, vmax=None, smooth
         diagram = hopf_diagram(params, vmin, vmax, smoothing, PATH_POINTS, stop_at_fold=True,
                                progress=lambda label, o: say(f"{label}: {o.speed * KMH:.3f} km/h, "
                                                              f"{o.amplitude * 1e3:.2f} mm"),
-                               cycle_points=CYCLE_POINTS)
+                               cycle_points=CYCLE_POINTS, follow_seed=False)
         speed, confirmation = established_speed(params, diagram, say)
         summary = diagram.to_dict()
         details = {key: summary[key] for key in ("hopf_speeds_kmh", "flange_smoothing_m", "folds", "branches")}
@@ -167,7 +167,10 @@ def nonlinear_critical_speed(params, method="path", vmin=None, vmax=None, smooth
 def established_speed(params, diagram, say):
     """The path's nonlinear critical speed, confirmed in the time domain.
 
-    The lowest stable cycle is at a fold of a branch or, where a branch
+    The branch through the cycle a simulation settles on at the top
+    (``diagram.hunting``) is followed only when needed: when the Hopf
+    branches hold no stable cycle, or a cycle still hunts below their
+    answer. The lowest stable cycle is at a fold of a branch or, where a branch
     stopped or turned without locating one, at its lowest stable orbit. A run
     from the stable cycle there must hunt CONFIRM_MARGIN above it, and die
     out CONFIRM_MARGIN below it (so a fold lies within CONFIRM_MARGIN below
@@ -201,6 +204,11 @@ def established_speed(params, diagram, say):
     """
     smoothed = path_parameters(params, diagram.smoothing)
     options = ContinuationOptions(speed_range=diagram.speed_range, max_points=CYCLE_POINTS, stop_at_fold=True)
+    seeded = any(item.label == "cycle" for item in diagram.branches)
+    if diagram.nonlinear_critical_speed is None and diagram.hunting is not None and not seeded:
+        say(f"no stable cycle on the Hopf branches: following the cycle hunting at "
+            f"{diagram.hunting.speed * KMH:.2f} km/h")
+        diagram.branches.append(cycle_branch(smoothed, diagram.hunting, options, "cycle"))
     for round_ in range(CONFIRM_ROUNDS + 1):
         item, orbit, start, at_fold = _lowest_stable(diagram)
         speed = orbit.speed
@@ -217,13 +225,26 @@ def established_speed(params, diagram, say):
             return speed, confirmation
         if round_ == CONFIRM_ROUNDS:
             break
-        say(f"a cycle still hunts at {lower.speed * KMH:.2f} km/h: following it")
-        item = cycle_branch(smoothed, lower, options, f"cycle {round_ + 2}")
-        diagram.branches.append(item)
-        lowest = item.branch.lowest_stable_speed()
-        if lowest is None or lowest >= speed:
+        found = []
+        if not seeded and diagram.hunting is not None:  # the simulated cycle's branch, first
+            seeded = True
+            say(f"a cycle still hunts at {lower.speed * KMH:.2f} km/h: following the cycle hunting at "
+                f"{diagram.hunting.speed * KMH:.2f} km/h")
+            found.append(cycle_branch(smoothed, diagram.hunting, options, "cycle"))
+        if not found or not _holds_below(found[-1], speed):
+            say(f"a cycle still hunts at {lower.speed * KMH:.2f} km/h: following it")
+            found.append(cycle_branch(smoothed, lower, options, f"cycle {round_ + 2}"))
+        diagram.branches.extend(found)
+        item = found[-1]
+        if not _holds_below(item, speed):
             break
     return _complete_by_brute_force(params, lower, speed, item, confirmation, say)
+
+
+def _holds_below(item, speed):
+    """True if the branch ``item`` has a stable cycle below ``speed`` [m/s]."""
+    lowest = item.branch.lowest_stable_speed()
+    return lowest is not None and lowest < speed
 
 
 def _complete_by_brute_force(params, lower, speed, item, confirmation, say):

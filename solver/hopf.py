@@ -326,7 +326,7 @@ def path_parameters(params, smoothing):
 
 
 def hopf_diagram(params, vmin=None, vmax=None, smoothing=1e-4, max_points=150, seed=True,
-                 stop_at_fold=False, progress=None, cycle_points=None):
+                 stop_at_fold=False, progress=None, cycle_points=None, follow_seed=True):
     """Follow the limit cycles from every Hopf point in [vmin, vmax], and through the hunting cycle.
 
     Parameters
@@ -351,6 +351,10 @@ def hopf_diagram(params, vmin=None, vmax=None, smoothing=1e-4, max_points=150, s
     cycle_points : int, optional
         Orbits at most on the branch through the simulated cycle (default
         ``max_points``): that branch may run far before its fold.
+    follow_seed : bool
+        With ``seed``, follow the simulated cycle's branch; False settles the
+        run (``diagram.hunting``) and leaves following its branch to the
+        caller, who may not need it (``critical.established_speed``).
 
     Returns
     -------
@@ -388,7 +392,7 @@ def hopf_diagram(params, vmin=None, vmax=None, smoothing=1e-4, max_points=150, s
         diagram.branches.append(DiagramBranch(label, speed, branch))
     if seed:
         diagram.hunting = settled_hunting(params, diagram.hunting_start)
-        if diagram.hunting is not None:
+        if diagram.hunting is not None and follow_seed:
             cycle_options = replace(options, max_points=cycle_points or max_points)
             diagram.branches.append(cycle_branch(params, diagram.hunting, cycle_options, "cycle",
                                                  _labelled(progress, "cycle"), not stop_at_fold))

@@ -80,13 +80,14 @@ def test_branch_stopped_on_its_budget_is_not_an_answer(with_k_oy, brute_speed):
 
 def test_simulated_cycle_below_the_path_fold_is_followed(with_k_oy, brute_speed):
     """Without the seeded branch, the Hopf branch's fold (191.7 km/h at 5 MN/m) is refuted by the
-    simulated cycle, which still hunts 1 km/h below it; its branch, followed from there, gives the fold."""
+    simulated cycle, which still hunts 1 km/h below it; its branch (followed from the top of the
+    range, or from where it still hunts) gives the fold."""
     params = with_k_oy(5e6)
     diagram = hopf_diagram(params, stop_at_fold=True, max_points=60, seed=False)
     hopf_fold = diagram.nonlinear_critical_speed
     diagram.hunting = settled_hunting(params.with_values(flange_smoothing=1e-4), diagram.hunting_start)
     speed, check = established_speed(params, diagram, lambda text: None)
-    assert check["fold_branch"] == "cycle 2"
+    assert check["fold_branch"] in ("cycle", "cycle 2")
     assert speed < hopf_fold - 1 / KMH
     # Brute force from the simulated cycle: measured 189.25 km/h (1 km/h steps), 189.24 (5 km/h).
     assert abs(speed - brute_speed(5e6)) < AGREEMENT
