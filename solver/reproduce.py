@@ -193,7 +193,7 @@ def study_sweeps(ps, folder, quick):
     from .sweep import make_runner
 
     out = Outcome("Suspension parameters and the critical speeds (Figs. 10-13)")
-    with make_runner() as runner:
+    with make_runner(base=ps) as runner:
         for name, spec, logs, what, figure, paper in SWEEPS:
             rows = _sweep(ps, folder, name, spec.format(n=4 if quick else 9), logs, ("linear", "nonlinear"), runner)
             linear = [r["results"].get("linear_critical_speed_kmh") for r in rows]
@@ -224,7 +224,7 @@ def study_comfort(ps, folder, quick):
     from .track import make_track
 
     out = Outcome("Carbody comfort and the semi-active damper (Figs. 14-15)")
-    with make_runner() as runner:
+    with make_runner(base=ps) as runner:
         rows = _sweep(ps, folder, "fig14_rho_cy", f"rho_cy=5e3:6e4:{4 if quick else 12}", (), ("comfort",), runner)
     peaks = [r["results"].get("comfort_peak_lateral_acc_ms2") for r in rows]
     out.figures.append(("fig14_rho_cy.png", f"Fig. 14: the carbody's lateral acceleration at 50 m/s against the "

@@ -132,17 +132,13 @@ RUN_UNTIL_READY = (
 )
 
 
-def test_ctrl_c_always_ends_with_aborted():
-    """SIGINT at random moments of a long run (numba cache loading, the stability checks, the
-    integration, the error check): every time "Aborted!" and exit 1, never a SystemError or a
-    traceback. The run (3000 s hunting at 300 km/h) lasts far longer than the latest signal."""
-    rng = random.Random(20261215)
+def _interrupt_at(delays, *args):
+    """Run ``railsim ARGS`` and send it SIGINT ``delay`` s after start-up, once per delay: each run
+    ends with "Aborted!" and exit 1, never a SystemError or a traceback."""
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    for delay in [rng.uniform(0.0, 2.0) for _ in range(4)]:
-        process = subprocess.Popen(
-            [sys.executable, "-c", RUN_UNTIL_READY, "simulate", "--speed", "300", "--duration", "3000",
-             "--sample-rate", "20", "--initial", "y_1=0.005"],
-            cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    for delay in delays:
+        process = subprocess.Popen([sys.executable, "-c", RUN_UNTIL_READY, *args], cwd=ROOT, env=env,
+                                   stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         try:
             assert process.stdout.readline().strip() == "ready"
             time.sleep(delay)
@@ -155,23 +151,20 @@ def test_ctrl_c_always_ends_with_aborted():
         assert "Traceback" not in stderr and "SystemError" not in stderr, (delay, stderr)
 
 
+def test_ctrl_c_always_ends_with_aborted():
+    """SIGINT at random moments of a long run (numba cache loading, the stability checks, the
+    integration, the error check). The run (3000 s hunting at 300 km/h) lasts far longer than the
+    latest signal."""
+    rng = random.Random(20261215)
+    _interrupt_at([rng.uniform(0.0, 2.0) for _ in range(4)], "simulate", "--speed", "300", "--duration", "3000",
+                  "--sample-rate", "20", "--initial", "y_1=0.005")
+
+
 def test_ctrl_c_during_path_following_ends_with_aborted():
     """The same for the nonlinear critical speed, whose shooting flow runs in numba outside the
-    time integrator's chunks."""
+    time integrator's chunks (a signal there surfaces as a chain of SystemErrors)."""
     rng = random.Random(20261216)
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    for delay in [rng.uniform(0.3, 1.5) for _ in range(3)]:
-        process = subprocess.Popen([sys.executable, "-c", RUN_UNTIL_READY, "critical-speed", "--nonlinear"],
-                                   cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        try:
-            assert process.stdout.readline().strip() == "ready"
-            time.sleep(delay)
-            process.send_signal(signal.SIGINT)
-            stdout, stderr = process.communicate(timeout=60)
-        finally:
-            process.kill()
-        assert process.returncode == 1, (delay, stdout, stderr)
-        assert "Aborted!" in stderr and "Traceback" not in stderr, (delay, stderr)
+    _interrupt_at([rng.uniform(0.3, 1.5) for _ in range(3)], "critical-speed", "--nonlinear")
 
 
 # --------------------------------------------------------------------------------------------
