@@ -4,12 +4,14 @@ Both tests run a copy of the packages in a fresh interpreter, so that the
 checkout's own cache is not touched.
 """
 
+import json
 import os
 import shutil
 import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -90,3 +92,47 @@ def test_nothing_writable_compiles_in_memory(read_only_tree):
     notices = [line for line in result.stderr.splitlines() if line.strip()]
     assert len(notices) == 1 and "compiling in memory" in notices[0] and "NUMBA_CACHE_DIR" in notices[0]
     assert f"{read_only_tree}/solver/__pycache__" in notices[0]  # the copy ran, not the checkout
+
+
+PROBE = """
+import json
+import numpy as np
+from solver.parameters import load_parameter_set
+from solver.shooting import flow
+from solver.simulate import SimulationOptions, simulate
+
+ps = load_parameter_set(overrides=json.loads({overrides!r}))
+options = SimulationOptions(speed=50.0, duration=0.5, initial={{"y_1": 0.005}})
+run = simulate(ps, options)
+status, x_end = flow(options.initial_state(), 0.5, 50.0, ps.vector(), 1e-8, 1e-11, True, 0.05, 100000)[:2]
+print(json.dumps({{"simulate": run.q[-1].tolist(), "flow": x_end.tolist(), "status": int(status)}}))
+"""
+SPRINGS = ("k_cx", "k_cy", "k_cz", "k_ox", "k_oy", "k_oz")
+
+
+def _probe(folder, overrides=None):
+    """simulate's and the shooting flow's end states for the packages in ``folder``, in a fresh process."""
+    done = _python(["-c", PROBE.format(overrides=json.dumps(overrides or {}))], folder)
+    assert done.returncode == 0, done.stderr
+    return json.loads(done.stdout)
+
+
+def test_a_model_edit_reaches_every_compiled_kernel(tmp_path, table1):
+    """Every suspension spring doubled in a copy of model/, regenerated, run with warm caches: the
+    time loop and the shooting flow (which inline the generated rhs from another module) compute
+    the new model, that is the old model with every spring stiffness doubled as a parameter."""
+    _copy_packages(tmp_path)
+    shutil.copytree(ROOT / "codegen", tmp_path / "codegen", ignore=shutil.ignore_patterns("__pycache__"))
+    before = _probe(tmp_path)  # warms the caches on the paper's model
+    suspension = tmp_path / "model" / "suspension.py"
+    text = suspension.read_text()
+    assert "return k * deflection**2," in text
+    suspension.write_text(text.replace("return k * deflection**2,", "return 2 * k * deflection**2,"))
+    regenerated = _python(["-m", "codegen"], tmp_path)
+    assert regenerated.returncode == 0, regenerated.stderr
+    after = _probe(tmp_path)
+    doubled = _probe(ROOT, {k: 2 * table1[k] for k in SPRINGS})  # the checkout, with its own cache
+    for kernel in ("simulate", "flow"):
+        assert not np.allclose(before[kernel], doubled[kernel], rtol=1e-3, atol=1e-9)  # the edit matters
+        # The same model two ways: only round-off and the step choices it may shift differ.
+        np.testing.assert_allclose(after[kernel], doubled[kernel], rtol=1e-5, atol=1e-10)
