@@ -11,7 +11,8 @@ BASE is the first writable of ``$NUMBA_CACHE_DIR/railsim``, the package's
 own ``__pycache__``, ``$XDG_CACHE_HOME`` (or ``~/.cache``)``/railsim`` and
 the temporary folder. When none is writable (a read-only install and home,
 as in containers and on HPC nodes) the kernels compile in memory in every
-process, after a one-line notice on stderr.
+process, after a one-line notice on stderr. The folders of older sources are
+removed once unused for a week.
 
 `configure` runs on the import of ``solver`` and ``generated``, before any
 kernel is defined.
@@ -20,8 +21,10 @@ kernel is defined.
 import hashlib
 import os
 import re
+import shutil
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 import numba
@@ -33,6 +36,7 @@ _state = {"folder": None, "configured": False}
 
 
 KERNEL = re.compile(rb"^\s*@numba\.n?jit\b", re.MULTILINE)  # a line that defines a kernel
+DIGEST = re.compile(r"[0-9a-f]{16}")
 
 
 def source_digest(packages=PACKAGES):
@@ -104,6 +108,18 @@ def _enable_caching_unless_ours(self):
         _enable_caching(self)
 
 
+def _prune(base, keep, unused_for=7 * 86400.0):
+    """Remove the folders of other digests (older sources) not used for ``unused_for`` seconds."""
+    now = time.time()
+    for folder in base.iterdir():
+        if folder.name != keep and DIGEST.fullmatch(folder.name):
+            try:
+                if now - folder.stat().st_mtime > unused_for:
+                    shutil.rmtree(folder, ignore_errors=True)
+            except OSError:
+                pass
+
+
 def configure():
     """Choose the cache folder once per process (see the module's docstring).
 
@@ -120,7 +136,9 @@ def configure():
     for base in tried:
         if _writable(base / digest):
             _state["folder"] = base / digest
+            os.utime(base / digest)  # in use: not to be pruned
             caching.CacheImpl._locator_classes.insert(0, _RailsimLocator)
+            _prune(base, keep=digest)
             return _state["folder"]
     dispatcher.Dispatcher.enable_caching = _enable_caching_unless_ours
     print(f"railsim: notice: no writable folder for the compiled-code cache (tried {', '.join(map(str, tried))}); "

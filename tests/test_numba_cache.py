@@ -136,3 +136,18 @@ def test_a_model_edit_reaches_every_compiled_kernel(tmp_path, table1):
         assert not np.allclose(before[kernel], doubled[kernel], rtol=1e-3, atol=1e-9)  # the edit matters
         # The same model two ways: only round-off and the step choices it may shift differ.
         np.testing.assert_allclose(after[kernel], doubled[kernel], rtol=1e-5, atol=1e-10)
+
+
+def test_folders_of_older_sources_are_pruned_after_a_week(tmp_path):
+    from solver.numba_cache import _prune
+
+    old, recent, current, other = (tmp_path / n for n in ("0123456789abcdef", "fedcba9876543210",
+                                                          "00000000000000aa", "notes"))
+    for folder in (old, recent, current, other):
+        folder.mkdir()
+    week_ago = os.stat(old).st_mtime - 8 * 86400
+    os.utime(old, (week_ago, week_ago))
+    os.utime(current, (week_ago, week_ago))  # old, but the one in use
+    os.utime(other, (week_ago, week_ago))  # not a cache folder
+    _prune(tmp_path, keep=current.name)
+    assert not old.exists() and recent.exists() and current.exists() and other.exists()
