@@ -193,11 +193,10 @@ def simulate(speed, final_speed, duration, track, linear, method, rtol, atol, sa
     """Integrate the nonlinear (or linear) model over a track."""
     from dataclasses import replace
 
-    from .output import check_output_path
+    from .output import check_output_path, write_together
     from .plots import response_figure, save_figure, wheelset_figure
-    from .results import EXPORT_BYTES_PER_SAMPLE, PLOT_BYTES_PER_SAMPLE, SUFFIXES, write_together
-    from .simulate import (SimulationOptions, check_error, check_memory, check_runnable, failure_advice,
-                           result_bytes_per_sample)
+    from .results import EXPORT_BYTES_PER_SAMPLE, PLOT_BYTES_PER_SAMPLE, SUFFIXES
+    from .simulate import SimulationOptions, check_memory, check_runnable, failure_advice, result_bytes_per_sample
     from .simulate import simulate as run
     if out_file:
         check_output_path(out_file, SUFFIXES)
@@ -248,9 +247,9 @@ def simulate(speed, final_speed, duration, track, linear, method, rtol, atol, sa
     if not result.success:
         raise SimulationFailed(f"{result.message} ({model} model at {speed:g} km/h); no output written. "
                                f"{failure_advice(result)}")
-    result = _established(result, ps, options, track, error_check, check_error, f"{speed:g} km/h")
+    result = _established(result, ps, options, track, error_check, f"{speed:g} km/h")
     runs = [run(ps, each, track) for each in compare_options]  # a diverged one is reported, not refused
-    runs = [_established(other, ps, each, track, error_check, check_error, f"{kmh:g} km/h") if other.success
+    runs = [_established(other, ps, each, track, error_check, f"{kmh:g} km/h") if other.success
             else other for kmh, each, other in zip(compare, compare_options, runs)]
     y1 = result["y_1"]
     click.echo(f"{result.message}: {duration:g} s at {speed:g}"
@@ -290,10 +289,12 @@ def _distinct_outputs(outputs):
             seen[path] = option
 
 
-def _established(result, ps, options, track, error_check, check_error, where):
+def _established(result, ps, options, track, error_check, where):
     """A successful result with its error estimate; SimulationFailed if the estimate shows that
     the tolerances do not establish it."""
     from dataclasses import replace
+
+    from .simulate import check_error
 
     if not error_check:
         return result

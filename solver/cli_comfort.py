@@ -46,14 +46,13 @@ def run_comfort(ps, laws, speed, duration, track, floor, settle, sample_rate, pr
     too low for Sperling's band, an assessment shorter than one EN 12299 window, and runs whose
     results would not fit in memory (``export``: the accelerations CSV is written too).
     """
+    from .comfort import SPERLING_BAND
     from .ride import assess
     from .simulate import SimulationOptions, check_memory, simulate
 
     if not (math.isfinite(settle) and settle >= 0):
         raise RailsimInputError(f"--settle {settle:g} s: expected the seconds left out at the start of the "
                                 "run, a finite number >= 0")
-    from .comfort import SPERLING_BAND
-
     if not sample_rate > 2 * SPERLING_BAND[1]:
         raise RailsimInputError(f"--sample-rate {sample_rate:g} Hz: the assessment needs more than "
                                 f"{2 * SPERLING_BAND[1]:g} Hz (Sperling's Wz combines the lines up to "
@@ -212,7 +211,7 @@ def comfort(speed, duration, track, damper_text, alpha, f_max, c_min, c_max, c_s
 
         figure = comfort_figure(runs, floor, title=f"Carbody lateral acceleration at {speed:g} km/h, "
                                                     f"parameter set {ps.name}")
-        from .results import write_together
+        from .output import write_together
 
         folder.mkdir(exist_ok=True)
         text = json.dumps(document, indent=2) + "\n"

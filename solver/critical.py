@@ -21,6 +21,7 @@ from .errors import RailsimInputError
 from .hopf import LINEAR_CEILING, SEED_ABOVE_HOPF, N, cycle_branch, hopf_diagram, hopf_points, path_parameters
 from .model_info import sidecar
 from .nonlinear import RunFailed, brute_force, check_ramp_size, hunting_run, ramp, step_down
+from .simulate import check_adhesion
 from .stability import KMH, linear_critical_speed
 
 METHODS = ("path", "brute", "ramp")
@@ -112,9 +113,7 @@ def nonlinear_critical_speed(params, method="path", vmin=None, vmax=None, smooth
     """
     if method not in METHODS:
         raise RailsimInputError(f"method '{method}': expected one of {', '.join(METHODS)}")
-    if params["mu"] * params["Q"] <= 0:
-        raise RailsimInputError(f"mu = {params['mu']:g}, Q = {params['Q']:g} N: the nonlinear model needs mu > 0 "
-                                "and Q > 0 (its adhesion limit mu Q)")
+    check_adhesion(params)
     began = time.perf_counter()
     linear = linear_critical_speed(params, vmax=max(LINEAR_CEILING, vmax or 0.0))
     say = progress or (lambda text: None)

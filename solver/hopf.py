@@ -21,7 +21,7 @@ from .linear import check_speed, state_matrix
 from .model_info import coordinates, sidecar
 from .nonlinear import HuntingNotFound, HuntingRun, end_state, settle
 from .shooting import WHEELSET_Y, flow
-from .simulate import SimulationOptions, simulate
+from .simulate import SimulationOptions, check_adhesion, simulate
 from .stability import KMH, linear_critical_speed
 
 N = len(coordinates())
@@ -367,8 +367,7 @@ def hopf_diagram(params, vmin=None, vmax=None, smoothing=1e-4, max_points=150, s
     """
     start_time = time.perf_counter()
     params = path_parameters(params, smoothing)
-    if params["mu"] * params["Q"] <= 0:
-        raise RailsimInputError("the nonlinear model needs mu > 0 and Q > 0 (the adhesion limit mu Q)")
+    check_adhesion(params)
     p = params.vector()
     critical = linear_critical_speed(params, vmax=max(LINEAR_CEILING, vmax or 0.0))
     if not critical.found:

@@ -1,6 +1,7 @@
 """Output files written whole or not at all, with the user's umask, into folders checked first."""
 
 import os
+import secrets
 import tempfile
 from pathlib import Path
 
@@ -111,6 +112,46 @@ def atomic_write(path, write):
     finally:
         if tmp is not None and Path(tmp).exists():
             Path(tmp).unlink()
+
+
+def write_together(jobs):
+    """Write several output files so that a failure leaves none of them half-done.
+
+    Each file is first written whole under a hidden temporary name beside its target (same
+    suffix), and only when every one is written are they all moved into place.
+
+    Parameters
+    ----------
+    jobs : list of (path, write)
+        ``write(path)`` writes one file at ``path`` (``SimulationResult.save``, ``save_figure``).
+
+    Returns
+    -------
+    list of Path
+        The targets, in order.
+
+    Raises
+    ------
+    RailsimOutputError
+        If one cannot be written; no target has then been changed.
+    """
+    staged = []
+    try:
+        for path, write in jobs:
+            path = Path(path)
+            temporary = path.with_name(f".{path.stem}.{secrets.token_hex(4)}.partial{path.suffix}")
+            staged.append((temporary, path))
+            write(temporary)
+        for temporary, path in staged:
+            os.replace(temporary, path)
+    except (OSError, RailsimOutputError) as exc:
+        detail = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
+        detail = detail.replace(str(temporary), str(path))
+        raise RailsimOutputError(f"cannot write '{path}' ({detail}); none of the outputs was written") from None
+    finally:
+        for temporary, _ in staged:
+            temporary.unlink(missing_ok=True)
+    return [path for _, path in staged]
 
 
 def write_arrays(path, arrays):

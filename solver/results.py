@@ -2,14 +2,10 @@
 
 import io
 import json
-import os
-import secrets
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
-from .errors import RailsimOutputError
 from .model_info import coordinates
 from .output import atomic_write, check_output_path, write_arrays
 
@@ -128,43 +124,3 @@ class SimulationResult:
             arrays["metadata"] = np.array(meta)
             write_arrays(path, arrays)
         return path
-
-
-def write_together(jobs):
-    """Write several output files so that a failure leaves none of them half-done.
-
-    Each file is first written whole under a hidden temporary name beside its target (same
-    suffix), and only when every one is written are they all moved into place.
-
-    Parameters
-    ----------
-    jobs : list of (path, write)
-        ``write(path)`` writes one file at ``path`` (``SimulationResult.save``, ``save_figure``).
-
-    Returns
-    -------
-    list of Path
-        The targets, in order.
-
-    Raises
-    ------
-    RailsimOutputError
-        If one cannot be written; no target has then been changed.
-    """
-    staged = []
-    try:
-        for path, write in jobs:
-            path = Path(path)
-            temporary = path.with_name(f".{path.stem}.{secrets.token_hex(4)}.partial{path.suffix}")
-            staged.append((temporary, path))
-            write(temporary)
-        for temporary, path in staged:
-            os.replace(temporary, path)
-    except (OSError, RailsimOutputError) as exc:
-        detail = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
-        detail = detail.replace(str(temporary), str(path))
-        raise RailsimOutputError(f"cannot write '{path}' ({detail}); none of the outputs was written") from None
-    finally:
-        for temporary, _ in staged:
-            temporary.unlink(missing_ok=True)
-    return [path for _, path in staged]

@@ -310,11 +310,17 @@ def failure_advice(result):
             "parameters, or loosen rtol/atol")
 
 
+def check_adhesion(params, fix=""):
+    """Raise RailsimInputError unless mu Q > 0, the nonlinear model's adhesion limit; ``fix`` ends the message."""
+    if params["mu"] * params["Q"] <= 0:
+        raise RailsimInputError(f"mu = {params['mu']:g}, Q = {params['Q']:g} N: the nonlinear model needs "
+                                f"mu > 0 and Q > 0 (the adhesion limit mu Q){fix}")
+
+
 def check_runnable(params, options):
     """Raise RailsimInputError if the model cannot run with these parameters."""
-    if not options.linear and params["mu"] * params["Q"] <= 0:
-        raise RailsimInputError(f"mu = {params['mu']:g}, Q = {params['Q']:g} N: the nonlinear model needs "
-                                "mu > 0 and Q > 0 (the adhesion limit mu Q); use --linear or set both")
+    if not options.linear:
+        check_adhesion(params, "; use --linear or set both")
 
 
 def rk4_amplification(z):

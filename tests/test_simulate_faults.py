@@ -211,7 +211,7 @@ def test_a_failing_figure_leaves_no_result_file(run_cli, tmp_path, monkeypatch):
 
 
 def test_write_together_writes_all(tmp_path):
-    from solver.results import write_together
+    from solver.output import write_together
 
     jobs = [(tmp_path / "a.csv", lambda p: Path(p).write_text("a")),
             (tmp_path / "b.png", lambda p: Path(p).write_text("b"))]
