@@ -202,3 +202,5 @@ def hopf(vmin, vmax, out_dir, smoothing, brute, rates, study, max_points, params
         speed = row["nonlinear_critical_speed_kmh"]
         click.echo(f"smoothing {row['width_m'] * 1e3:g} mm: "
                    + ("no stable cycle" if speed is None else f"{speed:.3f} km/h"))
+    if confirmed is None:
+        raise NoResult(f"the diagram is written, but the nonlinear critical speed is not established: {reason}")

@@ -172,6 +172,21 @@ def test_cli_hopf_writes_diagram(run_cli, tmp_path):
     assert summary["ramps"][0]["rate"] == 0.2
 
 
+def test_cli_hopf_unconfirmed_critical_speed_exits_3(run_cli, tmp_path, monkeypatch):
+    """The diagram is written, but a critical speed the time runs do not confirm is no answer: exit 3."""
+    import solver.critical
+
+    def refuted(params, diagram, say):
+        raise solver.critical.NotFound("a run from the fold still hunts 1 km/h below it")
+
+    monkeypatch.setattr(solver.critical, "established_speed", refuted)
+    out = tmp_path / "diagram"
+    result = run_cli("hopf", "--out", out, "--no-brute", "--max-points", "25", "--vmin", "200", "--vmax", "240")
+    assert result.exit_code == 3, result.output
+    assert "not established: a run from the fold still hunts" in result.stderr
+    assert json.loads((out / "hopf.json").read_text())["nonlinear_critical_speed_kmh"] is None
+
+
 @pytest.mark.parametrize("args, message", [
     (("--vmin", "100", "--vmax", "150"), "no Hopf bifurcation between 100 and 150 km/h"),
     (("--vmin", "230", "--vmax", "220"), "expected vmax > vmin"),
