@@ -15,9 +15,9 @@ $(VENV)/.installed: pyproject.toml
 
 install: $(VENV)/.installed
 
-# Rebuild generated/ from model/ (deterministic: same input, same bytes).
+# Rebuild generated/ from railsim.model/ (deterministic: same input, same bytes).
 generate: install
-	PYTHONHASHSEED=0 $(PY) -m codegen
+	PYTHONHASHSEED=0 $(PY) -m railsim.codegen
 
 test: install
 	$(PY) -m pytest -q

@@ -1,4 +1,4 @@
-"""``python -m codegen [FOLDER]``: rebuild the generated code (``make generate``)."""
+"""``python -m railsim.codegen [FOLDER]``: rebuild the generated code (``make generate``)."""
 
 import sys
 import time

@@ -3,7 +3,7 @@
 import sympy
 from sympy.printing.pycode import PythonCodePrinter
 
-from model.functions import HYPOT_FLOOR
+from railsim.model.functions import HYPOT_FLOOR
 
 HELPERS = f'''
 @numba.njit(cache=True, inline="always")

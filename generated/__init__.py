@@ -4,6 +4,6 @@
 vector's order, units and the hashes of the sources it came from.
 """
 
-import solver.numba_cache
+import railsim.numba_cache
 
-solver.numba_cache.configure()
+railsim.numba_cache.configure()

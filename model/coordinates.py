@@ -1,4 +1,4 @@
-"""The 17 generalized coordinates in MODEL.md's order, and the bodies they belong to."""
+"""The 17 generalized coordinates in docs/model.md's order, and the bodies they belong to."""
 
 COORDINATES = (
     "y_c", "psi_c", "phi_c",
@@ -22,7 +22,7 @@ BODIES = {
 # (positive when it lengthens the secondary lateral deflection dy_j).
 INPUTS = ("eta_1", "eta_2", "eta_3", "eta_4", "F_d1", "F_d2")
 
-# Signs of MODEL.md: bogie j at x = s_j l, wheelset i at x = s_j l + s_i a.
+# Signs of docs/model.md: bogie j at x = s_j l, wheelset i at x = s_j l + s_i a.
 BOGIE_SIGN = {1: 1, 2: -1}
 WHEELSET_BOGIE = {1: 1, 2: 1, 3: 2, 4: 2}
 WHEELSET_SIGN = {1: 1, 2: -1, 3: 1, 4: -1}

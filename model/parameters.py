@@ -1,6 +1,6 @@
 """The model's parameters: names, units, kinds and defaults (plain data).
 
-Names are the symbols of ``MODEL.md`` so that a name is the same in a
+Names are the symbols of ``docs/model.md`` so that a name is the same in a
 parameter file, on the command line, in the code and in the paper. This module
 holds no sympy and no numbers of a vehicle; the vehicle data live in
 ``model/parameter_sets/*.toml``.
@@ -51,7 +51,7 @@ PARAMETERS = {
     "Q": ("N", "wheel load", "vertical load on one wheel"),
     "lam": ("1", "ratio", "effective conicity"),
     "chi": ("1", "ratio", "creep coefficient per unit wheel load (f11 = f33 = chi Q)"),
-    "chi_s": ("1", "ratio", "spin creep coefficient (recorded; MODEL.md: f12 = f22 = 0 unless given)"),
+    "chi_s": ("1", "ratio", "spin creep coefficient (recorded; docs/model.md: f12 = f22 = 0 unless given)"),
     "f11": ("N", "load", "lateral creep coefficient"),
     "f12": ("N m", "load", "lateral/spin creep coefficient"),
     "f22": ("N m^2", "load", "spin creep coefficient"),
@@ -60,7 +60,7 @@ PARAMETERS = {
     "delta_fl": ("m", "length", "flange clearance (dead band half width)"),
     "k_fl": ("N/m", "stiffness", "flange contact stiffness"),
     "flange_smoothing": ("m", "smoothing", "half width of the rounding of each flange corner (0: exact dead band)"),
-    # optional physics (MODEL.md), 0 by default so that the default is the paper
+    # optional physics (docs/model.md), 0 by default so that the default is the paper
     "gyro_lateral": ("1", "flag", "1 adds the gyroscopic term + I_oy (v/r0)(lam/e) psi' to Q_y"),
     "wheelset_roll_primary": ("1", "flag", "1 makes the primary vertical deflection +-d_o (phi_b - (lam/e) y)"),
     # operation

@@ -2,7 +2,7 @@
 
 Every stiffness and damping value is for one spring or damper; each bogie has
 two secondary sets at +-d_s and each wheelset two axle boxes at +-d_o, so
-every term carries a factor 2 (MODEL.md).
+every term carries a factor 2 (docs/model.md).
 """
 
 from .coordinates import BOGIE_SIGN, WHEELSET_BOGIE, WHEELSET_SIGN
@@ -22,7 +22,7 @@ def secondary_lateral_deflection(q, p, j):
 def primary_lateral_deflection(q, p, i):
     """Lateral deflection dy_i of the primary suspension of wheelset i [m].
 
-    Eq. 5 prints a (psi_bj - psi_i) in the yaw term; MODEL.md drops psi_i (a
+    Eq. 5 prints a (psi_bj - psi_i) in the yaw term; docs/model.md drops psi_i (a
     wheelset's yaw moves its axle boxes along x, not y).
     """
     j = WHEELSET_BOGIE[i]
@@ -74,7 +74,7 @@ def suspension_energies(q, p, t):
 
 
 def kinetic_energy(q, p, t):
-    """Kinetic energy T [J] (paper Eq. 6, with the carbody roll term MODEL.md keeps)."""
+    """Kinetic energy T [J] (paper Eq. 6, with the carbody roll term docs/model.md keeps)."""
     inertia = {"y_c": "m_c", "psi_c": "I_cz", "phi_c": "I_cx"}
     for j in (1, 2):
         inertia.update({f"y_b{j}": "m_b", f"psi_b{j}": "I_bz", f"phi_b{j}": "I_bx"})

@@ -20,7 +20,7 @@ class VehicleModel:
     t : sympy.Symbol
         Time [s].
     q : tuple of sympy.Function, length 17
-        Generalized coordinates, functions of t, in MODEL.md's order.
+        Generalized coordinates, functions of t, in docs/model.md's order.
     v : sympy.Symbol
         Speed [m/s].
     inputs : tuple of sympy.Symbol, length 6
@@ -52,7 +52,7 @@ class VehicleModel:
 
 
 def build_model():
-    """Build the symbolic 17-DOF lateral model of MODEL.md.
+    """Build the symbolic 17-DOF lateral model of docs/model.md.
 
     Returns
     -------

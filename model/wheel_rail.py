@@ -2,7 +2,7 @@
 
 The saturation factor eps_i and the flange force F_fl,i of each wheelset enter
 Eq. 14 as placeholder symbols; ``nonlinear_terms`` gives their expressions in
-the state. The linear model is eps_i = 1, F_fl,i = 0 (MODEL.md).
+the state. The linear model is eps_i = 1, F_fl,i = 0 (docs/model.md).
 """
 
 import sympy

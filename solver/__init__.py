@@ -3,6 +3,6 @@
 Never imports sympy: everything runs from ``generated/``.
 """
 
-from .numba_cache import configure as _configure_numba_cache
+from railsim.numba_cache import configure as _configure_numba_cache
 
 _configure_numba_cache()

@@ -14,11 +14,12 @@ as in containers and on HPC nodes) the kernels compile in memory in every
 process, after a one-line notice on stderr. The folders of older sources are
 removed once unused for a week.
 
-`configure` runs on the import of ``solver`` and ``generated``, before any
+`configure` runs on the import of ``railsim`` and ``railsim.generated``, before any
 kernel is defined.
 """
 
 import hashlib
+import importlib.util
 import os
 import re
 import shutil
@@ -30,7 +31,13 @@ from pathlib import Path
 import numba
 from numba.core import caching, dispatcher
 
-PACKAGES = [Path(__file__).resolve().parent, Path(__file__).resolve().parent.parent / "generated"]
+def _package_folders():
+    # railsim's own folder and the generated model's (beside it in a source tree, inside it in a wheel).
+    generated = importlib.util.find_spec("railsim.generated").submodule_search_locations[0]
+    return [Path(__file__).resolve().parent, Path(generated).resolve()]
+
+
+PACKAGES = _package_folders()
 
 _state = {"folder": None, "configured": False}
 
@@ -43,11 +50,11 @@ def source_digest(packages=PACKAGES):
     """sha256 (hex, 16 characters) of every ``*.py`` file below ``packages`` that defines a numba
     kernel, and of numba's and Python's versions."""
     digest = hashlib.sha256(f"numba {numba.__version__} python {sys.version}".encode())
-    for package in packages:
-        for path in sorted(Path(package).glob("*.py")):
-            text = path.read_bytes()
-            if KERNEL.search(text):
-                digest.update(path.name.encode() + b"\0" + text + b"\0")
+    files = sorted({path.resolve() for package in packages for path in Path(package).rglob("*.py")})
+    for path in files:
+        text = path.read_bytes()
+        if KERNEL.search(text):
+            digest.update(path.name.encode() + b"\0" + text + b"\0")
     return digest.hexdigest()[:16]
 
 
@@ -78,7 +85,7 @@ def _writable(folder):
 
 def _ours(py_file):
     path = Path(py_file).resolve()
-    return any(path.parent == package for package in PACKAGES)
+    return any(path.is_relative_to(package) for package in PACKAGES)
 
 
 class _RailsimLocator(caching._SourceFileBackedLocatorMixin, caching._CacheLocator):

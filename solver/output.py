@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import RailsimOutputError
+from railsim.errors import RailsimOutputError
 
 
 def _umask():

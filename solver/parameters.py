@@ -16,10 +16,10 @@ from pathlib import Path
 
 import numpy as np
 
-from model.parameters import COORDINATE_MINIMUM, KIND_RANGES, SPEED_RANGE
+from railsim.model.parameters import COORDINATE_MINIMUM, KIND_RANGES, SPEED_RANGE
 
-from .errors import ParameterError, RailsimInputError
-from .model_info import sidecar
+from railsim.errors import ParameterError, RailsimInputError
+from railsim.layout import sidecar
 
 BUILTIN_SETS = {
     "table1": "table1.toml",
@@ -235,7 +235,7 @@ def load_parameter_set(path_or_name=None, overrides=None):
     key = DEFAULT_SET if path_or_name is None else str(path_or_name)
     if key in BUILTIN_SETS:
         origin = f"built-in set '{key}'"
-        data = tomllib.loads(resources.files("model").joinpath("parameter_sets", BUILTIN_SETS[key]).read_text())
+        data = tomllib.loads(resources.files("railsim.model").joinpath("parameter_sets", BUILTIN_SETS[key]).read_text())
     else:
         origin = f"'{key}'"
         data = _read_toml(key)

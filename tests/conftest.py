@@ -3,8 +3,8 @@
 import pytest
 from click.testing import CliRunner
 
-from solver.cli import cli
-from solver.parameters import load_parameter_set
+from railsim.cli.main import cli
+from railsim.parameters import load_parameter_set
 
 
 @pytest.fixture(scope="session")

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import scipy.io
 
-from solver.stability import linear_critical_speed
+from railsim.linear.stability import linear_critical_speed
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -127,7 +127,7 @@ def test_failed_run_writes_no_file(run_cli, tmp_path):
 
 def test_console_script_exit_status():
     """The installed entry point itself (a real process) exits 2 without a traceback."""
-    result = subprocess.run([sys.executable, "-m", "solver.cli", "eig", "--speed", "-1"],
+    result = subprocess.run([sys.executable, "-m", "railsim.cli", "eig", "--speed", "-1"],
                             cwd=ROOT, capture_output=True, text=True)
     assert result.returncode == 2
     assert result.stderr.startswith("railsim: error:") and "Traceback" not in result.stderr
@@ -138,7 +138,7 @@ def _modes_real_parts(table1, speed):
     by scipy's generalized eigensolver (not the state matrix the search uses)."""
     import scipy.linalg
 
-    from solver.linear import linearize
+    from railsim.linear.matrices import linearize
 
     system = linearize(table1, speed)
     n = system.mass.shape[0]

@@ -5,9 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from solver.comfort import (UIC518_LIMIT, bogie_instability, lateral_comfort, peak_and_rms, percentile95,
+from railsim.ride.comfort import (UIC518_LIMIT, bogie_instability, lateral_comfort, peak_and_rms, percentile95,
                             running_rms, sperling_weighting, sperling_wz, wd_filter, wd_gain)
-from solver.errors import RailsimInputError
+from railsim.errors import RailsimInputError
 
 FS = 200.0  # [Hz]
 

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from solver.continuation import ContinuationOptions, Flow, continue_from_hopf, continue_from_orbit
+from railsim.cycles.continuation import ContinuationOptions, Flow, continue_from_hopf, continue_from_orbit
 
 V_H = 2.0  # Hopf "speed"
 OMEGA = 2 * np.pi
@@ -66,7 +66,7 @@ def bautin_jacobian(state, speed):
 
 
 class BautinShooting:
-    """The Bautin normal form as a ``solver.continuation.Shooting`` problem.
+    """The Bautin normal form as a ``railsim.cycles.continuation.Shooting`` problem.
 
     Orbits start on the positive x axis (y = 0); the amplitude is max |x|.
 

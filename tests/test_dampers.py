@@ -4,10 +4,10 @@ the spring while the suspension returns, passive through the law equals the mode
 import numpy as np
 import pytest
 
-from solver.dampers import LAWS, DamperLaw, secondary_state
-from solver.errors import RailsimInputError
-from solver.simulate import SimulationOptions, simulate
-from solver.track import make_track
+from railsim.inputs.dampers import LAWS, DamperLaw, secondary_state
+from railsim.errors import RailsimInputError
+from railsim.time.simulate import SimulationOptions, simulate
+from railsim.inputs.track import make_track
 
 SPEED = 50.0  # the paper's test speed [m/s]
 

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from solver.linear import linearize
-from solver.simulate import SimulationOptions, simulate
+from railsim.linear.matrices import linearize
+from railsim.time.simulate import SimulationOptions, simulate
 
 DAMPERS = ["rho_cx", "rho_cy", "rho_cz", "rho_ox", "rho_oy", "rho_oz"]
 WHEEL_RAIL_OFF = {"Q": 0.0, "f11": 0.0, "f12": 0.0, "f22": 0.0, "f33": 0.0, "I_oy": 0.0, "k_fl": 0.0}

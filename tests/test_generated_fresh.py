@@ -7,9 +7,9 @@ from pathlib import Path
 
 import sympy
 
-from codegen.generate import source_hash
-from generated import vehicle
-from solver.model_info import sidecar
+from railsim.codegen.generate import source_hash
+from railsim.generated import vehicle
+from railsim.layout import sidecar
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -25,7 +25,7 @@ def test_generated_is_current():
 def test_generation_is_deterministic(tmp_path):
     """Regenerated with another hash seed, the files equal the committed ones byte for byte."""
     env = {**os.environ, "PYTHONHASHSEED": "12345"}
-    subprocess.run([sys.executable, "-m", "codegen", str(tmp_path)], cwd=ROOT, env=env,
+    subprocess.run([sys.executable, "-m", "railsim.codegen", str(tmp_path)], cwd=ROOT, env=env,
                    check=True, capture_output=True)
     for name in ("vehicle.py", "vehicle.json"):
         assert (tmp_path / name).read_bytes() == (ROOT / "generated" / name).read_bytes(), name
@@ -34,9 +34,9 @@ def test_generation_is_deterministic(tmp_path):
 def test_solver_never_imports_sympy():
     """The run-time layer works without sympy (a fresh interpreter, sympy blocked)."""
     code = ("import sys; sys.modules['sympy'] = None\n"
-            "from solver.parameters import load_parameter_set\n"
-            "from solver.stability import linear_critical_speed\n"
-            "import solver.cli, solver.plots\n"
+            "from railsim.parameters import load_parameter_set\n"
+            "from railsim.linear.stability import linear_critical_speed\n"
+            "import railsim.cli.main, railsim.report.plots\n"
             "print(round(linear_critical_speed(load_parameter_set()).speed_kmh, 1))")
     result = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True)
     assert result.returncode == 0, result.stderr

@@ -17,7 +17,7 @@ import sympy
 
 ROOT = Path(__file__).resolve().parent.parent
 N = 17
-# MODEL.md order: index -> kind of coordinate, for the sampling ranges.
+# docs/model.md order: index -> kind of coordinate, for the sampling ranges.
 KINDS = ("y", "psi", "phi", "y", "psi", "phi", "y", "psi", "phi",
          "y", "psi", "y", "psi", "y", "psi", "y", "psi")
 WHEELSET_Y = {1: 9, 2: 11, 3: 13, 4: 15}  # index of y_i; psi_i follows it
@@ -39,11 +39,11 @@ TABLE1 = dict(
 
 @pytest.fixture(scope="module")
 def setup():
-    from codegen.lagrange import form_lagranges_equations
-    from codegen.linearize import first_order, linear_forcing, nonlinear_forcing
-    from model.functions import safe_hypot
-    from model.vehicle import build_model
-    import generated.vehicle as gv
+    from railsim.codegen.lagrange import form_lagranges_equations
+    from railsim.codegen.linearize import first_order, linear_forcing, nonlinear_forcing
+    from railsim.model.functions import safe_hypot
+    from railsim.model.vehicle import build_model
+    import railsim.generated.vehicle as gv
 
     vector = json.loads((ROOT / "generated" / "vehicle.json").read_text())["parameter_vector"]
     model = build_model()
@@ -85,7 +85,7 @@ def state_ranges(amplitude):
 
 
 def creep_ratio_and_flange(x, v, p, u):
-    """Per wheelset (MODEL.md): u = F_lin/(mu Q) and w = y - eta, recomputed here."""
+    """Per wheelset (docs/model.md): u = F_lin/(mu Q) and w = y - eta, recomputed here."""
     kappa = 1 + p["r0"] * p["lam"] / p["e"]
     ratios, offsets = [], []
     for i, k in WHEELSET_Y.items():

@@ -1,10 +1,10 @@
-"""The linear model's M, C(v), K(v) and B(v) against matrices derived by hand from MODEL.md.
+"""The linear model's M, C(v), K(v) and B(v) against matrices derived by hand from docs/model.md.
 
 The hand matrices below are written entry by entry from the energies, the
-dissipation function and Eq. 14 as MODEL.md states them; nothing here calls
+dissipation function and Eq. 14 as docs/model.md states them; nothing here calls
 the model's energy functions or Lagrange's equations. They are compared with
 
-- the symbolic matrices of ``codegen.linearize.linear_matrices`` (exact
+- the symbolic matrices of ``railsim.codegen.linearize.linear_matrices`` (exact
   symbolic equality), and
 - the generated numba functions at Table 1 (numerically, rtol 1e-12).
 
@@ -23,7 +23,7 @@ from tests.test_table1 import table1_values
 
 ROOT = Path(__file__).resolve().parent.parent
 
-# MODEL.md's coordinate order, written out here independently of the code.
+# docs/model.md's coordinate order, written out here independently of the code.
 ORDER = ("y_c", "psi_c", "phi_c",
          "y_b1", "psi_b1", "phi_b1", "y_b2", "psi_b2", "phi_b2",
          "y_1", "psi_1", "y_2", "psi_2", "y_3", "psi_3", "y_4", "psi_4")
@@ -36,7 +36,7 @@ BOGIE_SIGN = {1: +1, 2: -1}                                   # s_j: bogie 1 lea
 WHEELSETS = {1: (1, +1), 2: (1, -1), 3: (2, +1), 4: (2, -1)}  # i: (bogie j, s_i)
 
 def hand_matrices(P, v, zeros):
-    """M, C, K, B written out by hand from MODEL.md.
+    """M, C, K, B written out by hand from docs/model.md.
 
     Parameters
     ----------
@@ -139,10 +139,10 @@ def hand_matrices(P, v, zeros):
 
 @pytest.fixture(scope="module")
 def symbolic():
-    from codegen.lagrange import form_lagranges_equations
-    from codegen.linearize import linear_matrices
-    from model.coordinates import COORDINATES, INPUTS
-    from model.vehicle import build_model
+    from railsim.codegen.lagrange import form_lagranges_equations
+    from railsim.codegen.linearize import linear_matrices
+    from railsim.model.coordinates import COORDINATES, INPUTS
+    from railsim.model.vehicle import build_model
 
     model = build_model()
     eom = form_lagranges_equations(model)
@@ -155,7 +155,7 @@ def symbolic():
 
 
 def test_orders_match_model_md(symbolic):
-    # Exact: the hand matrices are indexed by MODEL.md's order; the model must use it.
+    # Exact: the hand matrices are indexed by docs/model.md's order; the model must use it.
     assert tuple(symbolic["coordinates"]) == ORDER
     assert tuple(symbolic["inputs"]) == INPUT_ORDER
     # Exact: the parameter symbols of the model are Symbol(name, real=True).
@@ -190,7 +190,7 @@ def test_symbolic_free_symbols(symbolic):
 
 @pytest.fixture(scope="module")
 def gen():
-    import generated.vehicle as gv
+    import railsim.generated.vehicle as gv
 
     vector = json.loads((ROOT / "generated" / "vehicle.json").read_text())["parameter_vector"]
     return gv, vector

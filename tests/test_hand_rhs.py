@@ -1,6 +1,6 @@
-"""The hand-written rhs (tests/benchmarks/hand_rhs.py) against generated.vehicle.rhs.
+"""The hand-written rhs (tests/benchmarks/hand_rhs.py) against railsim.generated.vehicle.rhs.
 
-The two are independent writings of the same equations of MODEL.md: one by
+The two are independent writings of the same equations of docs/model.md: one by
 hand, one by sympy through Lagrange's equations. They differ only in the
 order of floating-point operations, so they must agree to rounding; rtol
 1e-10 leaves room for the cancellations of a sum of suspension forces while
@@ -11,8 +11,8 @@ an O(1) relative error.
 import numpy as np
 import pytest
 
-from generated import vehicle
-from solver.parameters import load_parameter_set
+from railsim.generated import vehicle
+from railsim.parameters import load_parameter_set
 from tests.benchmarks.hand_rhs import hand_rhs, max_relative_difference, parameter_vector, relative_difference
 from tests.benchmarks.states import random_states, regimes
 

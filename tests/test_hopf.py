@@ -8,14 +8,14 @@ import time
 import numpy as np
 import pytest
 
-from solver.continuation import ContinuationOptions, continue_from_hopf
-from solver.critical import nonlinear_critical_speed
-from solver.errors import RailsimInputError
-from solver.hopf import VehicleShooting, hopf_diagram, hopf_points, hopf_start, path_parameters
-from solver.integrate import SUCCESS
-from solver.nonlinear import brute_force, end_state, ramp, settle
-from solver.shooting import flow
-from solver.stability import KMH, linear_critical_speed
+from railsim.cycles.continuation import ContinuationOptions, continue_from_hopf
+from railsim.cycles.critical import nonlinear_critical_speed
+from railsim.errors import RailsimInputError
+from railsim.cycles.hopf import VehicleShooting, hopf_diagram, hopf_points, hopf_start, path_parameters
+from railsim.time.integrate import SUCCESS
+from railsim.cycles.nonlinear import brute_force, end_state, ramp, settle
+from railsim.cycles.shooting import flow
+from railsim.linear.stability import KMH, linear_critical_speed
 
 SMOOTHING = 1e-4  # flange corner rounding for the path [m]
 
@@ -174,12 +174,12 @@ def test_cli_hopf_writes_diagram(run_cli, tmp_path):
 
 def test_cli_hopf_unconfirmed_critical_speed_exits_3(run_cli, tmp_path, monkeypatch):
     """The diagram is written, but a critical speed the time runs do not confirm is no answer: exit 3."""
-    import solver.critical
+    import railsim.cycles.critical
 
     def refuted(params, diagram, say):
-        raise solver.critical.NotFound("a run from the fold still hunts 1 km/h below it")
+        raise railsim.cycles.critical.NotFound("a run from the fold still hunts 1 km/h below it")
 
-    monkeypatch.setattr(solver.critical, "established_speed", refuted)
+    monkeypatch.setattr(railsim.cycles.critical, "established_speed", refuted)
     out = tmp_path / "diagram"
     result = run_cli("hopf", "--out", out, "--no-brute", "--max-points", "25", "--vmin", "200", "--vmax", "240")
     assert result.exit_code == 3, result.output
@@ -241,7 +241,7 @@ class _Run:
 def test_cycle_start_takes_periodic_runs_only():
     """A sine of period 0.15 s gives that period (crossings interpolated between 2 kHz samples);
     two incommensurate frequencies (both bogies hunting apart) are refused as not periodic."""
-    from solver.hopf import cycle_start
+    from railsim.cycles.hopf import cycle_start
 
     t = np.arange(0.0, 2.0, 5e-4)
     _, period = cycle_start(_Run(t, 8e-3 * np.sin(2 * np.pi * t / 0.15 + 0.3)), 3)
@@ -273,7 +273,7 @@ def test_cli_brute_force_above_the_linear_critical_speed_is_no_answer(run_cli):
 
 def test_ramp_size_limit_is_the_memory_of_its_samples():
     """The slowest rate allowed: 40 km/h at 100 Hz fills RAMP_MEMORY_LIMIT at RAMP_BYTES_PER_SAMPLE."""
-    from solver.nonlinear import RAMP_BYTES_PER_SAMPLE, RAMP_MEMORY_LIMIT, check_ramp_size
+    from railsim.cycles.nonlinear import RAMP_BYTES_PER_SAMPLE, RAMP_MEMORY_LIMIT, check_ramp_size
 
     start = 225 / KMH
     slowest = (40 / KMH) * 100.0 * RAMP_BYTES_PER_SAMPLE / RAMP_MEMORY_LIMIT  # span / rate * rate_hz * bytes

@@ -4,11 +4,11 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from solver.linear import linearize
-from solver.reference import simulate_reference
-from solver.simulate import SimulationOptions, simulate
-from solver.stability import KMH, linear_critical_speed
-from solver.track import FlatTrack, PeriodicTrack
+from railsim.linear.matrices import linearize
+from railsim.time.reference import simulate_reference
+from railsim.time.simulate import SimulationOptions, simulate
+from railsim.linear.stability import KMH, linear_critical_speed
+from railsim.inputs.track import FlatTrack, PeriodicTrack
 
 
 def states(result):
@@ -53,7 +53,7 @@ def test_linear_periodic_steady_state(table1):
 
 
 def _state_names():
-    from solver.model_info import sidecar
+    from railsim.layout import sidecar
 
     return sidecar()["states"]
 
@@ -86,7 +86,7 @@ def test_rk4_fourth_order(table1):
     round-off and the pre-asymptotic range). Steps inside RK4's stability region: the
     stiffest eigenvalue at 150 km/h is about -2400 1/s, so h <= 2.785 / 2400 = 1.16 ms, and
     the 32 substeps of a 10 ms interval (0.31 ms) are also within the half of it that
-    ``solver.simulate`` asks for, so they are used as given."""
+    ``railsim.time.simulate`` asks for, so they are used as given."""
     errors = []
     for substeps in (32, 64, 128):
         options = SimulationOptions(speed=150 / KMH, duration=0.5, linear=True, method="rk4",
@@ -155,7 +155,7 @@ def test_rk4_stability_radius_closed_forms():
     """On the negative real axis |R(-x)| = 1 where R(-x) = 1 (R > -1 there), i.e. the real root
     of x^3/24 - x^2/6 + x/2 - 1 = 0 (2.7853); on the imaginary axis
     |R(iy)|^2 = 1 - y^6/72 + y^8/576 = 1 at y = 2 sqrt(2). Growing modes impose nothing."""
-    from solver.simulate import rk4_stability_radius
+    from railsim.time.simulate import rk4_stability_radius
 
     roots = np.roots([1 / 24, -1 / 6, 1 / 2, -1])
     real_root = roots[np.abs(roots.imag) < 1e-12].real[0]
@@ -187,7 +187,7 @@ def test_rk4_default_step_is_stable_and_accurate(table1, kmh, sample_rate):
 def test_rk4_ramp_uses_the_slowest_speed(table1):
     """The creep modes scale as 1/v: over a ramp from 150 down to 20 km/h the step is set by
     20 km/h, the end of the run, as for a run at constant 20 km/h."""
-    from solver.simulate import fixed_step
+    from railsim.time.simulate import fixed_step
 
     ramp = SimulationOptions(speed=150 / KMH, duration=1.0, acceleration=(20 - 150) / KMH, method="rk4")
     constant = SimulationOptions(speed=20 / KMH, duration=1.0, method="rk4")
@@ -208,7 +208,7 @@ def test_stiff_flange_contact_error_follows_tolerance():
     the smooth model above), and 100 x tighter rtol gives at least 10 x smaller errors. Before
     dopri5 ended its steps on the flange corners, the steps over the corner's jump in stiffness
     made 8e-6 m at rtol 1e-6 and 1.9e-6 m at 1e-8 (no tolerance proportionality)."""
-    from solver.parameters import load_parameter_set
+    from railsim.parameters import load_parameter_set
 
     params = load_parameter_set(None, STIFF)
     base = dict(speed=200 / KMH, duration=0.05, sample_rate=1000, initial={"y_1": 0.012})
@@ -227,8 +227,8 @@ def test_stiff_flange_contact_error_follows_tolerance():
 def test_wheelset_range_is_measured_from_the_track():
     """The physical range (50 mm) is about the track's centre line: wheelsets that follow a slow
     70 mm lateral bump (200 m long, allowed up to 0.1 m) are not diverged."""
-    from solver.parameters import load_parameter_set
-    from solver.track import BumpTrack
+    from railsim.parameters import load_parameter_set
+    from railsim.inputs.track import BumpTrack
 
     params = load_parameter_set()
     track = BumpTrack(height=0.07, length=200.0)

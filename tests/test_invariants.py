@@ -35,7 +35,7 @@ def suspension_only(values):
 
 @pytest.fixture(scope="module")
 def gen():
-    import generated.vehicle as gv
+    import railsim.generated.vehicle as gv
 
     vector = json.loads((ROOT / "generated" / "vehicle.json").read_text())["parameter_vector"]
 

@@ -1,6 +1,6 @@
 """The nonlinear critical speed by path-following against brute force over the primary lateral stiffness.
 
-Brute force (``solver.nonlinear.brute_force``) is the independent reference:
+Brute force (``railsim.cycles.nonlinear.brute_force``) is the independent reference:
 it only steps the speed down from the hunting a simulation settles on, with
 the exact flange, and never solves for a cycle. Over k_oy the hunting cycle
 that sets the critical speed changes: up to about 1.1 MN/m it is the one born
@@ -11,10 +11,10 @@ reached only through the cycle the simulation settles on.
 
 import pytest
 
-from solver.critical import established_speed, nonlinear_critical_speed, start_speed
-from solver.hopf import hopf_diagram, settled_hunting
-from solver.nonlinear import brute_force
-from solver.stability import KMH
+from railsim.cycles.critical import established_speed, nonlinear_critical_speed, start_speed
+from railsim.cycles.hopf import hopf_diagram, settled_hunting
+from railsim.cycles.nonlinear import brute_force
+from railsim.linear.stability import KMH
 
 # k_oy [N/m]: both ends of 0.2..5 MN/m (Table 1's 0.885 MN/m is in test_hopf), two points of the
 # 40-point sweep 0.2..3 MN/m (where the path gave the Hopf branches' 278.6 km/h; at the first of them

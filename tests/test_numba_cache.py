@@ -9,18 +9,11 @@ import os
 import shutil
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-ROOT = Path(__file__).resolve().parent.parent
-PACKAGES = ("solver", "generated", "model")
-
-
-def _copy_packages(target):
-    for name in PACKAGES:
-        shutil.copytree(ROOT / name, target / name, ignore=shutil.ignore_patterns("__pycache__"))
+from tests.tree import ROOT, copy_installed_layout
 
 
 def _python(code, cwd, env_extra=None):
@@ -37,15 +30,15 @@ CALLER = ("import numba\n\nfrom .probe_callee import value\n\n\n"
 def test_an_edit_to_an_inlined_kernel_is_never_served_stale(tmp_path):
     """numba keys a cached kernel on its own file: a caller that inlined a kernel of another module
     would keep the old machine code. railsim's cache folder is named by all its numba sources."""
-    _copy_packages(tmp_path)
-    (tmp_path / "solver" / "probe_callee.py").write_text(CALLEE.format("1.0"))
-    (tmp_path / "solver" / "probe_caller.py").write_text(CALLER)
+    copy_installed_layout(tmp_path)
+    (tmp_path / "railsim" / "probe_callee.py").write_text(CALLEE.format("1.0"))
+    (tmp_path / "railsim" / "probe_caller.py").write_text(CALLER)
     env = {"HOME": str(tmp_path / "home")}
-    run = ["-c", "import solver.probe_caller as c; print(c.doubled())"]
+    run = ["-c", "import railsim.probe_caller as c; print(c.doubled())"]
     first = _python(run, tmp_path, env)
     assert first.returncode == 0 and first.stdout.strip() == "2.0", first.stderr
     assert _python(run, tmp_path, env).stdout.strip() == "2.0"  # now from the cache
-    (tmp_path / "solver" / "probe_callee.py").write_text(CALLEE.format("5.0"))
+    (tmp_path / "railsim" / "probe_callee.py").write_text(CALLEE.format("5.0"))
     edited = _python(run, tmp_path, env)
     assert edited.returncode == 0 and edited.stdout.strip() == "10.0", edited.stderr
 
@@ -58,7 +51,7 @@ def read_only_tree(tmp_path):
     if subprocess.run(["mount", "-t", "tmpfs", "-o", "size=64m", "tmpfs", str(folder)]).returncode != 0:
         pytest.skip("cannot mount a tmpfs here (needs root)")
     try:
-        _copy_packages(folder)
+        copy_installed_layout(folder)
         subprocess.run(["mount", "-o", "remount,ro", str(folder)], check=True)
         yield folder
     finally:
@@ -68,9 +61,9 @@ def read_only_tree(tmp_path):
 def test_read_only_install_and_home(read_only_tree):
     """The containers' case: the cache goes to the temporary folder; every command runs."""
     env = {"HOME": str(read_only_tree)}
-    helped = _python(["-m", "solver.cli", "--help"], read_only_tree, env)
+    helped = _python(["-m", "railsim.cli", "--help"], read_only_tree, env)
     assert helped.returncode == 0 and "railsim" in helped.stdout, helped.stderr
-    result = _python(["-m", "solver.cli", "critical-speed", "--json"], read_only_tree, env)
+    result = _python(["-m", "railsim.cli", "critical-speed", "--json"], read_only_tree, env)
     assert result.returncode == 0 and result.stderr == "", result.stderr
     assert '"linear_critical_speed_kmh": 215.2' in result.stdout  # Table 1's 215.27 km/h
 
@@ -85,21 +78,21 @@ def test_nothing_writable_compiles_in_memory(read_only_tree):
     wrapper = ["unshare", "-m", "--propagation", "private", "sh", "-c", hide, "sh", sys.executable]
     env = {**{k: v for k, v in os.environ.items() if k not in ("NUMBA_CACHE_DIR", "XDG_CACHE_HOME")},
            "PYTHONPATH": str(read_only_tree), "HOME": str(read_only_tree), "TMPDIR": str(read_only_tree)}
-    result = subprocess.run([*wrapper, "-m", "solver.cli", "critical-speed", "--json"], cwd=read_only_tree,
+    result = subprocess.run([*wrapper, "-m", "railsim.cli", "critical-speed", "--json"], cwd=read_only_tree,
                             env=env, capture_output=True, text=True, timeout=300)
     assert result.returncode == 0, result.stderr
     assert '"linear_critical_speed_kmh": 215.2' in result.stdout
     notices = [line for line in result.stderr.splitlines() if line.strip()]
     assert len(notices) == 1 and "compiling in memory" in notices[0] and "NUMBA_CACHE_DIR" in notices[0]
-    assert f"{read_only_tree}/solver/__pycache__" in notices[0]  # the copy ran, not the checkout
+    assert f"{read_only_tree}/railsim/__pycache__" in notices[0]  # the copy ran, not the checkout
 
 
 PROBE = """
 import json
 import numpy as np
-from solver.parameters import load_parameter_set
-from solver.shooting import flow
-from solver.simulate import SimulationOptions, simulate
+from railsim.parameters import load_parameter_set
+from railsim.cycles.shooting import flow
+from railsim.time.simulate import SimulationOptions, simulate
 
 ps = load_parameter_set(overrides=json.loads({overrides!r}))
 options = SimulationOptions(speed=50.0, duration=0.5, initial={{"y_1": 0.005}})
@@ -121,14 +114,13 @@ def test_a_model_edit_reaches_every_compiled_kernel(tmp_path, table1):
     """Every suspension spring doubled in a copy of model/, regenerated, run with warm caches: the
     time loop and the shooting flow (which inline the generated rhs from another module) compute
     the new model, that is the old model with every spring stiffness doubled as a parameter."""
-    _copy_packages(tmp_path)
-    shutil.copytree(ROOT / "codegen", tmp_path / "codegen", ignore=shutil.ignore_patterns("__pycache__"))
+    copy_installed_layout(tmp_path)
     before = _probe(tmp_path)  # warms the caches on the paper's model
-    suspension = tmp_path / "model" / "suspension.py"
+    suspension = tmp_path / "railsim" / "model" / "suspension.py"
     text = suspension.read_text()
     assert "return k * deflection**2," in text
     suspension.write_text(text.replace("return k * deflection**2,", "return 2 * k * deflection**2,"))
-    regenerated = _python(["-m", "codegen"], tmp_path)
+    regenerated = _python(["-m", "railsim.codegen"], tmp_path)
     assert regenerated.returncode == 0, regenerated.stderr
     after = _probe(tmp_path)
     doubled = _probe(ROOT, {k: 2 * table1[k] for k in SPRINGS})  # the checkout, with its own cache
@@ -139,7 +131,7 @@ def test_a_model_edit_reaches_every_compiled_kernel(tmp_path, table1):
 
 
 def test_folders_of_older_sources_are_pruned_after_a_week(tmp_path):
-    from solver.numba_cache import _prune
+    from railsim.numba_cache import _prune
 
     old, recent, current, other = (tmp_path / n for n in ("0123456789abcdef", "fedcba9876543210",
                                                           "00000000000000aa", "notes"))

@@ -4,17 +4,17 @@ import math
 
 import pytest
 
-from solver.errors import ParameterError, RailsimInputError
-from solver.parameters import load_parameter_set, parse_assignment
+from railsim.errors import ParameterError, RailsimInputError
+from railsim.parameters import load_parameter_set, parse_assignment
 
 
 def test_table1_values_and_defaults(table1):
-    # MODEL.md: values as printed in Table 1, f11 = f33 = chi Q, f12 = f22 = 0, switches off.
+    # docs/model.md: values as printed in Table 1, f11 = f33 = chi Q, f12 = f22 = 0, switches off.
     assert table1["m_c"] == 30760 and table1["k_oy"] == 885e3 and table1["e"] == 0.7175
     assert table1["f11"] == table1["f33"] == 190 * 51250
     assert table1["f12"] == table1["f22"] == 0
     assert table1["gyro_lateral"] == table1["wheelset_roll_primary"] == 0
-    assert table1["I_oy"] == 980  # the table taken literally (MODEL.md)
+    assert table1["I_oy"] == 980  # the table taken literally (docs/model.md)
 
 
 def test_swapped_inertia_set_is_labelled_and_swapped():
@@ -30,7 +30,7 @@ def test_defaults_follow_overrides():
 
 
 def test_vector_follows_sidecar_order(table1):
-    from solver.model_info import sidecar
+    from railsim.layout import sidecar
 
     order = sidecar()["parameter_vector"]
     vector = table1.vector()

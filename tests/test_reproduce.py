@@ -12,7 +12,7 @@ import pytest
 def reproduced(tmp_path_factory):
     from click.testing import CliRunner
 
-    from solver.cli import cli
+    from railsim.cli.main import cli
 
     folder = tmp_path_factory.mktemp("reproduce") / "page"
     result = CliRunner().invoke(cli, ["reproduce", "--quick", "--out", str(folder)], catch_exceptions=False)

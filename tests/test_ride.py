@@ -5,12 +5,12 @@ import json
 
 import pytest
 
-from solver.cli_comfort import run_comfort
-from solver.dampers import DamperLaw
-from solver.errors import RailsimInputError
-from solver.ride import G, FloorPoints, carbody_floor_acceleration
-from solver.simulate import SimulationOptions, simulate
-from solver.track import make_track
+from railsim.cli.comfort import run_comfort
+from railsim.inputs.dampers import DamperLaw
+from railsim.errors import RailsimInputError
+from railsim.ride.response import G, FloorPoints, carbody_floor_acceleration
+from railsim.time.simulate import SimulationOptions, simulate
+from railsim.inputs.track import make_track
 
 TRACK = {"spectrum": "erri-low", "seed": 1, "band": (3.0, 150.0), "track_length": 1700.0}
 
@@ -75,7 +75,7 @@ def test_comfort_sweep_quantity(table1, tmp_path):
     """Fig. 14 through the sweep engine: a stiffer secondary lateral damper raises the carbody's peak
     acceleration (paper: 'more rigid dampers damage the comfort'); measured 1.48 -> 1.66 m/s^2 from
     25 to 55 kN s/m."""
-    from solver.quantities import comfort
+    from railsim.sweep.quantities import comfort
 
     soft = comfort(table1.with_values(rho_cy=25e3), "path")["comfort_peak_lateral_acc_ms2"]
     stiff = comfort(table1.with_values(rho_cy=55e3), "path")["comfort_peak_lateral_acc_ms2"]

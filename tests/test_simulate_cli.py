@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import scipy.io
 
-from solver.model_info import coordinates
+from railsim.layout import coordinates
 
 SHORT = ("simulate", "--speed", 150, "--duration", 1)  # ~1 s simulated: ~50 ms a run once numba is cached
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"

@@ -13,10 +13,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from solver.errors import RailsimOutputError
-from solver.reference import simulate_reference
-from solver.simulate import SimulationOptions
-from solver.track import FlatTrack
+from railsim.errors import RailsimOutputError
+from railsim.time.reference import simulate_reference
+from railsim.time.simulate import SimulationOptions
+from railsim.inputs.track import FlatTrack
 
 ROOT = Path(__file__).resolve().parents[1]
 STIFF = ("--set", "k_oy=1e9", "--set", "k_fl=1e9", "--initial", "y_1=0.012")
@@ -57,7 +57,7 @@ def test_stiff_contact_at_tight_tolerances_agrees_with_lsoda(run_cli, tmp_path, 
     """The same run at rtol 1e-11 passes its error check and ends within 0.02 mm of LSODA at
     rtol 1e-10 (another method, on the same generated rhs). 0.02 mm: twice the 0.01 mm that a
     1e-12 m change of the start makes at the end, the problem's own conditioning."""
-    from solver.parameters import load_parameter_set
+    from railsim.parameters import load_parameter_set
 
     out = tmp_path / "run.npz"
     result = run_cli("simulate", "--speed", 200, "--duration", 1, *STIFF, "--rtol", 1e-11, "--atol", 1e-14,
@@ -81,9 +81,9 @@ def test_run_too_big_for_memory_is_refused(run_cli, monkeypatch, duration):
     """With 8 GB available a run may hold 4 GB. 1e6 s at 200 Hz is 2e8 samples of
     (1 + 34 + 34 + 6) x 8 = 600 B, held three times at the peak (its chunks, the result and the
     error check's companion): 2e8 x 1800 B = 360 GB. Refused at once with the size and the fix."""
-    import solver.simulate
+    import railsim.time.simulate
 
-    monkeypatch.setattr(solver.simulate, "available_memory", lambda: 8e9)
+    monkeypatch.setattr(railsim.time.simulate, "available_memory", lambda: 8e9)
     start = time.perf_counter()
     result = run_cli("simulate", "--speed", 200, "--duration", duration)
     assert result.exit_code == 2
@@ -96,15 +96,15 @@ def test_run_too_big_for_memory_is_refused(run_cli, monkeypatch, duration):
 
 def test_run_that_fits_is_not_refused(run_cli, monkeypatch):
     """1 s at 200 Hz is 201 samples, 0.4 MB: runs with 8 GB available."""
-    import solver.simulate
+    import railsim.time.simulate
 
-    monkeypatch.setattr(solver.simulate, "available_memory", lambda: 8e9)
+    monkeypatch.setattr(railsim.time.simulate, "available_memory", lambda: 8e9)
     assert run_cli("simulate", "--speed", 200, "--duration", 1).exit_code == 0
 
 
 def test_memory_estimate_counts_every_result_held():
     """The library's estimate: (copies + 1) x 600 B per sample."""
-    from solver.simulate import SAMPLE_BYTES, result_bytes_per_sample
+    from railsim.time.simulate import SAMPLE_BYTES, result_bytes_per_sample
 
     assert SAMPLE_BYTES == 600
     assert result_bytes_per_sample(1) == 1200 and result_bytes_per_sample(3) == 2400
@@ -112,9 +112,9 @@ def test_memory_estimate_counts_every_result_held():
 
 def test_comfort_too_big_for_memory_is_refused(run_cli, monkeypatch):
     """comfort holds every law's result: 1e6 s at 500 Hz with 2 laws is far beyond 8 GB."""
-    import solver.simulate
+    import railsim.time.simulate
 
-    monkeypatch.setattr(solver.simulate, "available_memory", lambda: 8e9)
+    monkeypatch.setattr(railsim.time.simulate, "available_memory", lambda: 8e9)
     result = run_cli("comfort", "--duration", "1e6", "--damper", "passive,skyhook")
     assert result.exit_code == 2
     assert "5e+08 output samples" in result.stderr and "2 damper law(s)" in result.stderr
@@ -126,7 +126,7 @@ def test_comfort_too_big_for_memory_is_refused(run_cli, monkeypatch):
 
 RUN_UNTIL_READY = (
     "import sys\n"
-    "from solver.cli import main\n"
+    "from railsim.cli.main import main\n"
     "print('ready', flush=True)\n"
     "sys.exit(main(sys.argv[1:]))\n"
 )
@@ -195,13 +195,13 @@ def test_linear_failure_still_explains_the_growth(run_cli):
 def test_a_failing_figure_leaves_no_result_file(run_cli, tmp_path, monkeypatch):
     """The disk fills while the figure is written, after the CSV: exit 2, one message, and neither
     the CSV nor any temporary file is left (they are moved into place only when all are written)."""
-    import solver.plots
+    import railsim.report.plots
 
     def full_disk(fig, path):
         Path(path).write_bytes(b"\x89PNG partial")
         raise OSError(28, "No space left on device")
 
-    monkeypatch.setattr(solver.plots, "save_figure", full_disk)
+    monkeypatch.setattr(railsim.report.plots, "save_figure", full_disk)
     out, plot = tmp_path / "r.csv", tmp_path / "p.png"
     result = run_cli("simulate", "--speed", 150, "--duration", 1, "--out", out, "--plot", plot)
     assert result.exit_code == 2
@@ -211,7 +211,7 @@ def test_a_failing_figure_leaves_no_result_file(run_cli, tmp_path, monkeypatch):
 
 
 def test_write_together_writes_all(tmp_path):
-    from solver.output import write_together
+    from railsim.output import write_together
 
     jobs = [(tmp_path / "a.csv", lambda p: Path(p).write_text("a")),
             (tmp_path / "b.png", lambda p: Path(p).write_text("b"))]

@@ -5,9 +5,9 @@ import pytest
 import scipy.linalg
 from scipy.optimize import linear_sum_assignment
 
-from solver.errors import RailsimInputError
-from solver.linear import linearize, state_matrix
-from solver.stability import KMH, linear_critical_speed, max_real_part, modes, root_locus
+from railsim.errors import RailsimInputError
+from railsim.linear.matrices import linearize, state_matrix
+from railsim.linear.stability import KMH, linear_critical_speed, max_real_part, modes, root_locus
 
 SUSPENSION = ["k_cx", "k_cy", "k_cz", "k_ox", "k_oy", "k_oz",
               "rho_cx", "rho_cy", "rho_cz", "rho_ox", "rho_oy", "rho_oz"]
@@ -88,8 +88,8 @@ def test_stable_range_reported_plainly(table1, critical):
 
 def test_swapped_inertia_hunts_earlier(table1, critical):
     """Swapped inertias: yaw inertia 980 instead of 100 kg m^2 on each wheelset lowers the
-    critical speed (heavier yaw, slower kinematic restoring), by much (MODEL.md)."""
-    from solver.parameters import load_parameter_set
+    critical speed (heavier yaw, slower kinematic restoring), by much (docs/model.md)."""
+    from railsim.parameters import load_parameter_set
 
     swapped = linear_critical_speed(load_parameter_set("table1-swapped-inertia"))
     assert swapped.found and swapped.speed < 0.5 * critical.speed
@@ -122,8 +122,8 @@ def test_unstable_at_the_lower_bound_is_not_a_critical_speed(table1):
     """Without primary lateral stiffness a slow mode is unstable already at 5 km/h (found
     independently from M, C, K by scipy's generalized eigensolver): no critical speed in the
     range, and in a sweep a failed point with that reason, not 5.0 km/h."""
-    from solver.critical import NotFound
-    from solver.quantities import linear as linear_quantity
+    from railsim.cycles.critical import NotFound
+    from railsim.sweep.quantities import linear as linear_quantity
 
     loose = table1.with_values(k_oy=0.0)
     system = linearize(loose, 5 / KMH)

@@ -9,9 +9,9 @@ from pathlib import Path
 
 import pytest
 
-import solver.store
-from solver.errors import RailsimInputError
-from solver.store import FORMAT, IDENTITY_KEYS, Store, StoreMismatch
+import railsim.sweep.store
+from railsim.errors import RailsimInputError
+from railsim.sweep.store import FORMAT, IDENTITY_KEYS, Store, StoreMismatch
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -193,7 +193,7 @@ def test_sqlite_file_without_format_is_not_a_store(tmp_path):
     # What a creation killed before its meta was written would look like, or another program's file.
     path = tmp_path / "other.db"
     connection = sqlite3.connect(path)
-    for statement in solver.store._TABLES:
+    for statement in railsim.sweep.store._TABLES:
         connection.execute(statement)
     connection.commit()
     connection.close()
@@ -208,7 +208,7 @@ def test_creation_cut_short_leaves_no_store(tmp_path, monkeypatch):
     def interrupted(*args):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(solver.store.os, "link", interrupted)
+    monkeypatch.setattr(railsim.sweep.store.os, "link", interrupted)
     with pytest.raises(KeyboardInterrupt):
         Store.open(tmp_path / "sweep.db", make_meta())
     assert list(tmp_path.iterdir()) == []  # no store, and no temporary file left behind
@@ -227,7 +227,7 @@ def test_point_survives_sigkill_right_after_add(tmp_path):
     Store.open(path, make_meta()).close()
     child = f"""
 import os, signal
-from solver.store import Store
+from railsim.sweep.store import Store
 from tests.test_store import make_meta, make_row
 store = Store.open({str(path)!r}, make_meta())
 assert store.add(make_row(7))

@@ -10,11 +10,11 @@ import time
 
 import pytest
 
-from solver.errors import RailsimInputError
-from solver.grid import parse_grid
-from solver.quantities import linear
-from solver.store import Store
-from solver.sweep import SweepSpec, make_runner, run_sweep, sweep_meta
+from railsim.errors import RailsimInputError
+from railsim.sweep.grid import parse_grid
+from railsim.sweep.quantities import linear
+from railsim.sweep.store import Store
+from railsim.sweep.run import SweepSpec, make_runner, run_sweep, sweep_meta
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -90,7 +90,7 @@ def test_dask_local_cluster_gives_the_local_pool_content(table1, tmp_path):
 def test_killed_sweep_resumes_with_exactly_the_uninterrupted_rows(table1, tmp_path):
     """SIGKILL part-way, then the same command again: every point once, the same results."""
     store = tmp_path / "killed.sqlite"
-    command = [sys.executable, "-m", "solver.cli", "sweep", "--param", "k_oy=4e5:2e6:400", "--quantity", "linear",
+    command = [sys.executable, "-m", "railsim.cli", "sweep", "--param", "k_oy=4e5:2e6:400", "--quantity", "linear",
                "--workers", "1", "--store", str(store)]
     process = subprocess.Popen(command, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.monotonic() + 120

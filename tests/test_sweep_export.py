@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from solver.errors import RailsimInputError
-from solver.plots import save_figure
-from solver.sweep_export import export_csv, export_netcdf, sweep_figure, table, to_dataset
+from railsim.errors import RailsimInputError
+from railsim.report.plots import save_figure
+from railsim.sweep.export import export_csv, export_netcdf, sweep_figure, table, to_dataset
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 K_OY = [1e6, 2e6, 5e6, 1e7, 2e7]  # [N/m]

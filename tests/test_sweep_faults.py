@@ -23,14 +23,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from solver.errors import ParameterError, RailsimInputError
-from solver.grid import parse_grid
-from solver.quantities import linear
-from solver.store import Store, StoreMismatch
-from solver.sweep import SweepSpec, evaluate_batch, make_runner, point_key, run_sweep, sweep_meta
+from railsim.errors import ParameterError, RailsimInputError
+from railsim.sweep.grid import parse_grid
+from railsim.sweep.quantities import linear
+from railsim.sweep.store import Store, StoreMismatch
+from railsim.sweep.run import SweepSpec, evaluate_batch, make_runner, point_key, run_sweep, sweep_meta
 
 ROOT = Path(__file__).resolve().parents[1]
-RAILSIM = [sys.executable, "-m", "solver.cli"]
+RAILSIM = [sys.executable, "-m", "railsim.cli"]
 SMALL = ("--param", "k_oy=5e5:1.5e6:3", "--quantity", "linear", "--workers", "1")
 
 
@@ -172,7 +172,7 @@ def test_sweep_refuses_a_store_it_cannot_write(run_cli, tmp_path, table1, locked
 def test_store_that_stops_being_writable_mid_sweep_is_one_message(tmp_path):
     """The store's files made immutable while it is open (as a full disk would refuse a write):
     an output error naming the store and saying the points so far are kept, not an sqlite3 error."""
-    from solver.errors import RailsimOutputError
+    from railsim.errors import RailsimOutputError
     from tests.test_store import make_meta, make_row
 
     path = tmp_path / "s.sqlite"
@@ -195,7 +195,7 @@ def killed_store(tmp_path):
     path.parent.mkdir()
     child = f"""
 import os, signal
-from solver.store import Store
+from railsim.sweep.store import Store
 from tests.test_store import make_meta, make_row
 store = Store.open({str(path)!r}, make_meta())
 assert store.add(make_row(0)) and store.add(make_row(1))
@@ -399,7 +399,7 @@ def test_concurrent_creation_keeps_every_row(tmp_path):
     start = time.time() + 1.5
     child = """
 import sys, time
-from solver.store import Store
+from railsim.sweep.store import Store
 from tests.test_store import make_meta, make_row
 index, start = int(sys.argv[1]), float(sys.argv[2])
 time.sleep(max(0.0, start - time.time()))
@@ -543,13 +543,13 @@ def test_warm_up_loads_the_nonlinear_kernels_on_the_sweeps_base(table1):
     and the linear model was evaluated on the base set given, not on Table 1."""
     child = """
 import numpy as np
-import solver.stability
-from solver.parameters import load_parameter_set
+import railsim.linear.stability
+from railsim.parameters import load_parameter_set
 seen = []
-original = solver.stability.max_real_part
-solver.stability.max_real_part = lambda p, v: seen.append(p.copy()) or original(p, v)
-from solver import integrate, shooting
-from solver.sweep import warm_worker
+original = railsim.linear.stability.max_real_part
+railsim.linear.stability.max_real_part = lambda p, v: seen.append(p.copy()) or original(p, v)
+from railsim.time import integrate; from railsim.cycles import shooting
+from railsim.sweep.run import warm_worker
 base = load_parameter_set().with_values(k_oy=2.5e6)
 warm_worker(base)
 assert seen and np.array_equal(seen[0], base.vector()), "not warmed on the base set"

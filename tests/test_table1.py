@@ -1,11 +1,11 @@
-"""Table 1 for the tests, read from the parameter file without the solver, and MODEL.md's values."""
+"""Table 1 for the tests, read from the parameter file without the solver, and docs/model.md's values."""
 
 import tomllib
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 
-# MODEL.md "Table 1 as a parameter set", written out independently of the file.
+# docs/model.md "Table 1 as a parameter set", written out independently of the file.
 TABLE1_MODEL_MD = dict(
     m_c=30760.0, m_b=2300.0, m_o=1410.0, I_cx=53596.0, I_cz=1661732.0, I_bx=2240.0,
     I_bz=2965.0, I_oy=980.0, I_ox=100.0, I_oz=100.0,
@@ -26,7 +26,7 @@ def table1_file_values():
 
 
 def table1_values():
-    """Table 1 from the file, with MODEL.md's defaults: f11 = f33 = chi Q, f12 = f22 = 0, switches off."""
+    """Table 1 from the file, with docs/model.md's defaults: f11 = f33 = chi Q, f12 = f22 = 0, switches off."""
     values = table1_file_values()
     values.setdefault("f11", values["chi"] * values["Q"])
     values.setdefault("f33", values["chi"] * values["Q"])
@@ -36,5 +36,5 @@ def table1_values():
 
 
 def test_table1_file_is_model_md():
-    """The default parameter file holds exactly MODEL.md's Table 1 (no typo in the TOML)."""
+    """The default parameter file holds exactly docs/model.md's Table 1 (no typo in the TOML)."""
     assert table1_file_values() == TABLE1_MODEL_MD

@@ -9,8 +9,8 @@ import pytest
 from scipy.integrate import quad
 from scipy.signal import welch
 
-from solver.errors import RailsimInputError
-from solver.track import (SPECTRA, BumpTrack, FlatTrack, MeasuredTrack, PeriodicTrack, RandomTrack,
+from railsim.errors import RailsimInputError
+from railsim.inputs.track import (SPECTRA, BumpTrack, FlatTrack, MeasuredTrack, PeriodicTrack, RandomTrack,
                           alignment_spectrum, make_track, track_deviation, wheelset_deviations)
 
 L_HALF, A_HALF = 8.6, 1.28  # Table 1: l, a [m]
@@ -48,7 +48,7 @@ def test_periodic_matches_eq2_for_each_wheelset():
     eta0, wavelength, v = 0.004, 23.0, 200 / 3.6
     track = PeriodicTrack(amplitude=eta0, wavelength=wavelength)
     for t in np.linspace(0.0, 3.0, 13):
-        expected = eta0 * np.cos(2 * np.pi * (v * t + X_WHEELSETS) / wavelength)  # Eq. 2, MODEL.md's x_i
+        expected = eta0 * np.cos(2 * np.pi * (v * t + X_WHEELSETS) / wavelength)  # Eq. 2, docs/model.md's x_i
         # Same formula; only the rounding of s + x_i differs (phase error ~1e-14 rad at s ~ 170 m).
         np.testing.assert_allclose(track.wheelset_deviations(v * t, L_HALF, A_HALF), expected,
                                    rtol=0, atol=1e-12 * eta0)
@@ -63,7 +63,7 @@ def test_bump_delays_match_model_md():
     s = np.linspace(0.0, 60.0, 6001)
     arg = s[:, None] - s0 - d[None, :]
     expected = np.where((arg >= 0) & (arg <= delta), h / 2 * (1 - np.cos(2 * np.pi * arg / delta)), 0.0)
-    # MODEL.md's formula term by term; differences are rounding only (|eta| <= 6 mm).
+    # docs/model.md's formula term by term; differences are rounding only (|eta| <= 6 mm).
     np.testing.assert_allclose(track.wheelset_deviations(s, L_HALF, A_HALF), expected, rtol=0, atol=1e-15)
     for i in range(4):
         start = s0 + d[i]
@@ -441,8 +441,8 @@ def test_run_past_the_end_of_a_sampled_track_is_refused(tmp_path, kind):
     """A 200 m record and a 10 s run at 150 km/h: the leading wheelset would reach
     41.667 m/s x 10 s = 416.667 m, past the record's end, where the track would silently be
     perfect. Refused with both lengths; a 4 s run (166.7 m) stays on the record and runs."""
-    from solver.parameters import load_parameter_set
-    from solver.simulate import SimulationOptions, simulate
+    from railsim.parameters import load_parameter_set
+    from railsim.time.simulate import SimulationOptions, simulate
 
     x = np.arange(0.0, 200.5, 0.5)
     if kind == "file":

@@ -11,10 +11,10 @@ import traceback
 
 from .core import ROOT, BenchmarkError, format_table, record, write_json
 from .critical_speed import bench_critical_speed
-from .hopf import bench_hopf
+from railsim.cycles.hopf import bench_hopf
 from .rhs_cost import bench_rhs_cost
 from .simulation import bench_simulation
-from .sweep import bench_sweep
+from railsim.sweep.run import bench_sweep
 from .startup import bench_first_rhs, bench_generate
 
 # Each entry: a function taking no argument and returning a list of core.Row.

@@ -95,7 +95,7 @@ def record(rows, failures):
 
 
 def write_json(path, document):
-    from solver.output import atomic_write
+    from railsim.output import atomic_write
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     atomic_write(path, lambda handle: handle.write((json.dumps(document, indent=2) + "\n").encode()))

@@ -10,8 +10,8 @@ TARGET_MS = 20.0
 
 def bench_critical_speed():
     """One linear critical speed of Table 1 after warm-up."""
-    from solver.parameters import load_parameter_set
-    from solver.stability import linear_critical_speed
+    from railsim.parameters import load_parameter_set
+    from railsim.linear.stability import linear_critical_speed
 
     ps = load_parameter_set()
     progress("warming up (compile / load cache)")

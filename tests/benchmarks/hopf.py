@@ -21,11 +21,11 @@ BRUTE_BRACKET_KMH = 0.02
 
 def bench_hopf():
     """Full Hopf diagram (both branches) and the path's speed-up over brute force."""
-    from solver.critical import nonlinear_critical_speed
-    from solver.hopf import hopf_diagram, path_parameters
-    from solver.nonlinear import brute_force
-    from solver.parameters import load_parameter_set
-    from solver.stability import KMH
+    from railsim.cycles.critical import nonlinear_critical_speed
+    from railsim.cycles.hopf import hopf_diagram, path_parameters
+    from railsim.cycles.nonlinear import brute_force
+    from railsim.parameters import load_parameter_set
+    from railsim.linear.stability import KMH
 
     ps = load_parameter_set()
     progress("warming up (compile / load cache)")

@@ -30,8 +30,8 @@ def _loop_calling(rhs):
 
 def bench_rhs_cost():
     """Generated rhs against the hand-written one in an njit loop (ratio of ns/call)."""
-    from generated.vehicle import rhs as generated_rhs
-    from solver.parameters import load_parameter_set
+    from railsim.generated.vehicle import rhs as generated_rhs
+    from railsim.parameters import load_parameter_set
 
     ps = load_parameter_set()
     states, speeds, inputs = random_states(np.random.default_rng(20240), STATES, v_range=(20.0, 80.0))

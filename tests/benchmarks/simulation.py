@@ -41,10 +41,10 @@ def _baseline(ps, speed):
     """The newcomer's x'(t, x) for solve_ivp and the state names in its order."""
     import sympy
 
-    from codegen.lagrange import form_lagranges_equations
-    from codegen.linearize import first_order, nonlinear_forcing
-    from model.functions import safe_hypot
-    from model.vehicle import build_model
+    from railsim.codegen.lagrange import form_lagranges_equations
+    from railsim.codegen.linearize import first_order, nonlinear_forcing
+    from railsim.model.functions import safe_hypot
+    from railsim.model.vehicle import build_model
 
     model = build_model()
     eom = form_lagranges_equations(model)
@@ -92,10 +92,10 @@ def _agreement(result, solution, index):
 
 def bench_simulation():
     """Nonlinear 10 s run at 200 km/h, periodic track: railsim against lambdify + solve_ivp RK45."""
-    from solver.model_info import sidecar
-    from solver.parameters import load_parameter_set
-    from solver.simulate import SimulationOptions, simulate
-    from solver.track import PeriodicTrack
+    from railsim.layout import sidecar
+    from railsim.parameters import load_parameter_set
+    from railsim.time.simulate import SimulationOptions, simulate
+    from railsim.inputs.track import PeriodicTrack
 
     ps = load_parameter_set()
     speed = SPEED_KMH / 3.6

@@ -16,8 +16,8 @@ NONLINEAR_POINTS, SPEEDUP_TARGET, OVERHEAD_TARGET = 40, 1.7, 5.0
 
 
 def _run(spec, folder, name, workers):
-    from solver.store import Store
-    from solver.sweep import make_runner, run_sweep, sweep_meta
+    from railsim.sweep.store import Store
+    from railsim.sweep.run import make_runner, run_sweep, sweep_meta
 
     with make_runner(workers) as runner, Store.open(Path(folder) / f"{name}.sqlite", sweep_meta(spec)) as store:
         summary = run_sweep(spec, store, runner)
@@ -32,9 +32,9 @@ def _overhead(summary):
 
 def bench_sweep():
     """1000-point linear sweep; nonlinear sweep speed-up on 2 workers; overhead per point."""
-    from solver.grid import parse_grid
-    from solver.parameters import load_parameter_set
-    from solver.sweep import SweepSpec
+    from railsim.sweep.grid import parse_grid
+    from railsim.parameters import load_parameter_set
+    from railsim.sweep.run import SweepSpec
 
     ps = load_parameter_set()
     linear = SweepSpec(ps, parse_grid([f"k_oy=2e5:3e6:{LINEAR_POINTS}"], base=ps), ("linear",))

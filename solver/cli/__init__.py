@@ -1,0 +1,1 @@
+"""The ``railsim`` command line; nothing outside this package imports it."""

@@ -1,0 +1,5 @@
+"""``python -m railsim.cli``: the command line."""
+
+from railsim.cli.main import main
+
+main()

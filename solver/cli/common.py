@@ -1,0 +1,141 @@
+"""Pieces every ``railsim`` command shares: errors, parameter options, speeds, progress."""
+
+import functools
+import sys
+
+import click
+
+from railsim.errors import RailsimInputError
+from railsim.parameters import BUILTIN_SETS, check_speed, load_parameter_set, parse_assignment
+from railsim.linear.stability import KMH
+
+
+class InputProblem(click.ClickException):
+    """Bad input: one message, exit status 2, no traceback."""
+
+    exit_code = 2
+
+    def show(self, file=None):
+        click.echo(f"railsim: error: {self.format_message()}", err=True)
+
+
+class RailsimGroup(click.Group):
+    """Turns the project's input errors into ``InputProblem``, and Ctrl-C anywhere into click's Abort."""
+
+    def invoke(self, ctx):
+        try:
+            return super().invoke(ctx)
+        except RailsimInputError as exc:
+            raise InputProblem(str(exc)) from None
+        except SystemError as exc:
+            # Ctrl-C while a numba kernel runs surfaces as "CPUDispatcher(...) returned a result with
+            # an exception set", caused (through a chain of such) by the KeyboardInterrupt.
+            if _caused_by_interrupt(exc):
+                raise click.Abort() from None
+            raise
+
+
+def _caused_by_interrupt(exc, depth=100):
+    while exc is not None and depth > 0:
+        if isinstance(exc, KeyboardInterrupt):
+            return True
+        exc, depth = exc.__cause__ or exc.__context__, depth - 1
+    return False
+
+
+def parameter_options(command):
+    """``--params FILE`` and repeatable ``--set NAME=VALUE``, shared by every command."""
+    command = click.option("--set", "assignments", multiple=True, metavar="NAME=VALUE",
+                           help="Override one parameter (SI units); repeatable.")(command)
+    return click.option("--params", "params_file", default=None, metavar="FILE",
+                        help=f"Parameter set: a TOML file or a built-in name ({', '.join(BUILTIN_SETS)}). "
+                             "Default: table1.")(command)
+
+
+def load_params(params_file, assignments):
+    overrides = dict(parse_assignment(text) for text in assignments)
+    return load_parameter_set(params_file, overrides)
+
+
+def speed_ms(kmh, option="--speed"):
+    """km/h from the command line -> m/s, refusing speeds outside 1 to 1000 km/h and non-finite ones."""
+    return check_speed(kmh / KMH, option)
+
+
+class SimulationFailed(click.ClickException):
+    """A run that diverged: its message, exit status 3, no output written."""
+
+    exit_code = 3
+
+    def show(self, file=None):
+        click.echo(f"railsim: {self.format_message()}", err=True)
+
+
+class NoResult(click.ClickException):
+    """The analysis ran but found nothing to report (exit status 3)."""
+
+    exit_code = 3
+
+    def show(self, file=None):
+        click.echo(f"railsim: {self.format_message()}", err=True)
+
+
+def status(text):
+    """Show one line of progress on stderr, overwritten by the next; silent when not a terminal."""
+    if sys.stderr.isatty():
+        click.echo(f"\r\033[K{text}", err=True, nl=False)
+
+
+def status_done():
+    if sys.stderr.isatty():
+        click.echo("\r\033[K", err=True, nl=False)
+
+
+TRACK_OPTIONS = ("track_kind", "amplitude", "wavelength", "height", "length", "distance", "spectrum", "seed",
+                 "band", "track_length", "track_file")
+
+
+def track_options(command):
+    """``--track KIND`` and its options, gathered into one ``track`` argument (a dict)."""
+    options = [
+        click.option("--track", "track_kind", type=click.Choice(["straight", "periodic", "bump", "psd", "file"]),
+                     default="straight", show_default=True, help="Track lateral irregularity."),
+        click.option("--amplitude", type=float, help="periodic: amplitude eta0 [m]."),
+        click.option("--wavelength", type=float, help="periodic: wavelength L [m]."),
+        click.option("--height", type=float, help="bump: height h [m]."),
+        click.option("--length", type=float, help="bump: length Delta [m]."),
+        click.option("--distance", type=float, help="bump: distance s0 ahead of the leading wheelset [m]."),
+        click.option("--spectrum", help="psd: erri-low, erri-high, fra-1 ... fra-6."),
+        click.option("--seed", type=int, help="psd: random seed (same seed, same track)."),
+        click.option("--band", help="psd: wavelength band MIN,MAX [m]."),
+        click.option("--track-length", type=float, help="psd: length of track synthesised [m]."),
+        click.option("--track-file", type=click.Path(dir_okay=False),
+                     help="file: CSV of position [m], deviation [m]."),
+    ]
+
+    def gathered(*args, **kwargs):
+        kwargs["track"] = {name: kwargs.pop(name) for name in TRACK_OPTIONS}
+        return command(*args, **kwargs)
+
+    gathered = functools.update_wrapper(gathered, command)
+    for option in reversed(options):
+        gathered = option(gathered)
+    return gathered
+
+
+def build_track(track_kind, track_file, band, **values):
+    """The track object of the ``track_options`` values; one message for options that do not fit."""
+    from railsim.inputs.track import make_track
+
+    values["path"] = track_file
+    if band is not None:
+        try:
+            values["band"] = tuple(float(b) for b in band.split(","))
+        except ValueError:
+            raise RailsimInputError(f"--band '{band}': expected MIN,MAX wavelengths in m, e.g. 3,150") from None
+    given = [k for k, v in values.items() if v is not None]
+    if track_kind == "straight" and given:
+        names = ", ".join("--track-file" if k == "path" else "--" + k.replace("_", "-") for k in given)
+        raise RailsimInputError(f"{names}: the straight track (the default) takes no options; "
+                                "choose one with --track periodic, bump, psd or file")
+    return make_track("none" if track_kind == "straight" else track_kind, **values)

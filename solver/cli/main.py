@@ -1,0 +1,360 @@
+"""The ``railsim`` command line. Speeds are given in km/h; outputs give km/h and m/s."""
+
+import json
+import sys
+
+import click
+import numpy as np
+
+from railsim.cli.common import (NoResult, RailsimGroup, SimulationFailed, build_track, load_params, parameter_options,
+                         speed_ms, track_options)
+from railsim.errors import RailsimInputError
+from railsim.parameters import parse_assignment
+
+
+@click.group(cls=RailsimGroup, context_settings={"help_option_names": ["-h", "--help"]})
+def cli():
+    """railsim: lateral dynamics and stability of a bogie railway vehicle (17-DOF model)."""
+
+
+@cli.command()
+@parameter_options
+def params(params_file, assignments):
+    """Print the parameter set with units and sources."""
+    ps = load_params(params_file, assignments)
+    from railsim.model.parameters import SPEED_RANGE
+
+    from railsim.layout import sidecar
+    from railsim.parameters import plausible_range
+
+    meta = sidecar()["parameters"]
+    click.echo(f"parameter set: {ps.name}  {ps.title}")
+    click.echo(f"source: {ps.source}\n")
+    click.echo(f"{'name':<22} {'value':>14}  {'unit':<8} {'plausible range':<16} {'where from':<40} description")
+    for name, info in meta.items():
+        if name not in ps.values:
+            continue
+        origin = ps.sources.get(name, "default" if name in sidecar()["defaults"] else "")
+        if name in sidecar()["defaults"] and name not in ps.given:
+            rule = sidecar()["defaults"][name]
+            origin = f"default: {' * '.join(rule)}" if isinstance(rule, list) else "default"
+        used = "" if info["index"] is not None else " [not used by the equations]"
+        click.echo(f"{name:<22} {ps.values[name]:>14.6g}  {info['unit']:<8} {plausible_range(name):<16} "
+                   f"{origin[:40]:<40} {info['description']}{used}")
+    low, high = SPEED_RANGE
+    click.echo(f"\nspeeds (--speed, --vmin, --vmax, ...): {low * 3.6:g} to {high * 3.6:g} km/h; "
+               "a value outside a plausible range is refused")
+
+
+@cli.command()
+@click.option("--speed", type=float, required=True, help="Speed [km/h].")
+@click.option("--out", "out_file", required=True, help="Output file, .npz or .mat (MATLAB).")
+@parameter_options
+def linearize(speed, out_file, params_file, assignments):
+    """Write M, C, K, B, A and the coordinate names of the linear model at a speed."""
+    from railsim.linear.matrices import linearize as linearize_at
+    from railsim.output import check_output_path, write_arrays
+
+    path = check_output_path(out_file, (".npz", ".mat"))
+    ps = load_params(params_file, assignments)
+    system = linearize_at(ps, speed_ms(speed))
+    arrays = {"M": system.mass, "C": system.damping, "K": system.stiffness, "B": system.input,
+              "A": system.state, "dofs": np.array(system.dofs), "inputs": np.array(system.inputs),
+              "speed_ms": np.array(system.speed), "parameter_set": np.array(ps.name)}
+    write_arrays(path, arrays)
+    click.echo(f"wrote {path}: M, C, K, B, A at {speed:g} km/h ({system.speed:.3f} m/s), "
+               f"{len(system.dofs)} coordinates")
+
+
+@cli.command()
+@click.option("--speed", type=float, required=True, help="Speed [km/h].")
+@click.option("--json", "as_json", is_flag=True, help="Print JSON.")
+@parameter_options
+def eig(speed, as_json, params_file, assignments):
+    """Print the modes of the linear model at a speed, least damped first."""
+    from railsim.linear.stability import modes
+
+    ps = load_params(params_file, assignments)
+    v = speed_ms(speed)
+    found = modes(ps, v)
+    if as_json:
+        click.echo(json.dumps({"speed_kmh": speed, "speed_ms": v, "parameter_set": ps.name,
+                               "modes": [m.to_dict() for m in found]}, indent=2))
+        return
+    click.echo(f"modes at {speed:g} km/h ({v:.3f} m/s), parameter set {ps.name}; "
+               "one line per real eigenvalue or complex pair\n")
+    click.echo(f"{'#':>3} {'real [1/s]':>12} {'imag [rad/s]':>13} {'freq [Hz]':>10} {'damping':>9}  dominant bodies")
+    for k, m in enumerate(found, 1):
+        flag = "  UNSTABLE" if m.eigenvalue.real > 0 else ""
+        click.echo(f"{k:>3} {m.eigenvalue.real:>12.4f} {m.eigenvalue.imag:>13.4f} {m.frequency_hz:>10.4f} "
+                   f"{m.damping_ratio:>9.4f}  {', '.join(m.dominant_bodies)}{flag}")
+
+
+@cli.command("critical-speed")
+@click.option("--linear", "nonlinear", flag_value=False, default=False,
+              help="The linear critical speed from the eigenvalues (the default).")
+@click.option("--nonlinear", "nonlinear", flag_value=True,
+              help="The nonlinear critical speed: the lowest speed of a stable hunting cycle.")
+@click.option("--method", type=click.Choice(["path", "brute", "ramp"]), default="path", show_default=True,
+              help="--nonlinear: path-following of the limit cycles, brute-force speed steps, or a ramp.")
+@click.option("--vmin", type=float, default=None,
+              help="Lowest speed [km/h]. Default: 5 (linear), 0.5 x the linear critical speed (path).")
+@click.option("--vmax", type=float, default=None,
+              help="Highest speed [km/h]. Default: 600 (linear), 1.15 x the linear critical speed (path); "
+                   "brute, ramp: the start speed (default 10 km/h above the highest Hopf point).")
+@click.option("--smoothing", type=float, default=None,
+              help="path: flange corner rounding [m] (default 1e-4) when the parameter set's is 0.")
+@click.option("--rate", "rates", type=float, multiple=True,
+              help="ramp: deceleration [m/s^2] (default 0.02); repeat for the rate dependence.")
+@click.option("--step", type=float, default=1.0, show_default=True, help="brute: speed step [km/h].")
+@click.option("--tolerance", type=float, default=0.1, show_default=True, help="brute: final bracket [km/h].")
+@click.option("--json", "as_json", is_flag=True, help="Print JSON.")
+@parameter_options
+def critical_speed(nonlinear, method, vmin, vmax, smoothing, rates, step, tolerance, as_json,
+                   params_file, assignments):
+    """Print the linear (default) or nonlinear critical speed."""
+    ps = load_params(params_file, assignments)
+    if nonlinear:
+        from railsim.cli.hopf import report_nonlinear_critical_speed
+
+        report_nonlinear_critical_speed(ps, method, vmin, vmax, smoothing, rates, step, tolerance, as_json)
+        return
+    from railsim.linear.stability import linear_critical_speed
+
+    vmin, vmax = 5.0 if vmin is None else vmin, 600.0 if vmax is None else vmax
+    result = linear_critical_speed(ps, speed_ms(vmin, "--vmin"), speed_ms(vmax, "--vmax"))
+    if as_json:
+        click.echo(json.dumps({**result.to_dict(), "parameter_set": ps.name}, indent=2))
+    if result.unstable_at_vmin:
+        raise NoResult(f"{result.outcome}; lower --vmin")
+    if as_json:
+        return
+    if not result.found:
+        click.echo(result.outcome)
+    else:
+        click.echo(f"linear critical speed: {result.speed_kmh:.2f} km/h ({result.speed:.3f} m/s)")
+        click.echo(f"hunting frequency: {result.mode.frequency_hz:.3f} Hz")
+        click.echo(f"dominant bodies: {', '.join(result.mode.dominant_bodies)}")
+
+
+@cli.command()
+@click.option("--vmin", type=float, default=10.0, show_default=True, help="Lowest speed [km/h].")
+@click.option("--vmax", type=float, default=400.0, show_default=True, help="Highest speed [km/h].")
+@click.option("--points", type=click.IntRange(2, 5000), default=200, show_default=True,
+              help="Number of speeds.")
+@click.option("--out", "out_file", required=True, help="Figure file (.png, .pdf or .svg).")
+@parameter_options
+def rootlocus(vmin, vmax, points, out_file, params_file, assignments):
+    """Plot the eigenvalues against speed (frequency and real part), the critical speed marked."""
+    from railsim.output import check_output_path
+    from railsim.report.plots import root_locus_figure, save_figure
+    from railsim.linear.stability import linear_critical_speed, root_locus
+
+    path = check_output_path(out_file, (".png", ".pdf", ".svg"))
+    ps = load_params(params_file, assignments)
+    low, high = speed_ms(vmin, "--vmin"), speed_ms(vmax, "--vmax")
+    if not high > low:
+        raise RailsimInputError(f"--vmin {vmin:g} --vmax {vmax:g}: expected vmax > vmin")
+    speeds = np.linspace(low, high, points)
+    eigenvalues, dominant = root_locus(ps, speeds)
+    critical = linear_critical_speed(ps, low, high)
+    fig = root_locus_figure(speeds, eigenvalues, dominant, critical,
+                            title=f"Root locus, parameter set {ps.name}")
+    save_figure(fig, path)
+    summary = critical.outcome
+    click.echo(f"wrote {path}: {points} speeds from {vmin:g} to {vmax:g} km/h; {summary}")
+
+
+@cli.command()
+@click.option("--speed", type=float, required=True, help="Speed at the start [km/h].")
+@click.option("--final-speed", type=float, default=None,
+              help="Speed at the end [km/h]; the speed changes linearly in time. Default: constant.")
+@click.option("--duration", type=float, required=True, help="Simulated time [s].")
+@track_options
+@click.option("--linear", is_flag=True, help="The linear model (no creep saturation, no flange).")
+@click.option("--method", type=click.Choice(["dopri5", "rk4"]), default="dopri5", show_default=True,
+              help="dopri5: adaptive steps; rk4: fixed steps inside its stability region.")
+@click.option("--rtol", type=float, default=1e-6, show_default=True, help="dopri5 relative tolerance.")
+@click.option("--atol", type=float, default=1e-9, show_default=True, help="dopri5 absolute tolerance.")
+@click.option("--sample-rate", type=float, default=200.0, show_default=True, help="Output samples per second [Hz].")
+@click.option("--initial", "initial", multiple=True, metavar="NAME=VALUE",
+              help="Initial coordinate or velocity, e.g. y_1=0.005 [m]; repeatable.")
+@click.option("--error-check/--no-error-check", default=True, show_default=True,
+              help="Run again 10 x more accurately and refuse (exit 3) a result that differs by more "
+                   "than 0.1 % of a coordinate's range.")
+@click.option("--out", "out_file", help="Write the result: .csv, .npz or .mat.")
+@click.option("--plot", "plot_file", help="Plot the response (Figs. 3-5): .png, .pdf or .svg.")
+@click.option("--compare-speeds", help="Also run at these speeds [km/h], e.g. 200,215,230, and plot "
+                                       "wheelset 1's lateral displacement at each (Figs. 6-8).")
+@click.option("--compare-plot", "compare_file", help="Figure of the --compare-speeds runs (.png, .pdf, .svg).")
+@parameter_options
+def simulate(speed, final_speed, duration, track, linear, method, rtol, atol, sample_rate, initial, error_check,
+             out_file, plot_file, compare_speeds, compare_file, params_file, assignments):
+    """Integrate the nonlinear (or linear) model over a track."""
+    from dataclasses import replace
+
+    from railsim.output import check_output_path, write_together
+    from railsim.report.plots import response_figure, save_figure, wheelset_figure
+    from railsim.time.results import EXPORT_BYTES_PER_SAMPLE, PLOT_BYTES_PER_SAMPLE, SUFFIXES
+    from railsim.time.simulate import SimulationOptions, check_memory, check_runnable, failure_advice, result_bytes_per_sample
+    from railsim.time.simulate import simulate as run
+    if out_file:
+        check_output_path(out_file, SUFFIXES)
+    for figure in (plot_file, compare_file):
+        if figure:
+            check_output_path(figure, (".png", ".pdf", ".svg"))
+    _distinct_outputs({"--out": out_file, "--plot": plot_file, "--compare-plot": compare_file})
+    if bool(compare_speeds) != bool(compare_file):
+        raise RailsimInputError("--compare-speeds and --compare-plot go together: give both or neither")
+    compare = []
+    if compare_speeds:
+        try:
+            compare = [float(text) for text in compare_speeds.split(",")]
+        except ValueError:
+            raise RailsimInputError(f"--compare-speeds '{compare_speeds}': expected speeds in km/h "
+                                    "separated by commas, e.g. 200,215,230") from None
+        for kmh in compare:
+            speed_ms(kmh, "--compare-speeds")
+    ps = load_params(params_file, assignments)
+    v0 = speed_ms(speed)
+    v1 = v0 if final_speed is None else speed_ms(final_speed, "--final-speed")
+    if not (np.isfinite(duration) and duration > 0):
+        raise RailsimInputError(f"--duration {duration:g}: expected a time in seconds greater than 0")
+    options = SimulationOptions(
+        speed=v0, duration=duration, acceleration=(v1 - v0) / duration, linear=linear, method=method,
+        rtol=rtol, atol=atol, sample_rate=sample_rate,
+        initial=dict(parse_assignment(a, "--initial") for a in initial))
+    track = build_track(**track)
+    check_runnable(ps, options)
+    held = 1 + len(compare) + (1 if error_check else 0)  # results in memory at once
+    check_memory(options.sample_count(), result_bytes_per_sample(held)
+                 + (EXPORT_BYTES_PER_SAMPLE if out_file else 0) + (PLOT_BYTES_PER_SAMPLE if plot_file else 0),
+                 f"--duration {duration:g} at --sample-rate {sample_rate:g}")
+    compare_options = [replace(options, speed=speed_ms(kmh), acceleration=0.0) for kmh in compare]
+    for each in [options, *compare_options]:
+        track.check_run_length(each.distance(), ps["l"], ps["a"])
+    model = "linear" if linear else "nonlinear"
+    with click.progressbar(length=int(round(duration * 1000)), label="simulating", file=sys.stderr,
+                           show_eta=True, hidden=not sys.stderr.isatty()) as bar:
+        state = {"done": 0}
+
+        def progress(t_done, t_total):
+            step = int(round(t_done * 1000)) - state["done"]
+            state["done"] += step
+            bar.update(step)
+
+        result = run(ps, options, track, progress)
+    if not result.success:
+        raise SimulationFailed(f"{result.message} ({model} model at {speed:g} km/h); no output written. "
+                               f"{failure_advice(result)}")
+    result = _established(result, ps, options, track, error_check, f"{speed:g} km/h")
+    runs = [run(ps, each, track) for each in compare_options]  # a diverged one is reported, not refused
+    runs = [_established(other, ps, each, track, error_check, f"{kmh:g} km/h") if other.success
+            else other for kmh, each, other in zip(compare, compare_options, runs)]
+    y1 = result["y_1"]
+    click.echo(f"{result.message}: {duration:g} s at {speed:g}"
+               f"{'' if final_speed is None else f' to {final_speed:g}'} km/h, "
+               f"{model} model, {method}, {result.n_steps} steps")
+    if result.fixed_step:
+        click.echo(f"rk4: {result.fixed_step['description']}")
+    click.echo(f"wheelset 1 lateral: max |y_1| = {1e3 * np.abs(y1).max():.3f} mm; "
+               f"carbody lateral acceleration RMS = {np.sqrt(np.mean(result['y_c_dd'] ** 2)):.4f} m/s^2")
+    if result.error_check:
+        click.echo(f"error estimate: {_error_line(result.error_check)}")
+    for kmh, other in zip(compare, runs):
+        click.echo(f"  {kmh:g} km/h: {other.message}; max |y_1| over the last second "
+                   f"{1e3 * np.abs(other['y_1'][-int(sample_rate):]).max():.3f} mm")
+    jobs = []
+    if out_file:
+        jobs.append((out_file, result.save))
+    if plot_file:
+        jobs.append((plot_file, lambda path: save_figure(response_figure(result), path)))
+    if compare:
+        jobs.append((compare_file, lambda path: save_figure(wheelset_figure(runs), path)))
+    for path in write_together(jobs):
+        click.echo(f"wrote {path}")
+
+
+def _distinct_outputs(outputs):
+    """Refuse two options that name the same output file (the second would replace the first)."""
+    from pathlib import Path
+
+    seen = {}
+    for option, name in outputs.items():
+        if name:
+            path = Path(name).resolve()
+            if path in seen:
+                raise RailsimInputError(f"{seen[path]} and {option} both name '{name}': give each output "
+                                        "its own file")
+            seen[path] = option
+
+
+def _established(result, ps, options, track, error_check, where):
+    """A successful result with its error estimate; SimulationFailed if the estimate shows that
+    the tolerances do not establish it."""
+    from dataclasses import replace
+
+    from railsim.time.simulate import check_error
+
+    if not error_check:
+        return result
+    check = check_error(ps, options, result, track)
+    if not check.established:
+        hint = ("use --method dopri5, whose error control adapts the step" if options.method == "rk4" else
+                f"tighten --rtol and --atol (e.g. --rtol {max(options.rtol / 1e4, 1e-13):.0e} "
+                f"--atol {max(options.atol / 1e4, 1e-16):.0e})")
+        raise SimulationFailed(f"result at {where} not established: {check.describe()}, more than "
+                               f"0.1 %; the motion amplifies small differences (flange impacts, "
+                               f"chaotic motion): {hint}, or shorten the run; no output written")
+    return replace(result, error_check=check.to_dict())
+
+
+def _error_line(check):
+    share = f"{100 * check['error'] / check['scale']:.2g} % of its range" if check["scale"] > 0 else "no motion"
+    return (f"at most {check['error']:.3g} in {check['coordinate']} ({share}; against a run with "
+            f"{check['companion']})")
+
+
+@cli.command()
+@click.option("--out", "out_dir", required=True, help="Folder for index.html, summary.json, figures and data.")
+@click.option("--quick", is_flag=True, help="Coarser grids and shorter runs (about a minute).")
+@parameter_options
+def reproduce(out_dir, quick, params_file, assignments):
+    """Run every study of the paper and write DIR/index.html (Figs. 3-15, the paper's numbers beside ours)."""
+    import time
+
+    from railsim.output import check_output_folder
+    from railsim.report.reproduce import run_studies, summary, write_page
+
+    folder = check_output_folder(out_dir)
+    ps = load_params(params_file, assignments)
+    folder.mkdir(exist_ok=True)
+    start = time.perf_counter()
+    outcomes = run_studies(ps, folder, quick, progress=lambda text: click.echo(text, err=True))
+    document = summary(ps, outcomes, time.perf_counter() - start, quick)
+    write_page(ps, folder, outcomes, document)
+    failed = [o.title for o in outcomes if o.error]
+    speeds = [("linear", document["linear_critical_speed_kmh"]), ("nonlinear", document["nonlinear_critical_speed_kmh"])]
+    click.echo(f"wrote {folder}/index.html and summary.json in {document['seconds']:.0f} s; "
+               + ", ".join(f"{name} critical speed " + ("none" if v is None else f"{v:.2f} km/h") for name, v in speeds))
+    if failed:
+        raise SimulationFailed(f"{len(failed)} of {len(outcomes)} studies failed: {'; '.join(failed)} "
+                               "(their messages are in the page)")
+
+
+from railsim.cli.hopf import hopf  # noqa: E402  (after ``cli``: they import the shared pieces)
+from railsim.cli.comfort import comfort  # noqa: E402
+from railsim.cli.sweep import sweep  # noqa: E402
+
+cli.add_command(hopf)
+cli.add_command(sweep)
+cli.add_command(comfort)
+
+
+def main(argv=None):
+    """Console-script entry point."""
+    return cli.main(args=argv, prog_name="railsim")
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,1 @@
+"""Limit cycles: shooting, continuation, the Hopf diagram and the nonlinear critical speed."""

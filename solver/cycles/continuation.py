@@ -1,0 +1,574 @@
+"""Pseudo-arclength continuation of periodic orbits by single shooting.
+
+The unknowns are z = (x0, T, v): a point of the orbit, its period and the
+speed. The orbit satisfies
+
+    phi(x0, T, v) - x0 = 0        (n equations: it closes after one period)
+    x0[phase_index]   = 0         (phase condition: start where that rate is 0)
+
+and the branch is followed in the arclength s of the scaled unknowns: from a
+point z_k with unit tangent t_k, the predictor z_k + ds t_k is corrected by
+Newton's method on the equations above plus t_k . (z - z_pred) = 0. The
+Jacobian is [[M - I, f(x(T)), dphi/dv], [e_phase, 0, 0]] with the monodromy
+matrix M from the variational equations. Newton starts with the Jacobian of
+the last orbit (a chord iteration, one plain flow per iterate) and takes a
+fresh one when that stalls.
+
+The Floquet multipliers are the eigenvalues of M; one of them is 1 (the
+phase shift along the orbit), the orbit is stable when all others lie inside
+the unit circle. A fold of cycles is where dv/ds changes sign; it is located
+by secant iterations on the step from the last orbit before it.
+
+The problem is any object with the attributes and method of ``Shooting``;
+the vehicle's is ``railsim.cycles.hopf.VehicleShooting``.
+"""
+
+from dataclasses import dataclass, field, replace
+from typing import Protocol
+
+import numpy as np
+
+
+class Shooting(Protocol):
+    """What continuation needs from a system.
+
+    Attributes
+    ----------
+    phase_index : int
+        State component whose value is 0 at the start of every orbit.
+    amplitude_index : int
+        State component held at its starting value on the first orbit next
+        to a Hopf point (it sets the size of that orbit).
+    scale : ndarray, shape (n + 2,)
+        Typical sizes of (x0, T, v) for the norms and the arclength.
+    """
+
+    phase_index: int
+    amplitude_index: int
+    scale: np.ndarray
+
+    def flow(self, x0, period, speed, variational):
+        """Return a ``Flow`` over one ``period`` from ``x0`` at ``speed``."""
+
+
+@dataclass
+class Flow:
+    """The end of one integration over T.
+
+    Attributes
+    ----------
+    ok : bool
+    message : str
+        Why it failed, if it did.
+    x_end, f_end : ndarray, shape (n,)
+        x(T) and x'(T).
+    monodromy : ndarray, shape (n, n) or None
+        d x(T) / d x0.
+    speed_sensitivity : ndarray, shape (n,) or None
+        d x(T) / dv.
+    amplitudes : ndarray, shape (k,)
+        Largest |value| over the orbit of each of the k measured components;
+        the orbit's amplitude is the largest of them.
+    """
+
+    ok: bool
+    message: str
+    x_end: np.ndarray
+    f_end: np.ndarray
+    monodromy: np.ndarray | None
+    speed_sensitivity: np.ndarray | None
+    amplitudes: np.ndarray
+
+
+@dataclass(frozen=True)
+class Orbit:
+    """One periodic orbit of the branch.
+
+    Attributes
+    ----------
+    speed : float
+        [m/s].
+    period : float
+        [s].
+    state : ndarray, shape (n,)
+        x0, the point of the orbit where x[phase_index] = 0.
+    amplitudes : ndarray, shape (k,)
+        Largest |value| of each measured component over the orbit.
+    multipliers : ndarray of complex, shape (n,)
+        Floquet multipliers, largest modulus first.
+    arclength : float
+        Along the branch, in scaled units.
+    """
+
+    speed: float
+    period: float
+    state: np.ndarray
+    amplitudes: np.ndarray
+    multipliers: np.ndarray
+    arclength: float
+
+    @property
+    def amplitude(self):
+        """The largest of ``amplitudes``."""
+        return float(np.max(self.amplitudes))
+
+    @property
+    def trivial_multiplier_error(self):
+        """|mu - 1| of the multiplier closest to 1 (0 in exact arithmetic)."""
+        return float(np.min(np.abs(self.multipliers - 1.0)))
+
+    @property
+    def leading_multiplier(self):
+        """Largest |mu| among the multipliers other than the trivial one."""
+        others = np.delete(self.multipliers, np.argmin(np.abs(self.multipliers - 1.0)))
+        return float(np.max(np.abs(others)))
+
+    @property
+    def stable(self):
+        """Every multiplier but the trivial one inside the unit circle."""
+        return self.leading_multiplier < 1.0
+
+
+@dataclass(frozen=True)
+class Fold:
+    """A fold of cycles: the orbit where dv/ds = 0.
+
+    Attributes
+    ----------
+    orbit : Orbit
+    bounds_stable : bool
+        One of the orbits next to it is stable: the stable cycles end here.
+    """
+
+    orbit: Orbit
+    bounds_stable: bool
+
+
+@dataclass
+class Branch:
+    """A branch of periodic orbits from a Hopf point.
+
+    Attributes
+    ----------
+    orbits : list of Orbit
+        In the order followed.
+    folds : list of Fold
+        Folds of cycles, located to ``fold_tolerance``.
+    hopf_speed : float or None
+        The speed at zero amplitude, extrapolated from the first three orbits [m/s].
+    outcome : str
+        Why the path ended: "range" (left the speed range), "fold" (stopped
+        at a fold, on request), "reversed" (it came back onto orbits it had
+        passed, where branches meet), "amplitude" (the
+        orbit left the physical range), "points" (the point budget was
+        spent), "newton" (Newton failed at the smallest step, or an
+        integration failed), "degenerate" (an orbit found otherwise
+        corrected to one smaller than asked, or unstable when a stable one
+        was asked for).
+    message : str
+        The outcome in words, with where it happened.
+    rejected : Orbit or None
+        "degenerate": the corrected start orbit that was refused.
+    """
+
+    orbits: list = field(default_factory=list)
+    folds: list = field(default_factory=list)
+    hopf_speed: float | None = None
+    outcome: str = ""
+    message: str = ""
+    rejected: Orbit | None = None
+
+    def lowest_stable_speed(self):
+        """The lowest speed of a stable orbit or of a fold that ends stable ones [m/s], or None."""
+        speeds = [o.speed for o in self.orbits if o.stable]
+        speeds += [f.orbit.speed for f in self.folds if f.bounds_stable]
+        return min(speeds) if speeds else None
+
+
+@dataclass(frozen=True)
+class ContinuationOptions:
+    """Step control and stopping rules.
+
+    Attributes
+    ----------
+    step, min_step, max_step : float
+        Arclength steps in scaled units.
+    speed_range : tuple of float
+        (vmin, vmax) [m/s]; the path ends when it leaves it.
+    max_amplitude : float
+        The path ends when the amplitude exceeds it [m].
+    max_points : int
+    tolerance : float
+        Newton stops when the scaled correction is below it, or when the
+        scaled residual, below ``noise_residual``, no longer halves between
+        iterations with fresh Jacobians.
+    noise_residual : float
+        The residual the flow's own error can leave (scaled).
+    max_iterations : int
+        Newton iterations per point before the step is halved.
+    max_correction : float
+        Longest Newton correction taken at once (scaled); longer ones are
+        shortened to it.
+    fold_tolerance : float
+        |dv/ds| at a located fold (scaled).
+    min_tangent_cosine : float
+        A step is retried shorter when the tangent turns by more than the
+        angle of this cosine, so that the path does not jump between
+        branches that lie close.
+    stop_at_fold : bool
+        End the branch at its first fold next to stable cycles.
+    """
+
+    step: float = 0.3
+    min_step: float = 1e-4
+    max_step: float = 2.0
+    speed_range: tuple = (1.0, 200.0)
+    max_amplitude: float = 0.05
+    max_points: int = 400
+    tolerance: float = 1e-8
+    noise_residual: float = 1e-5
+    max_iterations: int = 12
+    max_correction: float = 0.5
+    fold_tolerance: float = 1e-4
+    min_tangent_cosine: float = 0.95
+    stop_at_fold: bool = False
+
+
+class NewtonFailure(Exception):
+    """Newton's method did not converge; ``str`` says where."""
+
+
+def _jacobian(problem, x0, flow):
+    n = x0.size
+    jac = np.zeros((n + 1, n + 2))
+    jac[:n, :n] = flow.monodromy - np.eye(n)
+    jac[:n, n] = flow.f_end
+    jac[:n, n + 1] = flow.speed_sensitivity
+    jac[n, problem.phase_index] = 1.0
+    return jac
+
+
+def _residual(x0, flow, phase_index):
+    return np.append(flow.x_end - x0, x0[phase_index])
+
+
+def _tangent(jac, scale, previous=None):
+    """Unit null vector of the scaled (n+1, n+2) Jacobian, oriented like ``previous``.
+
+    Raises NewtonFailure if the Jacobian is not finite (the variational equations overflowed).
+    """
+    scaled = jac * scale
+    if not np.all(np.isfinite(scaled)):
+        raise NewtonFailure("the shooting Jacobian is not finite (the variational equations overflowed)")
+    try:
+        _, _, vt = np.linalg.svd(scaled)
+    except np.linalg.LinAlgError as exc:
+        raise NewtonFailure(f"the shooting Jacobian has no tangent ({exc})") from None
+    tangent = vt[-1]
+    if previous is not None and tangent @ previous < 0:
+        tangent = -tangent
+    return tangent
+
+
+def _multipliers(monodromy):
+    values = np.linalg.eigvals(monodromy)
+    return values[np.argsort(-np.abs(values))]
+
+
+def _flow(problem, z, variational):
+    n = z.size - 2
+    flow = problem.flow(z[:n], z[n], z[n + 1], variational)
+    if not flow.ok:
+        raise NewtonFailure(f"the integration at {z[n + 1] * 3.6:.3f} km/h, period {z[n]:.4f} s "
+                            f"failed ({flow.message})")
+    return flow
+
+
+def correct(problem, z_guess, constraint, jac_guess, options):
+    """Newton's method on the shooting equations plus one scalar constraint.
+
+    Parameters
+    ----------
+    problem : Shooting
+    z_guess : ndarray, shape (n + 2,)
+    constraint : tuple (row, target)
+        The last equation, row . (z / scale) = target, row of shape (n + 2,).
+    jac_guess : ndarray, shape (n + 1, n + 2) or None
+        Jacobian to start the chord iteration with; None takes a fresh one.
+    options : ContinuationOptions
+
+    Returns
+    -------
+    z : ndarray, shape (n + 2,)
+    flow : Flow
+        With the monodromy matrix at z.
+    jac : ndarray, shape (n + 1, n + 2)
+        The Jacobian at z.
+    iterations : int
+    """
+    scale = problem.scale
+    n = z_guess.size - 2
+    rows = np.append(scale[:n], scale[problem.phase_index])  # equation scales
+    row, target = constraint
+    z = z_guess.copy()
+    jac = jac_guess
+    last_norm = last_residual = np.inf
+    for iteration in range(1, options.max_iterations + 1):
+        fresh = jac is None
+        flow = _flow(problem, z, fresh)
+        if fresh:
+            jac = _jacobian(problem, z[:n], flow)
+        residual = np.append(_residual(z[:n], flow, problem.phase_index) / rows, row @ (z / scale) - target)
+        size = np.linalg.norm(residual)
+        if fresh and size < options.noise_residual and size > 0.5 * last_residual:
+            # The residual has stopped falling at the integration's noise: where a second
+            # multiplier is near 1 the corrections then only amplify that noise.
+            return z, flow, jac, iteration
+        last_residual = size if fresh else last_residual
+        try:
+            step = np.linalg.solve(np.vstack([jac * scale / rows[:, None], row]), -residual)
+        except np.linalg.LinAlgError as exc:
+            raise NewtonFailure(f"the Newton step near {z[n + 1] * 3.6:.3f} km/h has no solution ({exc})") from None
+        if not np.all(np.isfinite(step)):
+            raise NewtonFailure(f"the Newton step near {z[n + 1] * 3.6:.3f} km/h is not finite")
+        norm = np.linalg.norm(step)
+        if norm > options.max_correction:  # far from the orbit: a damped step, then a fresh Jacobian
+            step *= options.max_correction / norm
+            z = z + step * scale
+            jac, last_norm = None, np.inf
+            continue
+        z = z + step * scale
+        if norm < options.tolerance:
+            flow = _flow(problem, z, True)
+            return z, flow, _jacobian(problem, z[:n], flow), iteration
+        if norm > 0.5 * last_norm and not fresh:
+            jac = None  # the chord iteration stalls: a fresh Jacobian at the next iterate
+        last_norm = norm
+    raise NewtonFailure(f"Newton did not converge in {options.max_iterations} iterations "
+                        f"near {z[n + 1] * 3.6:.3f} km/h (last correction {last_norm:.2e}, scaled)")
+
+
+def _orbit(z, flow, arclength):
+    n = z.size - 2
+    return Orbit(float(z[n + 1]), float(z[n]), z[:n].copy(), np.array(flow.amplitudes, dtype=float),
+                 _multipliers(flow.monodromy), float(arclength))
+
+
+def _first_orbit(problem, z, row, target, options, toward):
+    """Correct z with one constraint, and the unit tangent there with tangent . toward > 0."""
+    z, flow, jac, _ = correct(problem, z, (row, target), None, options)
+    return z, flow, jac, _tangent(jac, problem.scale, toward)
+
+
+def continue_from_hopf(problem, x0, period, speed, options, progress=None):
+    """Follow the branch of periodic orbits born at a Hopf point.
+
+    Parameters
+    ----------
+    problem : Shooting
+    x0 : ndarray, shape (n,)
+        A small orbit's start point: the real part of the critical
+        eigenvector, scaled small, with x0[phase_index] = 0; the first orbit
+        keeps x0[amplitude_index].
+    period, speed : float
+        2 pi / omega [s] and the Hopf speed [m/s].
+    options : ContinuationOptions
+    progress : callable, optional
+        Called as ``progress(orbit)`` after each orbit.
+
+    Returns
+    -------
+    Branch
+        Starting next to the Hopf point, growing in amplitude; ``hopf_speed``
+        extrapolated to zero amplitude.
+    """
+    n = x0.size
+    row = np.zeros(n + 2)
+    row[problem.amplitude_index] = 1.0
+    try:
+        start = _first_orbit(problem, np.concatenate([x0, [period, speed]]), row,
+                             x0[problem.amplitude_index] / problem.scale[problem.amplitude_index], options, row)
+    except NewtonFailure as failure:
+        return Branch(outcome="newton", message=f"no orbit next to the Hopf point: {failure}")
+    branch = _follow(problem, *start, options, progress)
+    if len(branch.orbits) >= 3:
+        # v = v_H + c1 a + c2 a^2 through the first three orbits: c1 = 0 at a smooth
+        # Hopf point, c1 != 0 where the nonlinearity is |a| a (creep saturation).
+        amplitudes = np.array([o.amplitude for o in branch.orbits[:3]])
+        speeds = np.array([o.speed for o in branch.orbits[:3]])
+        branch.hopf_speed = float(np.linalg.solve(np.vander(amplitudes, 3, increasing=True), speeds)[0])
+    return branch
+
+
+def continue_from_orbit(problem, x0, period, speed, options, progress=None, both_ways=True, min_amplitude=0.0,
+                        require_stable=False):
+    """Follow the branch through an orbit found otherwise (a simulation's limit cycle).
+
+    Parameters
+    ----------
+    problem : Shooting
+    x0 : ndarray, shape (n,)
+        A point near the orbit with x0[phase_index] close to 0.
+    period, speed : float
+        Estimated period [s] and the speed it was found at [m/s] (kept fixed
+        while the orbit is corrected).
+    options : ContinuationOptions
+    progress : callable, optional
+    both_ways : bool
+        Also follow the branch toward higher speeds.
+    min_amplitude : float
+        The corrected orbit must have at least this amplitude; a smaller one
+        (Newton drawn to the equilibrium, which closes for any period) ends
+        the branch with outcome "degenerate" and no orbits.
+    require_stable : bool
+        So does an unstable corrected orbit (a simulation settles only on
+        stable cycles: Newton went to another one).
+
+    Returns
+    -------
+    Branch
+        In order of arclength: from the high-speed end (if ``both_ways``)
+        through the orbit down the decreasing-speed side.
+    """
+    n = x0.size
+    row = np.zeros(n + 2)
+    row[n + 1] = 1.0
+    try:
+        z, flow, jac, down = _first_orbit(problem, np.concatenate([x0, [period, speed]]), row,
+                                          speed / problem.scale[n + 1],
+                                          replace(options, max_iterations=4 * options.max_iterations), -row)
+    except NewtonFailure as failure:
+        return Branch(outcome="newton", message=f"the simulated cycle does not close: {failure}")
+    first = _orbit(z, flow, 0.0)
+    if not first.amplitude >= min_amplitude:
+        return Branch(outcome="degenerate", rejected=first,
+                      message=f"the corrected orbit's amplitude {first.amplitude:.3g} is below {min_amplitude:.3g}: "
+                              "Newton left the cycle it started on")
+    if require_stable and not first.stable:
+        return Branch(outcome="degenerate", rejected=first,
+                      message=f"the corrected orbit is unstable (leading Floquet multiplier "
+                              f"{first.leading_multiplier:.4f}): Newton left the cycle it started on")
+    lower = _follow(problem, z, flow, jac, down, options, progress)
+    if not both_ways:
+        return lower
+    upper = _follow(problem, z, flow, jac, -down, options, progress)
+    folds = list(lower.folds)
+    folds += [fold for fold in upper.folds if _is_new(fold.orbit, folds)]
+    return Branch(orbits=upper.orbits[:0:-1] + lower.orbits, folds=folds,
+                  outcome=lower.outcome, message=f"{lower.message}; upward: {upper.message}")
+
+
+def _follow(problem, z, flow, jac, tangent, options, progress):
+    """Pseudo-arclength steps from a corrected orbit z along ``tangent``."""
+    scale = problem.scale
+    n = z.size - 2
+    branch = Branch()
+    vmin, vmax = options.speed_range
+    arclength = 0.0
+    orbit = _orbit(z, flow, arclength)
+    branch.orbits.append(orbit)
+    if progress:
+        progress(orbit)
+    ds = options.step
+    while True:
+        if len(branch.orbits) >= options.max_points:
+            branch.outcome, branch.message = "points", f"stopped after {options.max_points} orbits"
+            break
+        try:
+            z_new, flow_new, jac_new, iterations = correct(
+                problem, z + ds * tangent * scale, (tangent, tangent @ (z / scale) + ds), jac, options)
+            tangent_new = _tangent(jac_new, scale, tangent)
+        except NewtonFailure as failure:
+            if ds / 2 < options.min_step:
+                branch.outcome = "newton"
+                branch.message = f"{failure}; the arclength step {ds:.2e} cannot be halved further"
+                break
+            ds /= 2
+            continue
+        if tangent_new @ tangent < options.min_tangent_cosine and ds / 2 >= options.min_step:
+            ds /= 2  # the branch turns sharply (or another one is near): a shorter step
+            continue
+        new = _orbit(z_new, flow_new, arclength + ds)
+        if np.sign(tangent_new[n + 1]) != np.sign(tangent[n + 1]) and tangent[n + 1] != 0:
+            fold = _locate_fold(problem, z, tangent, jac, ds, tangent_new[n + 1], arclength, options)
+            if fold is not None and not _is_turning_point(fold, orbit, new, branch.folds):
+                fold = None
+            if fold is not None:
+                branch.folds.append(Fold(fold, orbit.stable or new.stable))
+                if options.stop_at_fold and branch.folds[-1].bounds_stable:
+                    branch.outcome = "fold"
+                    branch.message = f"stopped at the fold at {fold.speed * 3.6:.3f} km/h"
+                    break
+        arclength += ds
+        z, flow, jac, tangent, orbit = z_new, flow_new, jac_new, tangent_new, new
+        if not vmin <= orbit.speed <= vmax:
+            branch.outcome = "range"
+            branch.message = (f"the branch left the speed range {vmin * 3.6:g} to {vmax * 3.6:g} km/h "
+                              f"at {orbit.speed * 3.6:.2f} km/h")
+            break
+        if _doubles_back(branch.orbits, z, scale, ds):
+            branch.outcome = "reversed"
+            branch.message = (f"the path doubled back onto orbits it had passed, at {orbit.speed * 3.6:.2f} km/h "
+                              f"(branches meet or lie close there)")
+            break
+        branch.orbits.append(orbit)
+        if progress:
+            progress(orbit)
+        if orbit.amplitude > options.max_amplitude:
+            branch.outcome = "amplitude"
+            branch.message = (f"the orbit left the physical range: amplitude {orbit.amplitude * 1e3:.2f} mm "
+                              f"> {options.max_amplitude * 1e3:g} mm at {orbit.speed * 3.6:.2f} km/h")
+            break
+        if iterations <= 7:
+            ds = min(options.max_step, ds * 1.5)
+        elif iterations > 10:
+            ds = max(options.min_step, ds * 0.7)
+    return branch
+
+
+def _doubles_back(orbits, z, scale, ds):
+    """True if z lies within half a step of an orbit passed before the last three."""
+    for orbit in orbits[:-3]:
+        previous = np.concatenate([orbit.state, [orbit.period, orbit.speed]])
+        if np.linalg.norm((z - previous) / scale) < 0.5 * ds:
+            return True
+    return False
+
+
+def _is_turning_point(fold, before, after, known):
+    """A fold has both neighbours on one side of its speed (the path turns there), and is new."""
+    return (before.speed - fold.speed) * (after.speed - fold.speed) > 0 and _is_new(fold, known)
+
+
+def _is_new(fold, known):
+    """False if a fold of ``known`` is the same orbit (a path can pass one twice)."""
+    return not any(abs(f.orbit.speed - fold.speed) < 1e-6 * fold.speed and
+                   np.allclose(f.orbit.amplitudes, fold.amplitudes, rtol=1e-4) for f in known)
+
+
+def _locate_fold(problem, z, tangent, jac, ds, slope_end, arclength, options):
+    """The orbit where dv/ds = 0 between z (step 0) and the next orbit (step ds).
+
+    Regula falsi (Illinois) on the step along ``tangent``; None if a
+    correction fails.
+    """
+    n = z.size - 2
+    scale = problem.scale
+    a, ga, b, gb = 0.0, tangent[n + 1], ds, slope_end
+    for _ in range(30):
+        target = b - gb * (b - a) / (gb - ga)
+        try:
+            z_t, flow_t, jac_t, _ = correct(problem, z + target * tangent * scale,
+                                            (tangent, tangent @ (z / scale) + target), jac, options)
+            g = _tangent(jac_t, scale, tangent)[n + 1]
+        except NewtonFailure:
+            return None
+        if abs(g) < options.fold_tolerance:
+            return _orbit(z_t, flow_t, arclength + target)
+        if np.sign(g) == np.sign(gb):
+            b, gb = target, g
+            ga /= 2
+        else:
+            a, ga = target, g
+            gb /= 2
+    return None

@@ -1,0 +1,396 @@
+"""The nonlinear critical speed by one of three methods, as one result.
+
+- ``path``: the lowest speed of a stable limit cycle on the branches followed
+  from the Hopf points and through the hunting cycle a simulation settles
+  on, each down to its first fold next to stable cycles (``railsim.cycles.hopf``),
+  confirmed by time runs either side of it (``established_speed``);
+- ``brute``: stepping the speed down until the hunting dies out
+  (``railsim.cycles.nonlinear.brute_force``);
+- ``ramp``: the collapse speed of one slowly decelerating run
+  (``railsim.cycles.nonlinear.ramp``); with several rates, the slowest gives the
+  answer and the others show the rate dependence.
+"""
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from railsim.cycles.continuation import ContinuationOptions
+from railsim.errors import RailsimInputError
+from railsim.cycles.hopf import LINEAR_CEILING, SEED_ABOVE_HOPF, N, cycle_branch, hopf_diagram, hopf_points, path_parameters
+from railsim.layout import sidecar
+from railsim.cycles.nonlinear import RunFailed, brute_force, check_ramp_size, hunting_run, ramp, step_down
+from railsim.time.simulate import check_adhesion
+from railsim.linear.stability import KMH, linear_critical_speed
+
+METHODS = ("path", "brute", "ramp")
+DEFAULT_SMOOTHING = 1e-4  # flange corner rounding for path-following [m]
+DEFAULT_RATE = 0.02  # ramp deceleration [m/s^2]
+PATH_POINTS = 60  # orbits per branch at most when only the nonlinear critical speed is wanted
+CYCLE_POINTS = 400  # the same for the branch through the simulated cycle, which may run far to its fold
+CONFIRM_MARGIN = 1 / KMH  # the path's fold is confirmed by runs this far above and below it [m/s]
+CONFIRM_ROUNDS = 3  # simulated cycles that outlive the path's fold followed at most
+
+
+class NotFound(Exception):
+    """The method ran but found no nonlinear critical speed; ``str`` says why."""
+
+
+@dataclass
+class NonlinearCriticalSpeed:
+    """Outcome of ``nonlinear_critical_speed``.
+
+    Attributes
+    ----------
+    method : str
+    speed : float
+        [m/s].
+    linear_speed : float
+        The linear critical speed [m/s] of the same parameter set (None if
+        stable up to the ceiling of the search).
+    details : dict
+        Method-specific, JSON-ready.
+    compute_seconds : float
+    """
+
+    method: str
+    speed: float
+    linear_speed: float | None
+    details: dict = field(default_factory=dict)
+    compute_seconds: float = 0.0
+
+    def to_dict(self):
+        """The JSON of ``railsim critical-speed --nonlinear --json``."""
+        return {"method": self.method, "found": True, "nonlinear_critical_speed_kmh": self.speed * KMH,
+                "nonlinear_critical_speed_ms": self.speed,
+                "linear_critical_speed_kmh": None if self.linear_speed is None else self.linear_speed * KMH,
+                **self.details,
+                "compute_seconds": self.compute_seconds}
+
+
+def start_speed(params, vmax=None):
+    """Where the time-domain methods start: 10 km/h above the highest Hopf point
+    within 1.2 times the linear critical speed, or ``vmax`` [m/s]."""
+    if vmax is not None:
+        return vmax
+    critical = linear_critical_speed(params)
+    if not critical.found:
+        raise RailsimInputError(f"{critical.outcome}: no hunting to start from")
+    hopf = hopf_points(params.vector(), critical.speed, 1.2 * critical.speed)
+    return max(hopf) + SEED_ABOVE_HOPF
+
+
+def nonlinear_critical_speed(params, method="path", vmin=None, vmax=None, smoothing=DEFAULT_SMOOTHING,
+                             rates=(DEFAULT_RATE,), step=1 / KMH, tolerance=0.1 / KMH, progress=None):
+    """The lowest speed at which the vehicle can hunt on a stable limit cycle.
+
+    Parameters
+    ----------
+    params : ParameterSet
+    method : {"path", "brute", "ramp"}
+    vmin, vmax : float, optional
+        path: the speed range [m/s]; brute, ramp: vmax is the start speed.
+    smoothing : float
+        path: flange smoothing width [m] when the set's own is 0.
+    rates : sequence of float
+        ramp: decelerations [m/s^2].
+    step, tolerance : float
+        brute: speed step and final bracket [m/s].
+    progress : callable, optional
+        Called with a line of text as the work goes on.
+
+    Returns
+    -------
+    NonlinearCriticalSpeed
+
+    Raises
+    ------
+    RailsimInputError
+        Bad options, no Hopf point in the range, no hunting at the start.
+    NotFound
+        No stable cycle on the branches, or the hunting never died out.
+    """
+    if method not in METHODS:
+        raise RailsimInputError(f"method '{method}': expected one of {', '.join(METHODS)}")
+    check_adhesion(params)
+    began = time.perf_counter()
+    linear = linear_critical_speed(params, vmax=max(LINEAR_CEILING, vmax or 0.0))
+    say = progress or (lambda text: None)
+    if method == "path":
+        diagram = hopf_diagram(params, vmin, vmax, smoothing, PATH_POINTS, stop_at_fold=True,
+                               progress=lambda label, o: say(f"{label}: {o.speed * KMH:.3f} km/h, "
+                                                             f"{o.amplitude * 1e3:.2f} mm"),
+                               cycle_points=CYCLE_POINTS, follow_seed=False)
+        speed, confirmation = established_speed(params, diagram, say)
+        summary = diagram.to_dict()
+        details = {key: summary[key] for key in ("hopf_speeds_kmh", "flange_smoothing_m", "folds", "branches")}
+        details["confirmation"] = confirmation
+    elif method == "brute":
+        start = start_speed(params, vmax)
+        result = _numerical(brute_force, params, start, step=step, tolerance=tolerance,
+                            progress=lambda run: say(f"{run.speed * KMH:.3f} km/h: "
+                                                     f"{'hunting' if run.hunting else 'dying out'}, "
+                                                     f"{run.amplitude * 1e3:.2f} mm"))
+        if result.speed is None:
+            raise NotFound(f"the hunting did not die out down to {result.bracket[0] * KMH:.1f} km/h")
+        details = {"start_speed_kmh": start * KMH, "bracket_kmh": [b * KMH for b in result.bracket],
+                   "runs": len(result.runs), "flange_smoothing_m": params["flange_smoothing"]}
+        speed = result.speed
+    else:
+        start = start_speed(params, vmax)
+        for rate in rates:  # every rate's run is sized before any runs
+            check_ramp_size(start, rate)
+        found = []
+        for rate in sorted(rates, reverse=True):
+            say(f"ramp at {rate:g} m/s^2 from {start * KMH:.1f} km/h")
+            run = _numerical(ramp, params, start, rate)
+            if run.speed is None:
+                raise NotFound(f"the hunting held down to {run.speed_history[-1] * KMH:.1f} km/h "
+                               f"at {rate:g} m/s^2")
+            found.append((rate, run.speed))
+        details = {"start_speed_kmh": start * KMH, "ramp_rate": found[-1][0],
+                   "by_rate": [{"rate": r, "speed_kmh": v * KMH} for r, v in found],
+                   "flange_smoothing_m": params["flange_smoothing"]}
+        if len(found) >= 2:
+            details["zero_rate_extrapolation_kmh"] = zero_rate_limit(*zip(*found)) * KMH
+        speed = found[-1][1]
+    if method != "path" and linear.found and speed > linear.speed:
+        raise NotFound(f"the hunting amplitude fell at {speed * KMH:.2f} km/h, above the linear critical speed "
+                       f"{linear.speed_kmh:.2f} km/h, where the centred motion is unstable and the vehicle "
+                       "hunts: the cycle shrinks with the speed (toward a supercritical Hopf point), it does "
+                       "not die out at a fold; the lowest speed of a stable cycle is not established")
+    return NonlinearCriticalSpeed(method, speed, linear.speed, details, time.perf_counter() - began)
+
+
+def established_speed(params, diagram, say):
+    """The path's nonlinear critical speed, confirmed in the time domain.
+
+    The branch through the cycle a simulation settles on at the top
+    (``diagram.hunting``) is followed only when needed: when the Hopf
+    branches hold no stable cycle, or a cycle still hunts below their
+    answer. The lowest stable cycle is at a fold of a branch or, where a branch
+    stopped or turned without locating one, at its lowest stable orbit. A run
+    from the stable cycle there must hunt CONFIRM_MARGIN above it, and die
+    out CONFIRM_MARGIN below it (so a fold lies within CONFIRM_MARGIN below
+    the answer); the cycle a simulation settles on at the top
+    (``diagram.hunting``), stepped down, must die out there too. Where a
+    cycle still hunts below the answer, the path missed it: its branch is
+    followed from there to its fold (added to the diagram), and that answer
+    is confirmed in turn; where its branch gives no lower stable cycle,
+    brute force from that hunting state completes the answer.
+
+    Parameters
+    ----------
+    params : ParameterSet
+        As given (the confirming runs use its own flange, as brute force does).
+    diagram : HopfDiagram
+        Followed with ``stop_at_fold``; branches are added to it.
+    say : callable
+        Progress, called with a line of text.
+
+    Returns
+    -------
+    speed : float
+        [m/s].
+    confirmation : dict
+        The confirming runs, JSON-ready.
+
+    Raises
+    ------
+    NotFound
+        When the speed is not established, with the reason.
+    """
+    smoothed = path_parameters(params, diagram.smoothing)
+    options = ContinuationOptions(speed_range=diagram.speed_range, max_points=CYCLE_POINTS, stop_at_fold=True)
+    seeded = any(item.label == "cycle" for item in diagram.branches)
+    if diagram.nonlinear_critical_speed is None and diagram.hunting is not None and not seeded:
+        say(f"no stable cycle on the Hopf branches: following the cycle hunting at "
+            f"{diagram.hunting.speed * KMH:.2f} km/h")
+        diagram.branches.append(cycle_branch(smoothed, diagram.hunting, options, "cycle"))
+    for round_ in range(CONFIRM_ROUNDS + 1):
+        item, orbit, start, at_fold = _lowest_stable(diagram)
+        speed = orbit.speed
+        say(f"confirming the lowest stable cycle, {speed * KMH:.2f} km/h on {item.label}")
+        above, below = _confirm(params, item, orbit, start, at_fold)
+        confirmation = {"margin_kmh": CONFIRM_MARGIN * KMH, "fold_branch": item.label, "at_fold": at_fold,
+                        "above": _run_dict(above), "below": _run_dict(below), "simulated_cycle": None}
+        lower = below if below.hunting else None  # a cycle that holds below the answer
+        if lower is None and diagram.hunting is not None:
+            last = _confirming(step_down, params, diagram.hunting, speed - CONFIRM_MARGIN, 2 * CONFIRM_MARGIN)[-1]
+            confirmation["simulated_cycle"] = {"from_kmh": diagram.hunting.speed * KMH, **_run_dict(last)}
+            lower = last if last.hunting else None
+        if lower is None:
+            return speed, confirmation
+        if round_ == CONFIRM_ROUNDS:
+            break
+        found = []
+        if not seeded and diagram.hunting is not None:  # the simulated cycle's branch, first
+            seeded = True
+            say(f"a cycle still hunts at {lower.speed * KMH:.2f} km/h: following the cycle hunting at "
+                f"{diagram.hunting.speed * KMH:.2f} km/h")
+            found.append(cycle_branch(smoothed, diagram.hunting, options, "cycle"))
+        if not found or not _holds_below(found[-1], speed):
+            say(f"a cycle still hunts at {lower.speed * KMH:.2f} km/h: following it")
+            found.append(cycle_branch(smoothed, lower, options, f"cycle {round_ + 2}"))
+        diagram.branches.extend(found)
+        item = found[-1]
+        if not _holds_below(item, speed):
+            break
+    return _complete_by_brute_force(params, lower, speed, item, confirmation, say)
+
+
+def _holds_below(item, speed):
+    """True if the branch ``item`` has a stable cycle below ``speed`` [m/s]."""
+    lowest = item.branch.lowest_stable_speed()
+    return lowest is not None and lowest < speed
+
+
+def _complete_by_brute_force(params, lower, speed, item, confirmation, say):
+    """Brute force from a cycle that still hunts below the path's answer (``established_speed``).
+
+    Returns
+    -------
+    speed : float
+        Where that cycle dies out [m/s].
+    confirmation : dict
+        With ``completed_by_brute_force``: where it started, its bracket and why.
+
+    Raises
+    ------
+    NotFound
+        If the hunting does not die out down to half the start speed, or a run fails.
+    """
+    say(f"brute force from the cycle hunting at {lower.speed * KMH:.2f} km/h")
+    result = _confirming(brute_force, params, lower.speed, 1 / KMH, 0.1 / KMH, 30.0, 1.0, 0.9, None, None, lower)
+    if result.speed is None:
+        raise NotFound(f"a cycle hunts at {lower.speed * KMH:.2f} km/h, below the path's lowest stable cycle at "
+                       f"{speed * KMH:.2f} km/h, and still down to {result.bracket[0] * KMH:.1f} km/h: the lowest "
+                       "speed of a stable cycle is not established")
+    confirmation["completed_by_brute_force"] = {
+        "from_kmh": lower.speed * KMH, "bracket_kmh": [b * KMH for b in result.bracket], "runs": len(result.runs),
+        "why": f"a cycle still hunts {CONFIRM_MARGIN * KMH:g} km/h below the path's {speed * KMH:.2f} km/h "
+               f"and its branch gives no lower stable cycle ({item.label}: {item.branch.message})"}
+    return result.speed, confirmation
+
+
+def _lowest_stable(diagram):
+    """Where the lowest stable cycle of the diagram is.
+
+    Returns
+    -------
+    item : DiagramBranch
+    orbit : Orbit
+        The fold that ends the stable cycles, or, where the branch stopped
+        (or turned) without one, the lowest stable orbit itself.
+    start : Orbit
+        The stable orbit next to it, where the confirming runs start.
+    at_fold : bool
+
+    Raises
+    ------
+    NotFound
+        If no branch holds a stable cycle.
+    """
+    speed = diagram.nonlinear_critical_speed
+    if speed is None:
+        endings = "; ".join(f"{b.label}: {b.branch.message}" for b in diagram.branches)
+        raise NotFound(f"no stable limit cycle on the branches followed ({endings})")
+    for item in diagram.branches:
+        for fold in item.branch.folds:
+            if fold.bounds_stable and fold.orbit.speed == speed:
+                stable = [o for o in item.branch.orbits if o.stable] or [fold.orbit]
+                start = min(stable, key=lambda o: np.linalg.norm(o.state[:N] - fold.orbit.state[:N]))
+                return item, fold.orbit, start, True
+    item = next(b for b in diagram.branches if b.branch.lowest_stable_speed() == speed)
+    orbit = next(o for o in item.branch.orbits if o.stable and o.speed == speed)
+    return item, orbit, orbit, False
+
+
+def _confirm(params, item, orbit, start, at_fold):
+    """Runs CONFIRM_MARGIN above (must hunt) and below (should die out) the lowest stable cycle.
+
+    Both start from the stable cycle ``start`` (the one below from the end of the one above).
+
+    Returns
+    -------
+    above, below : HuntingRun
+
+    Raises
+    ------
+    NotFound
+        If the run above does not hunt.
+    """
+    state = dict(zip(sidecar()["states"], map(float, start.state)))
+    speed = orbit.speed
+    where = (f"the fold at {speed * KMH:.2f} km/h on {item.label}" if at_fold else
+             f"the lowest stable cycle on {item.label}, at {speed * KMH:.2f} km/h (not a fold: "
+             f"{item.branch.message})")
+    above = _confirming(hunting_run, params, speed + CONFIRM_MARGIN, state, start.amplitude)
+    if not above.hunting:
+        raise NotFound(f"a run from {where} does not hunt {CONFIRM_MARGIN * KMH:g} km/h above it (amplitude "
+                       f"{start.amplitude * 1e3:.2f} -> {above.amplitude * 1e3:.2f} mm): the path's answer is not "
+                       "confirmed, the lowest speed of a stable cycle is not established")
+    below = _confirming(hunting_run, params, speed - CONFIRM_MARGIN, above.state, above.amplitude)
+    return above, below
+
+
+def _confirming(function, *args):
+    """``function(*args)``, a confirming run; NotFound if a run fails."""
+    try:
+        return function(*args)
+    except RunFailed as exc:
+        raise NotFound(f"a confirming run failed ({exc}): the path's fold is not confirmed") from None
+
+
+def _numerical(function, *args, **kwargs):
+    """``function(*args, **kwargs)``, a time-domain search; NotFound (a numerical failure) if a run fails."""
+    try:
+        return function(*args, **kwargs)
+    except RunFailed as exc:
+        raise NotFound(str(exc)) from None
+
+
+def _run_dict(run):
+    return {"speed_kmh": run.speed * KMH, "amplitude_mm": run.amplitude * 1e3, "hunting": run.hunting}
+
+
+def zero_rate_limit(rates, speeds):
+    """The collapse speed at zero rate [m/s], fitting v = v0 - c a^(2/3).
+
+    The delay of a slow passage through a fold of cycles grows as the 2/3
+    power of the rate (the saddle-node scaling); least squares over all rates.
+    """
+    a = np.asarray(rates, dtype=float) ** (2 / 3)
+    design = np.column_stack([np.ones_like(a), -a])
+    v0, _ = np.linalg.lstsq(design, np.asarray(speeds, dtype=float), rcond=None)[0]
+    return float(v0)
+
+
+def smoothing_study(params, widths, vmin=None, vmax=None, progress=None):
+    """The nonlinear critical speed by path-following for several flange smoothing widths.
+
+    Each width's answer is confirmed as ``nonlinear_critical_speed`` confirms
+    it (``established_speed``).
+
+    Returns
+    -------
+    list of dict
+        ``width_m``, ``nonlinear_critical_speed_kmh`` (None if not
+        established, with the reason in ``not_established``) and the
+        ``folds`` of each width.
+    """
+    exact = params.with_values(flange_smoothing=0.0)
+    rows = []
+    for width in widths:
+        if progress:
+            progress(f"flange smoothing {width * 1e3:g} mm")
+        diagram = hopf_diagram(path_parameters(exact, width), vmin, vmax, max_points=PATH_POINTS,
+                               stop_at_fold=True, cycle_points=CYCLE_POINTS)
+        try:
+            speed, reason = established_speed(exact, diagram, progress or (lambda text: None))[0], None
+        except NotFound as exc:
+            speed, reason = None, str(exc)
+        rows.append({"width_m": width, "nonlinear_critical_speed_kmh": None if speed is None else speed * KMH,
+                     "not_established": reason, "folds": diagram.to_dict()["folds"]})
+    return rows

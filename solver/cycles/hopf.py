@@ -1,0 +1,536 @@
+"""The Hopf bifurcation diagram of the vehicle: limit cycles against speed.
+
+Path-following (``railsim.cycles.continuation``) starts at every Hopf point in the
+speed range (the first is the linear critical speed) with the critical
+eigenvector and frequency, and follows the branch of limit cycles on a
+straight track; optionally also the branch through the cycle a simulation
+settles on above them. The lowest speed of a stable cycle, at a fold of
+cycles, is the nonlinear critical speed.
+"""
+
+import time
+from dataclasses import dataclass, replace
+
+import numpy as np
+from scipy.optimize import brentq
+
+from railsim.cycles.continuation import Branch, ContinuationOptions, Flow, continue_from_hopf, continue_from_orbit
+from railsim.errors import RailsimInputError
+from railsim.time.integrate import STATUS_TEXT, SUCCESS
+from railsim.linear.matrices import check_speed, state_matrix
+from railsim.layout import coordinates, sidecar
+from railsim.cycles.nonlinear import HuntingNotFound, HuntingRun, end_state, settle
+from railsim.cycles.shooting import WHEELSET_Y, flow
+from railsim.time.simulate import SimulationOptions, check_adhesion, simulate
+from railsim.linear.stability import KMH, linear_critical_speed
+
+N = len(coordinates())
+LINEAR_CEILING = 600 / KMH  # the linear critical speed is sought up to this, or the top of the range [m/s]
+HOPF_START_AMPLITUDE = 1e-5  # wheelset displacement of the first orbit next to a Hopf point [m]
+SEED_ABOVE_HOPF = 10 / KMH  # the hunting cycle is sought this far above the highest Hopf point [m/s]
+SEED_STEP = 10 / KMH  # where the simulated hunting is not periodic, the next try is this much slower [m/s]
+SEED_TRIES = 12  # speeds tried for a periodic simulated cycle at most
+SEED_RUN = 10.0  # length of each run that settles the simulated cycle at a speed tried [s]
+HUNTING_THRESHOLD = 1e-3  # a run hunts when a wheelset moves more than this [m]
+PERIODIC_SPREAD = 0.01  # a periodic run's times between crossings differ by less than this share
+CYCLE_SHARE = 0.5  # the corrected cycle keeps at least this share of the simulated amplitude
+PUSH = 3e-3  # a run near an unstable cycle is pushed off it this far (largest wheelset displacement) [m]
+
+
+class VehicleShooting:
+    """The vehicle on a straight track as a shooting problem (``continuation.Shooting``).
+
+    Parameters
+    ----------
+    p : ndarray
+        Generated parameter vector.
+    period : float
+        Period of the Hopf cycle [s], sets the scale of the velocities.
+    rtol, atol : float
+        Step-size control of the flow.
+    wheelset : int
+        0..3: orbits start where this wheelset crosses the track centre
+        (y_i = 0, away from the flanges); its lateral velocity there sets
+        the size of the first orbit next to a Hopf point.
+    y_limit : float
+        A wheelset further than this from the track centre [m] ends a flow.
+    max_steps : int
+        Integration steps per flow at most.
+    """
+
+    def __init__(self, p, period, wheelset, rtol=1e-7, atol=1e-10, y_limit=0.05, max_steps=200_000):
+        self.p = p
+        self.phase_index = int(WHEELSET_Y[wheelset])
+        self.amplitude_index = N + self.phase_index
+        self.rtol, self.atol, self.y_limit, self.max_steps = rtol, atol, y_limit, max_steps
+        omega = 2 * np.pi / period
+        # 1 mm (or mrad), its rate at the hunting frequency, the period, 1 m/s.
+        self.scale = np.concatenate([np.full(N, 1e-3), np.full(N, 1e-3 * omega), [period, 1.0]])
+
+    def flow(self, x0, period, speed, variational):
+        if not (period > 0 and speed > 0):
+            return Flow(False, f"period {period:g} s, speed {speed:g} m/s", x0, x0, None, None, np.zeros(4))
+        status, x_end, f_end, monodromy, sensitivity, amplitudes, _ = flow(
+            x0, period, speed, self.p, self.rtol, self.atol, variational, self.y_limit, self.max_steps)
+        return Flow(status == SUCCESS, STATUS_TEXT[status], x_end, f_end,
+                    monodromy if variational else None, sensitivity if variational else None, amplitudes)
+
+
+def hopf_points(p, vmin, vmax, step=2 / KMH, tolerance=1e-4 / KMH):
+    """Speeds in [vmin, vmax] where a complex pair of A(v) crosses into the right half plane.
+
+    Returns
+    -------
+    list of float
+        [m/s], increasing; the k-th is where the k-th pair's real part turns
+        positive, refined by Brent's method to ``tolerance``.
+    """
+    def real_part(v, k):
+        values = np.linalg.eigvals(state_matrix(v, p))
+        pairs = np.sort(values.real[values.imag > 0])[::-1]
+        return pairs[k]
+
+    def unstable_pairs(v):
+        values = np.linalg.eigvals(state_matrix(v, p))
+        return int(np.sum(values.real[values.imag > 0] > 0))
+
+    grid = np.append(np.arange(vmin, vmax, step), vmax)
+    counts = [unstable_pairs(v) for v in grid]
+    speeds = []
+    for (low, high), (c_low, c_high) in zip(zip(grid[:-1], grid[1:]), zip(counts[:-1], counts[1:])):
+        for k in range(c_low, c_high):
+            speeds.append(float(brentq(real_part, low, high, args=(k,), xtol=tolerance)))
+    return sorted(speeds)
+
+
+def hopf_start(p, speed, amplitude):
+    """A small orbit next to the Hopf point at ``speed``, from the critical eigenvector.
+
+    Parameters
+    ----------
+    p : ndarray
+    speed : float
+        A Hopf speed [m/s] (``hopf_points``).
+    amplitude : float
+        Lateral displacement amplitude of the wheelset that moves most in the mode [m].
+
+    Returns
+    -------
+    x0 : ndarray, shape (2n,)
+        Re(c w), c chosen so that that wheelset crosses the centre (y = 0)
+        moving outward with velocity omega * amplitude.
+    period : float
+        2 pi / omega [s].
+    wheelset : int
+        0..3, the wheelset that moves most.
+    """
+    values, vectors = np.linalg.eig(state_matrix(speed, p))
+    candidates = np.flatnonzero(values.imag > 0)
+    k = candidates[np.argmin(np.abs(values.real[candidates]))]
+    wheelset = int(np.argmax(np.abs(vectors[WHEELSET_Y, k])))
+    index = WHEELSET_Y[wheelset]
+    w = vectors[:, k] * (-1j) * np.conj(vectors[index, k]) / abs(vectors[index, k]) ** 2
+    x0 = amplitude * w.real
+    x0[index] = 0.0
+    return x0, 2 * np.pi / values[k].imag, wheelset
+
+
+def crossing_times(result, wheelset):
+    """Times where ``wheelset`` crosses the track centre outward (y_i turns positive) [s].
+
+    Parameters
+    ----------
+    result : SimulationResult
+    wheelset : int
+        0..3.
+
+    Returns
+    -------
+    indices : ndarray of int, shape (k,)
+        The first sample after each crossing.
+    times : ndarray, shape (k,)
+        The crossings, interpolated linearly between samples [s].
+    """
+    y = result.q[:, WHEELSET_Y[wheelset]]
+    indices = np.flatnonzero((y[:-1] < 0) & (y[1:] >= 0)) + 1
+    before, after = y[indices - 1], y[indices]
+    dt = result.time[indices] - result.time[indices - 1]
+    return indices, result.time[indices - 1] - before / (after - before) * dt
+
+
+def cycle_start(result, wheelset, spread=PERIODIC_SPREAD, count=6):
+    """A point of a simulated limit cycle where ``wheelset`` crosses the centre outward.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A run settled on the cycle at constant speed, sampled finely (1 kHz or more).
+    wheelset : int
+        0..3.
+    spread : float
+        The run is periodic when its last ``count`` times between crossings
+        differ by less than this share of their mean.
+    count : int
+
+    Returns
+    -------
+    x0 : ndarray, shape (2n,)
+        The state at the last sample after y_i turned positive, with y_i set to 0.
+    period : float
+        The mean time between the last ``count`` crossings [s].
+
+    Raises
+    ------
+    ValueError
+        Fewer than ``count`` cycles in the run, or not periodic.
+    """
+    indices, times = crossing_times(result, wheelset)
+    if indices.size < count + 1:
+        raise ValueError(f"fewer than {count} cycles in the run")
+    periods = np.diff(times[-count - 1:])
+    variation = (periods.max() - periods.min()) / periods.mean()
+    if variation > spread:
+        raise ValueError(f"not periodic: the times between crossings vary by {variation:.1%}")
+    last = indices[-1]
+    x0 = np.concatenate([result.q[last], result.qd[last]])
+    x0[WHEELSET_Y[wheelset]] = 0.0
+    return x0, float(periods.mean())
+
+
+class NoBifurcation(RailsimInputError):
+    """The speed range holds no Hopf point."""
+
+
+@dataclass(frozen=True)
+class DiagramBranch:
+    """A branch of the diagram and where it came from.
+
+    Attributes
+    ----------
+    label : str
+        "hopf 1", "hopf 2", ... (from the k-th Hopf point) or "cycle" (from
+        the hunting cycle a simulation settles on at the top speed).
+    start_speed : float
+        [m/s].
+    branch : Branch
+    """
+
+    label: str
+    start_speed: float
+    branch: Branch
+
+
+@dataclass
+class HopfDiagram:
+    """Limit cycles against speed: the branches, their folds and the critical speeds.
+
+    Attributes
+    ----------
+    smoothing : float
+        Flange smoothing width used for the path [m].
+    speed_range : tuple of float
+        [m/s].
+    linear_critical_speed : float
+        [m/s].
+    hopf_speeds : list of float
+        [m/s].
+    branches : list of DiagramBranch
+    brute : TimeDomainResult or None
+        The brute-force runs overlaid on the diagram.
+    hunting : HuntingRun or None
+        The run settled on the hunting cycle at ``hunting_start`` (None if
+        it does not hunt there, or no branch was seeded).
+    compute_seconds : float
+        Of the path-following.
+    """
+
+    smoothing: float
+    speed_range: tuple
+    linear_critical_speed: float
+    hopf_speeds: list
+    branches: list
+    brute: object = None
+    hunting: object = None
+    compute_seconds: float = 0.0
+
+    @property
+    def hunting_start(self):
+        """Where the hunting cycle is sought: SEED_ABOVE_HOPF above the highest Hopf point,
+        at most the top of the range [m/s]."""
+        return min(self.speed_range[1], max(self.hopf_speeds) + SEED_ABOVE_HOPF)
+
+    @property
+    def nonlinear_critical_speed(self):
+        """The lowest speed of a stable limit cycle on any branch [m/s], or None."""
+        speeds = [b.branch.lowest_stable_speed() for b in self.branches]
+        speeds = [s for s in speeds if s is not None]
+        return min(speeds) if speeds else None
+
+    def folds(self):
+        """(label, Fold) for every fold of cycles, by speed."""
+        found = [(b.label, fold) for b in self.branches for fold in b.branch.folds]
+        return sorted(found, key=lambda item: item[1].orbit.speed)
+
+    def rows(self):
+        """The diagram as table rows (dicts), path orbits then brute-force runs."""
+        rows = []
+        for b in self.branches:
+            for k, orbit in enumerate(b.branch.orbits):
+                rows.append(_row("path", b.label, k, orbit.speed, orbit.amplitudes, orbit.period,
+                                 orbit.stable, orbit.leading_multiplier))
+        if self.brute is not None:
+            for k, run in enumerate(self.brute.runs):
+                rows.append(_row("brute", "brute force", k, run.speed, run.amplitudes, None,
+                                 run.hunting, None))
+        return rows
+
+    def to_dict(self):
+        """JSON-ready summary (no orbit states)."""
+        nonlinear = self.nonlinear_critical_speed
+        return {
+            "method": "path",
+            "linear_critical_speed_kmh": self.linear_critical_speed * KMH,
+            "nonlinear_critical_speed_kmh": None if nonlinear is None else nonlinear * KMH,
+            "hopf_speeds_kmh": [v * KMH for v in self.hopf_speeds],
+            "flange_smoothing_m": self.smoothing,
+            "speed_range_kmh": [v * KMH for v in self.speed_range],
+            "folds": [{"branch": label, "speed_kmh": f.orbit.speed * KMH,
+                       "amplitude_mm": f.orbit.amplitude * 1e3, "period_s": f.orbit.period,
+                       "ends_stable_cycles": f.bounds_stable} for label, f in self.folds()],
+            "branches": [{"label": b.label, "start_speed_kmh": b.start_speed * KMH,
+                          "orbits": len(b.branch.orbits), "outcome": b.branch.outcome,
+                          "message": b.branch.message,
+                          "hopf_speed_kmh": None if b.branch.hopf_speed is None else b.branch.hopf_speed * KMH}
+                         for b in self.branches],
+            "compute_seconds": self.compute_seconds,
+        }
+
+
+def _row(method, branch, index, speed, amplitudes, period, stable, multiplier):
+    row = {"method": method, "branch": branch, "index": index, "speed_kmh": speed * KMH,
+           "amplitude_mm": float(np.max(amplitudes)) * 1e3}
+    row.update({f"amplitude_y{i + 1}_mm": float(a) * 1e3 for i, a in enumerate(amplitudes)})
+    row.update({"period_s": period, "frequency_hz": None if period is None else 1 / period,
+                "stable": bool(stable), "leading_multiplier": multiplier})
+    return row
+
+
+def path_parameters(params, smoothing):
+    """The parameter set for path-following: the flange corners rounded by the set's own
+    ``flange_smoothing`` or, where that is 0, by ``smoothing`` [m]."""
+    width = params["flange_smoothing"] or smoothing
+    if not 0 < width < params["delta_fl"]:
+        raise RailsimInputError(f"flange smoothing {width * 1e3:g} mm: expected a width > 0 and below the "
+                                f"flange clearance delta_fl = {params['delta_fl'] * 1e3:g} mm, e.g. 0.1 mm")
+    return params.with_values(flange_smoothing=width)
+
+
+def hopf_diagram(params, vmin=None, vmax=None, smoothing=1e-4, max_points=150, seed=True,
+                 stop_at_fold=False, progress=None, cycle_points=None, follow_seed=True):
+    """Follow the limit cycles from every Hopf point in [vmin, vmax], and through the hunting cycle.
+
+    Parameters
+    ----------
+    params : ParameterSet
+    vmin, vmax : float, optional
+        Speed range [m/s]; default 0.5 and 1.15 times the linear critical speed.
+    smoothing : float
+        Flange smoothing width for the path [m] (used when the set's own is 0).
+    max_points : int
+        Orbits per branch at most.
+    seed : bool
+        Also follow the branch through the cycle a simulation settles on at
+        the top of the range (or 10 km/h above the highest Hopf point), or
+        lower where that run is not periodic (``cycle_branch``).
+    stop_at_fold : bool
+        End each branch at its first fold next to stable cycles: enough for
+        the nonlinear critical speed where the cycles born at a Hopf point
+        turn stable there (a subcritical Hopf bifurcation).
+    progress : callable, optional
+        Called as ``progress(label, orbit)`` after each orbit.
+    cycle_points : int, optional
+        Orbits at most on the branch through the simulated cycle (default
+        ``max_points``): that branch may run far before its fold.
+    follow_seed : bool
+        With ``seed``, follow the simulated cycle's branch; False settles the
+        run (``diagram.hunting``) and leaves following its branch to the
+        caller, who may not need it (``critical.established_speed``).
+
+    Returns
+    -------
+    HopfDiagram
+
+    Raises
+    ------
+    NoBifurcation
+        If no complex pair crosses into the right half plane in the range.
+    """
+    start_time = time.perf_counter()
+    params = path_parameters(params, smoothing)
+    check_adhesion(params)
+    p = params.vector()
+    critical = linear_critical_speed(params, vmax=max(LINEAR_CEILING, vmax or 0.0))
+    if not critical.found:
+        raise NoBifurcation(f"{critical.outcome}: no Hopf bifurcation to follow")
+    vmin = 0.5 * critical.speed if vmin is None else vmin
+    vmax = 1.15 * critical.speed if vmax is None else vmax
+    check_speed(vmin)
+    if not vmax > vmin:
+        raise RailsimInputError(f"speed range {vmin * KMH:g} to {vmax * KMH:g} km/h: expected vmax > vmin")
+    hopf = hopf_points(p, vmin, vmax)
+    if not hopf:
+        raise NoBifurcation(f"no Hopf bifurcation between {vmin * KMH:g} and {vmax * KMH:g} km/h (the linear "
+                            f"critical speed is {critical.speed_kmh:.2f} km/h); widen --vmin/--vmax")
+    options = ContinuationOptions(speed_range=(vmin, vmax), max_points=max_points, stop_at_fold=stop_at_fold)
+    diagram = HopfDiagram(params["flange_smoothing"], (vmin, vmax), critical.speed, hopf, [])
+    for k, speed in enumerate(hopf):
+        x0, period, wheelset = hopf_start(p, speed, HOPF_START_AMPLITUDE)
+        label = f"hopf {k + 1}"
+        branch = continue_from_hopf(VehicleShooting(p, period, wheelset), x0, period, speed, options,
+                                    _labelled(progress, label))
+        diagram.branches.append(DiagramBranch(label, speed, branch))
+    if seed:
+        diagram.hunting = settled_hunting(params, diagram.hunting_start)
+        if diagram.hunting is not None and follow_seed:
+            cycle_options = replace(options, max_points=cycle_points or max_points)
+            diagram.branches.append(cycle_branch(params, diagram.hunting, cycle_options, "cycle",
+                                                 _labelled(progress, "cycle"), not stop_at_fold))
+    diagram.compute_seconds = time.perf_counter() - start_time
+    return diagram
+
+
+def _labelled(progress, label):
+    return None if progress is None else (lambda orbit: progress(label, orbit))
+
+
+def settled_hunting(params, speed):
+    """The hunting cycle a simulation settles on at ``speed`` [m/s] (``nonlinear.settle``), or None.
+
+    Returns
+    -------
+    HuntingRun or None
+        None if the vehicle does not hunt there.
+    """
+    try:
+        settled, amplitudes = settle(params, speed)
+    except HuntingNotFound:
+        return None
+    return HuntingRun(speed, amplitudes, True, end_state(settled))
+
+
+def cycle_branch(params, run, options, label="cycle", progress=None, both_ways=False):
+    """The branch through the periodic cycle a simulation settles on, from a hunting run down.
+
+    Where the run at ``run.speed`` is not periodic (the two bogies hunting
+    apart, or a cycle not yet settled), or its cycle does not close, the
+    speed steps down by SEED_STEP, each run starting from the last one's end,
+    until a run is periodic and Newton's method turns it into a stable cycle
+    with at least CYCLE_SHARE of its amplitude (not the centred motion,
+    which closes for any period, nor an unstable cycle nearby).
+
+    Parameters
+    ----------
+    params : ParameterSet
+        Smoothed for the path (``path_parameters``).
+    run : HuntingRun
+        A hunting state and its speed.
+    options : ContinuationOptions
+        Its speed range's bottom is the lowest speed tried.
+    label : str
+    progress : callable, optional
+        Called as ``progress(orbit)``.
+    both_ways : bool
+        Also follow the branch toward higher speeds.
+
+    Returns
+    -------
+    DiagramBranch
+        With no orbits, and the reason in the branch's message, if no
+        periodic cycle was found.
+    """
+    p = params.vector()
+    speed, state, tried = run.speed, run.state, []
+    for _ in range(SEED_TRIES):
+        if speed < options.speed_range[0]:
+            break
+        coarse = simulate(params, SimulationOptions(speed=speed, duration=SEED_RUN, initial=state))
+        if not coarse.success:
+            tried.append(f"{speed * KMH:.1f} km/h: the run {coarse.message}")
+            break
+        amplitudes = _last_amplitudes(coarse)
+        if amplitudes.max() < HUNTING_THRESHOLD:
+            tried.append(f"{speed * KMH:.1f} km/h: the hunting died out")
+            break
+        wheelset = int(np.argmax(amplitudes))
+        branch = _try_cycle(params, p, coarse, speed, wheelset, amplitudes.max(), options, progress, both_ways)
+        if branch.orbits:
+            return DiagramBranch(label, speed, branch)
+        tried.append(f"{speed * KMH:.1f} km/h: {branch.message}")
+        speed, state = speed - SEED_STEP, end_state(coarse)
+    message = "no periodic simulated cycle to follow (" + "; ".join(tried) + ")"
+    return DiagramBranch(label, run.speed, Branch(outcome="degenerate", message=message))
+
+
+def _last_amplitudes(result, window=1.0):
+    """Largest |y_i| of each wheelset over the run's last ``window`` seconds [m], shape (4,)."""
+    last = result.time >= result.time[-1] - window
+    return np.max(np.abs(result.q[last][:, WHEELSET_Y]), axis=0)
+
+
+def _try_cycle(params, p, coarse, speed, wheelset, amplitude, options, progress, both_ways):
+    """The branch through the cycle of a settled run, or an empty Branch saying why not.
+
+    A run can linger near a weakly unstable cycle (the two bogies' hunting
+    drifts slowly from one phase relation to another): Newton then finds
+    that cycle. The run is then pushed off it along its unstable Floquet
+    direction, both ways, and each push settles and is tried again.
+    """
+    branch = _cycle_from_run(params, p, coarse, speed, wheelset, amplitude, options, progress, both_ways)
+    if branch.orbits or branch.rejected is None or branch.rejected.stable:
+        return branch
+    for push in _unstable_pushes(p, branch.rejected, wheelset):
+        state = dict(zip(sidecar()["states"], map(float, push)))
+        pushed = simulate(params, SimulationOptions(speed=speed, duration=SEED_RUN, initial=state))
+        if not pushed.success:
+            continue
+        retry = _cycle_from_run(params, p, pushed, speed, wheelset, amplitude, options, progress, both_ways)
+        if retry.orbits:
+            return retry
+    return branch
+
+
+def _cycle_from_run(params, p, coarse, speed, wheelset, amplitude, options, progress, both_ways):
+    """The branch through the cycle of a settled run (fine resampling, Newton), or an empty Branch."""
+    try:
+        indices, times = crossing_times(coarse, wheelset)
+        estimate = float(np.median(np.diff(times[-7:]))) if indices.size >= 3 else 0.2
+        fine = simulate(params, SimulationOptions(speed=speed, duration=max(1.0, 10 * estimate),
+                                                  sample_rate=2000.0, initial=end_state(coarse)))
+        if not fine.success:
+            raise ValueError(f"the fine run {fine.message}")
+        x0, period = cycle_start(fine, wheelset)
+    except ValueError as exc:
+        return Branch(outcome="degenerate", message=str(exc))
+    return continue_from_orbit(VehicleShooting(p, period, wheelset), x0, period, speed, options, progress,
+                               both_ways=both_ways, min_amplitude=CYCLE_SHARE * amplitude, require_stable=True)
+
+
+def _unstable_pushes(p, orbit, wheelset):
+    """The states of an unstable orbit pushed PUSH along its leading Floquet direction, both ways.
+
+    Returns
+    -------
+    list of ndarray, shape (2n,)
+        Empty if the flow fails.
+    """
+    problem = VehicleShooting(p, orbit.period, wheelset)
+    result = problem.flow(orbit.state, orbit.period, orbit.speed, True)
+    if not result.ok:
+        return []
+    values, vectors = np.linalg.eig(result.monodromy)
+    direction = vectors[:, np.argmax(np.abs(values))].real
+    size = np.max(np.abs(direction[WHEELSET_Y]))
+    if not size > 0:
+        return []
+    direction *= PUSH / size
+    return [orbit.state + direction, orbit.state - direction]

@@ -1,0 +1,398 @@
+"""The nonlinear critical speed by time integration: brute force and ramp.
+
+Both start on the hunting cycle at a speed above the linear critical speed:
+a run from a lateral offset of every wheelset settles on it first.
+
+- Brute force: the speed is stepped down, each run starting from the end
+  state of the last, until the hunting dies out; the last step is then
+  bisected to the requested tolerance, again from the last hunting state.
+- Ramp: one run with a slow constant deceleration; the speed at which the
+  hunting amplitude collapses. A finite rate carries the cycle past the fold
+  (the delay shrinks with the rate), so the answer is biased low.
+
+The hunting amplitude is the largest |y_i| of any wheelset over the last
+``window`` seconds of a run.
+"""
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from railsim.errors import RailsimInputError
+from railsim.time.integrate import OUT_OF_RANGE
+from railsim.layout import sidecar
+from railsim.time.simulate import SimulationOptions, simulate
+from railsim.linear.stability import KMH
+
+WHEELSETS = ("y_1", "y_2", "y_3", "y_4")
+START_OFFSET = 5e-3  # lateral offset of every wheelset for the settling run [m]
+HUNTING_FLOOR = 1e-3  # a run whose amplitude picks up again to this or more still hunts [m]
+# A ramp's run keeps every sample: time, 34 states and their rates, 6 inputs, held twice while the
+# pieces are joined, and the speed and envelope arrays; refused above RAMP_MEMORY_LIMIT.
+RAMP_BYTES_PER_SAMPLE = 8 * (2 * (1 + 34 + 34 + 6) + 4)
+RAMP_MEMORY_LIMIT = 1 << 30  # [bytes]
+SIMULATED_PER_SECOND = 150.0  # simulated seconds per second of computing, about (for the message)
+
+
+class HuntingNotFound(RailsimInputError):
+    """No hunting at the start speed: the search cannot begin."""
+
+
+class RunFailed(RailsimInputError):
+    """A run of a time-domain search failed (diverged, or the integration collapsed)."""
+
+
+@dataclass(frozen=True)
+class HuntingRun:
+    """One constant-speed run of the brute-force search.
+
+    Attributes
+    ----------
+    speed : float
+        [m/s].
+    amplitudes : ndarray, shape (4,)
+        Largest |y_i| of each wheelset over the last window [m].
+    hunting : bool
+        The cycle held: the amplitude at the end is at least ``hold_fraction``
+        of the amplitude the run started with.
+    state : dict of str to float
+        The end state, by state name.
+    """
+
+    speed: float
+    amplitudes: np.ndarray
+    hunting: bool
+    state: dict
+
+    @property
+    def amplitude(self):
+        return float(np.max(self.amplitudes))
+
+
+@dataclass
+class TimeDomainResult:
+    """The nonlinear critical speed found by a time-domain method.
+
+    Attributes
+    ----------
+    method : str
+        "brute" or "ramp".
+    speed : float or None
+        [m/s]. Brute force: the middle of the last bracket; ramp: the speed
+        at collapse.
+    bracket : tuple of float
+        Brute force: (highest speed without hunting, lowest with) [m/s].
+    runs : list of HuntingRun
+        Brute force: every run, in order.
+    rate : float or None
+        Ramp: the deceleration [m/s^2].
+    time, speed_history, envelope : ndarray or None
+        Ramp: the run's time [s], speed [m/s] and hunting envelope [m] (NaN
+        for the first 0.25 s, before the window is full).
+    """
+
+    method: str
+    speed: float | None
+    bracket: tuple = ()
+    runs: list = field(default_factory=list)
+    rate: float | None = None
+    time: np.ndarray | None = None
+    speed_history: np.ndarray | None = None
+    envelope: np.ndarray | None = None
+
+    @property
+    def speed_kmh(self):
+        return None if self.speed is None else self.speed * KMH
+
+
+def end_state(result):
+    """The last state of a SimulationResult, dict of state name to value."""
+    return dict(zip(sidecar()["states"], map(float, np.concatenate([result.q[-1], result.qd[-1]]))))
+
+
+def _amplitudes(result, window):
+    last = result.time >= result.time[-1] - window
+    return np.array([np.max(np.abs(result[name][last])) for name in WHEELSETS])
+
+
+def _run(params, speed, duration, initial, acceleration=0.0, sample_rate=200.0):
+    result = simulate(params, SimulationOptions(speed=speed, duration=duration, initial=initial,
+                                                acceleration=acceleration, sample_rate=sample_rate))
+    if not result.success:
+        why = ("the hunting cycle leaves the model's range: lower the start speed" if result.status == OUT_OF_RANGE
+               else "a numerical failure of the time integration")
+        raise RunFailed(f"the run at {speed * KMH:.2f} km/h {result.message}; {why}")
+    return result
+
+
+def settle(params, speed, chunk=5.0, longest=60.0, window=1.0, threshold=1e-3, sample_rate=200.0):
+    """Settle on the hunting cycle at ``speed`` [m/s] from an offset of every wheelset.
+
+    Runs of ``chunk`` seconds follow each other until the amplitude changes by
+    less than 1 % from one to the next, or ``longest`` seconds have passed.
+
+    Returns
+    -------
+    result : SimulationResult
+        The last run.
+    amplitudes : ndarray, shape (4,)
+        [m].
+
+    Raises
+    ------
+    HuntingNotFound
+        If the largest amplitude is below ``threshold`` [m] at the end.
+    """
+    state, previous, elapsed = {name: START_OFFSET for name in WHEELSETS}, None, 0.0
+    while True:
+        result = _run(params, speed, chunk, state, sample_rate=sample_rate)
+        amplitudes, state = _amplitudes(result, window), end_state(result)
+        elapsed += chunk
+        if previous is not None and abs(amplitudes.max() - previous) <= 0.01 * previous or elapsed >= longest:
+            break
+        previous = amplitudes.max()
+    if amplitudes.max() < threshold:
+        raise HuntingNotFound(f"no hunting at the start speed {speed * KMH:.2f} km/h (largest wheelset "
+                              f"amplitude {amplitudes.max() * 1e3:.3f} mm after {elapsed:g} s); start "
+                              "higher above the linear critical speed (--vmax)")
+    return result, amplitudes
+
+
+def brute_force(params, start, step=1.0 / KMH, tolerance=0.1 / KMH, duration=30.0, window=1.0,
+                hold_fraction=0.9, lowest=None, progress=None, initial=None):
+    """Step the speed down from ``start`` until the hunting dies out, then bisect.
+
+    Parameters
+    ----------
+    params : ParameterSet
+    start : float
+        Start speed [m/s], where the vehicle hunts.
+    step, tolerance : float
+        Speed step of the descent and width of the final bracket [m/s].
+    duration, window : float
+        Length of each run and of the window its amplitude is read over [s].
+    hold_fraction : float
+        A run keeps hunting when its final amplitude is at least this share
+        of its initial one.
+    lowest : float, optional
+        Give up below this speed [m/s] (default: start / 2).
+    progress : callable, optional
+        Called as ``progress(run)`` after each run.
+    initial : HuntingRun, optional
+        A hunting state at ``start`` to begin from, instead of settling on
+        the cycle from an offset of every wheelset.
+
+    Returns
+    -------
+    TimeDomainResult
+    """
+    _check_positive(step=step, tolerance=tolerance, duration=duration, window=window)
+    lowest = start / 2 if lowest is None else lowest
+    if initial is None:
+        settled, amplitudes = settle(params, start)
+        runs = [HuntingRun(start, amplitudes, True, end_state(settled))]
+    else:
+        runs = [HuntingRun(start, initial.amplitudes, True, initial.state)]
+    initial = runs[0].state
+    if progress:
+        progress(runs[-1])
+    high_state, high = initial, start
+
+    def attempt(speed, state, previous):
+        run = hunting_run(params, speed, state, previous, duration, window, hold_fraction)
+        runs.append(run)
+        if progress:
+            progress(run)
+        return run, run.state
+
+    low = None
+    speed = start
+    while low is None:
+        speed -= step
+        if speed < lowest:
+            return TimeDomainResult("brute", None, (lowest, high), runs)
+        run, state = attempt(speed, high_state, runs[-1].amplitude)
+        if run.hunting:
+            high, high_state = speed, state
+        else:
+            low = speed
+    while high - low > tolerance:
+        middle = 0.5 * (low + high)
+        run, state = attempt(middle, high_state, _hunting_amplitude(runs, high))
+        if run.hunting:
+            high, high_state = middle, state
+        else:
+            low = middle
+    return TimeDomainResult("brute", 0.5 * (low + high), (low, high), runs)
+
+
+def hunting_run(params, speed, state, reference, duration=30.0, window=1.0, hold_fraction=0.9):
+    """One run at ``speed`` from ``state``, judged as brute force judges its steps.
+
+    Parameters
+    ----------
+    params : ParameterSet
+    speed : float
+        [m/s].
+    state : dict of str to float
+        The start state, by state name.
+    reference : float
+        The amplitude the run starts from [m].
+    duration, window, hold_fraction : float
+        As in ``brute_force``.
+
+    Returns
+    -------
+    HuntingRun
+        ``hunting`` when the amplitude over the last window is at least
+        ``hold_fraction`` of ``reference``. A run that falls short is
+        continued as long again: a hunting that dies out keeps falling,
+        so where the amplitude climbs back, after the first window, to where
+        it had fallen (and HUNTING_FLOOR or more), the hunting holds, only
+        irregular (the bogies' cycles beating), and the continuation is
+        returned as hunting.
+    """
+    result = _run(params, speed, duration, state)
+    amplitudes = _amplitudes(result, window)
+    run = HuntingRun(speed, amplitudes, bool(amplitudes.max() >= hold_fraction * reference), end_state(result))
+    if run.hunting:
+        return run
+    longer = _run(params, speed, duration, run.state)
+    climbed = _amplitudes(longer, duration - window)  # over all but the first window
+    if climbed.max() >= max(run.amplitude, HUNTING_FLOOR):
+        return HuntingRun(speed, _amplitudes(longer, window), True, end_state(longer))
+    return run
+
+
+def step_down(params, run, stop, last_step, step=10 / KMH, duration=10.0, final_duration=30.0,
+              loose_fraction=0.5):
+    """From a hunting run, step the speed down to ``stop``, each run from the last one's end.
+
+    The steps down to ``stop + last_step`` are at most ``step`` and only
+    carry the cycle along (a run there has died out when it loses more than
+    ``1 - loose_fraction`` of its amplitude: the cycle's own amplitude
+    changes with the speed); the last one, from there to ``stop``, is
+    judged as brute force judges its steps.
+
+    Parameters
+    ----------
+    params : ParameterSet
+    run : HuntingRun
+        Where to start (its speed, state and amplitude).
+    stop : float
+        The last speed [m/s].
+    last_step : float
+        The last step [m/s].
+    step : float
+        Largest speed step before it [m/s].
+    duration, final_duration : float
+        Length of the runs on the way and of the last one [s].
+    loose_fraction : float
+
+    Returns
+    -------
+    list of HuntingRun
+        In order; the last is at ``stop`` or is the first that died out.
+    """
+    runs, speed = [], run.speed
+    while speed > stop:
+        speed = stop if speed <= stop + last_step + 1e-9 else max(stop + last_step, speed - step)
+        final = speed == stop
+        run = hunting_run(params, speed, run.state, run.amplitude, final_duration if final else duration,
+                          hold_fraction=0.9 if final else loose_fraction)
+        runs.append(run)
+        if not run.hunting:
+            break
+    return runs
+
+
+def _hunting_amplitude(runs, speed):
+    return next(r.amplitude for r in reversed(runs) if r.speed == speed)
+
+
+def ramp(params, start, rate, stop=None, collapse_fraction=0.5, sample_rate=100.0):
+    """One run decelerating at ``rate`` from the hunting cycle at ``start``.
+
+    Parameters
+    ----------
+    params : ParameterSet
+    start : float
+        Start speed [m/s], where the vehicle hunts.
+    rate : float
+        Deceleration [m/s^2], > 0.
+    stop : float, optional
+        The run ends at this speed [m/s] (default: start - 40 km/h, at least start / 2).
+    collapse_fraction : float
+        The hunting has collapsed when the envelope falls below this share
+        of its value at the start.
+
+    Returns
+    -------
+    TimeDomainResult
+        ``speed`` None if the hunting held down to ``stop``.
+    """
+    stop = check_ramp_size(start, rate, stop, sample_rate)
+    initial = end_state(settle(params, start)[0])
+    result = _run(params, start, (start - stop) / rate, initial, acceleration=-rate, sample_rate=sample_rate)
+    envelope, width = _envelope(result)
+    collapsed = width + np.flatnonzero(envelope[width:] < collapse_fraction * envelope[width])
+    envelope[:width] = np.nan  # the window is not full yet
+    speed = float(result.speed[collapsed[0]]) if collapsed.size else None
+    return TimeDomainResult("ramp", speed, rate=rate, time=result.time, speed_history=result.speed,
+                            envelope=envelope)
+
+
+def check_ramp_size(start, rate, stop=None, sample_rate=100.0):
+    """Refuse a ramp whose run would need more than RAMP_MEMORY_LIMIT of samples.
+
+    Parameters
+    ----------
+    start, rate, stop, sample_rate : float
+        As in ``ramp`` [m/s, m/s^2, m/s, Hz].
+
+    Returns
+    -------
+    float
+        The stop speed [m/s].
+
+    Raises
+    ------
+    RailsimInputError
+        With the run's length, samples and memory, and the slowest rate that fits.
+    """
+    _check_positive(rate=rate)
+    stop = max(start - 40 / KMH, start / 2) if stop is None else stop
+    duration = (start - stop) / rate
+    samples = duration * sample_rate
+    needed = samples * RAMP_BYTES_PER_SAMPLE
+    if needed > RAMP_MEMORY_LIMIT:
+        slowest = (start - stop) * sample_rate * RAMP_BYTES_PER_SAMPLE / RAMP_MEMORY_LIMIT
+        raise RailsimInputError(
+            f"ramp rate {rate:g} m/s^2: from {start * KMH:.1f} to {stop * KMH:.1f} km/h the run lasts "
+            f"{duration:.3g} s, {samples:.3g} samples at {sample_rate:g} Hz, about {_size(needed)} of memory "
+            f"(and ~{duration / SIMULATED_PER_SECOND:.2g} s of computing); the limit is {_size(RAMP_MEMORY_LIMIT)}: "
+            f"give a rate of at least {slowest:.2g} m/s^2")
+    return stop
+
+
+def _size(nbytes):
+    for unit in ("B", "KiB", "MiB", "GiB", "TiB"):
+        if nbytes < 1024 or unit == "TiB":
+            return f"{nbytes:.3g} {unit}"
+        nbytes /= 1024
+
+
+def _envelope(result):
+    """Largest |y_i| of any wheelset over the trailing 0.25 s, per sample [m], and the window in samples."""
+    y = np.max(np.abs(np.column_stack([result[name] for name in WHEELSETS])), axis=1)
+    dt = result.time[1] - result.time[0]
+    width = max(1, int(math.ceil(0.25 / dt)))  # 0.25 s: longer than a hunting period (about 0.17 s)
+    padded = np.concatenate([np.full(width - 1, y[0]), y])
+    return np.lib.stride_tricks.sliding_window_view(padded, width).max(axis=1), width
+
+
+def _check_positive(**values):
+    for name, value in values.items():
+        if not (math.isfinite(value) and value > 0):
+            raise RailsimInputError(f"{name} = {value!r}: expected a finite number > 0")

@@ -1,0 +1,153 @@
+"""The flow of the vehicle on a straight track and its derivatives, for shooting.
+
+``flow`` integrates the nonlinear model at constant speed v over a time T
+with Dormand-Prince 5(4) (the tableau of ``railsim.time.integrate``) and, on
+request, the variational equations along the same steps:
+
+    Phi' = J(x) Phi,      Phi(0) = I        (the monodromy matrix at t = T)
+    s'   = J(x) s + df/dv, s(0)  = 0        (the sensitivity to the speed)
+
+with J and df/dv from the generated ``jacobian`` and ``rhs_speed``. The step
+size is controlled on the state alone; the variational equations are linear
+in Phi and s and ride on those steps.
+"""
+
+import numba
+import numpy as np
+
+from railsim.generated import vehicle
+
+from railsim.time.integrate import A, NOT_FINITE, OUT_OF_RANGE, STEP_TOO_SMALL, SUCCESS, TOO_MANY_STEPS, error_norm
+
+N = 17
+WHEELSET_Y = np.array([9, 11, 13, 15])  # indices of y_1..y_4 in the state
+
+
+@numba.njit(cache=True)
+def _variational_rate(x, Y, v, p, u, J, fv, out):
+    """out = J(x) Y + [0 | df/dv]; J = [[0, I], [J21, J22]] is used by blocks."""
+    vehicle.jacobian(0.0, x, v, p, u, J)
+    vehicle.rhs_speed(0.0, x, v, p, u, fv)
+    out[:N] = Y[N:]
+    np.dot(J[N:], Y, out[N:])
+    for i in range(out.shape[0]):
+        out[i, -1] += fv[i]
+
+
+@numba.njit(cache=True)
+def _add_scaled(target, coefficient, source):
+    """target += coefficient * source, in place (2-D)."""
+    for i in range(target.shape[0]):
+        for j in range(target.shape[1]):
+            target[i, j] += coefficient * source[i, j]
+
+
+@numba.njit(cache=True)
+def flow(x0, period, v, p, rtol, atol, variational, y_limit, max_steps):
+    """Integrate from x0 over ``period`` at speed v on a straight track.
+
+    Parameters
+    ----------
+    x0 : ndarray, shape (34,)
+    period : float
+        Integration time T [s], > 0.
+    v : float
+        Speed [m/s].
+    p : ndarray
+        Generated parameter vector.
+    rtol, atol : float
+        Step-size control on the state.
+    variational : bool
+        Also integrate the monodromy matrix and the speed sensitivity.
+    y_limit : float
+        A wheelset further than this from the track centre [m] ends the run.
+    max_steps : int
+
+    Returns
+    -------
+    status : int
+        ``railsim.time.integrate`` status code.
+    x_end : ndarray, shape (34,)
+        x(T).
+    f_end : ndarray, shape (34,)
+        x'(T), the derivative of x(T) with respect to T.
+    monodromy : ndarray, shape (34, 34)
+        d x(T) / d x0 (zeros unless ``variational``).
+    speed_sensitivity : ndarray, shape (34,)
+        d x(T) / dv [per m/s] (zeros unless ``variational``).
+    amplitudes : ndarray, shape (4,)
+        Largest |y_i| of each wheelset at the start and the end of every step [m].
+    n_steps : int
+    """
+    n2 = x0.size
+    u = np.zeros(6)
+    K = np.zeros((7, n2))
+    KY = np.zeros((7, n2, n2 + 1))
+    Y = np.zeros((n2, n2 + 1))
+    for i in range(n2):
+        Y[i, i] = 1.0
+    stage_Y = np.empty((n2, n2 + 1))
+    J = np.empty((n2, n2))
+    fv = np.empty(n2)
+    x = x0.copy()
+    stage = np.empty(n2)
+    amplitudes = np.abs(x[WHEELSET_Y])
+    t = 0.0
+    n_steps = 0
+    vehicle.rhs(0.0, x, v, p, u, K[0])
+    if variational:
+        _variational_rate(x, Y, v, p, u, J, fv, KY[0])
+    h = min(period, 1e-3)
+    status = SUCCESS
+    while t < period:
+        if n_steps >= max_steps:
+            status = TOO_MANY_STEPS
+            break
+        last = h >= (period - t) * (1 - 1e-6)
+        step = period - t if last else h
+        if step < 1e-14 * period:
+            status = STEP_TOO_SMALL
+            break
+        for s in range(1, 7):
+            stage[:] = x
+            for r in range(s):
+                if A[s, r] != 0.0:
+                    stage += step * A[s, r] * K[r]
+            vehicle.rhs(0.0, stage, v, p, u, K[s])
+        err = error_norm(K, x, stage, step, rtol, atol)
+        if err > 1.0:
+            h = step * max(0.2, 0.9 * err ** -0.2)
+            continue
+        if variational:
+            # The stages again, for Phi and s, at the stage states of the accepted step.
+            for s in range(1, 7):
+                stage[:] = x
+                stage_Y[:, :] = Y
+                for r in range(s):
+                    if A[s, r] != 0.0:
+                        stage += step * A[s, r] * K[r]
+                        _add_scaled(stage_Y, step * A[s, r], KY[r])
+                _variational_rate(stage, stage_Y, v, p, u, J, fv, KY[s])
+            Y[:, :] = stage_Y
+            KY[0] = KY[6]
+        x[:] = stage  # the last stage is the 5th-order solution (FSAL)
+        K[0] = K[6]
+        t = period if last else t + step
+        n_steps += 1
+        for i in range(WHEELSET_Y.size):
+            amplitudes[i] = max(amplitudes[i], abs(x[WHEELSET_Y[i]]))
+        bad = False
+        for i in range(n2):
+            if not np.isfinite(x[i]):
+                status = NOT_FINITE
+                bad = True
+        for k in WHEELSET_Y:
+            if abs(x[k]) > y_limit:
+                status = OUT_OF_RANGE
+                bad = True
+        if bad:
+            break
+        grow = 5.0 if err == 0.0 else min(5.0, 0.9 * err ** -0.2)
+        if not last or step >= h:
+            h = step * grow
+    return status, x, K[0].copy(), Y[:, :n2].copy(), Y[:, n2].copy(), amplitudes, n_steps

@@ -1,0 +1,236 @@
+"""Figures: the root locus of the linear model, time responses (paper Figs. 3-8), the Hopf diagram (Fig. 9)."""
+
+import io
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from railsim.layout import bodies  # noqa: E402
+from railsim.linear.stability import KMH  # noqa: E402
+
+
+def root_locus_figure(speeds, eigenvalues, dominant_body, critical=None, title=""):
+    """Frequency and real part of every eigenvalue against speed.
+
+    Parameters
+    ----------
+    speeds : ndarray, shape (s,)
+        [m/s].
+    eigenvalues : ndarray of complex, shape (s, 2n)
+    dominant_body : ndarray of int, shape (s, 2n)
+        Index into ``list(bodies())``; sets each point's colour.
+    critical : CriticalSpeed, optional
+        Marked by a vertical line when found.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    kinds = [name.split()[0] for name in bodies()]  # carbody, bogie, wheelset
+    kind_names = list(dict.fromkeys(kinds))
+    kind_of = np.array([kind_names.index(k) for k in kinds])[dominant_body]
+    fig, (ax_f, ax_r) = plt.subplots(2, 1, sharex=True, figsize=(8, 7), constrained_layout=True)
+    upper = eigenvalues.imag >= 0  # one of each complex pair
+    kmh = np.broadcast_to(speeds[:, None] * KMH, eigenvalues.shape)
+    for b, name in enumerate(kind_names):
+        mask = (kind_of == b) & upper
+        ax_f.scatter(kmh[mask], eigenvalues.imag[mask] / (2 * np.pi), s=4, color=f"C{b}", label=name)
+        ax_r.scatter(kmh[mask], eigenvalues.real[mask], s=4, color=f"C{b}")
+    ax_r.axhline(0, color="k", lw=0.8)
+    if critical is not None and critical.found:
+        for ax in (ax_f, ax_r):
+            ax.axvline(critical.speed_kmh, color="crimson", ls="--", lw=1)
+        ax_r.annotate(f"linear critical speed {critical.speed_kmh:.1f} km/h\n"
+                      f"{critical.mode.frequency_hz:.2f} Hz", (critical.speed_kmh, 0),
+                      xytext=(8, 12), textcoords="offset points", color="crimson")
+    # Show the least damped modes; the heavily damped wheelset modes would flatten the plot.
+    least_damped = np.sort(eigenvalues.real, axis=1)[:, -12:]
+    ax_r.set_ylim(min(least_damped.min() * 1.1, -1.0), max(1.0, eigenvalues.real.max() * 1.2))
+    ax_f.set_ylabel("frequency [Hz]")
+    ax_r.set_ylabel("real part [1/s]")
+    ax_r.set_xlabel("speed [km/h]")
+    ax_f.legend(title="body with most of the energy", markerscale=3, fontsize=8, loc="upper left")
+    ax_f.set_title(title or "Root locus of the linear model")
+    return fig
+
+
+def response_figure(result, title=""):
+    """Lateral displacement, yaw and roll of every body against time (paper Figs. 3-5).
+
+    Parameters
+    ----------
+    result : SimulationResult
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    fig, axes = plt.subplots(3, 1, sharex=True, figsize=(9, 9), constrained_layout=True)
+    panels = [
+        ("lateral displacement [mm]", 1e3, ["y_c", "y_b1", "y_b2", "y_1", "y_2", "y_3", "y_4"]),
+        ("yaw [mrad]", 1e3, ["psi_c", "psi_b1", "psi_b2", "psi_1", "psi_2", "psi_3", "psi_4"]),
+        ("roll [mrad]", 1e3, ["phi_c", "phi_b1", "phi_b2"]),
+    ]
+    labels = ["carbody", "bogie 1", "bogie 2", "wheelset 1", "wheelset 2", "wheelset 3", "wheelset 4"]
+    for ax, (label, scale, names) in zip(axes, panels):
+        for k, name in enumerate(names):
+            ax.plot(result.time, scale * result[name], lw=1.0 if k else 1.6, color=f"C{k}", label=labels[k])
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+    axes[0].legend(ncol=4, fontsize=8, loc="upper right")
+    axes[-1].set_xlabel("time [s]")
+    speed = result.speed[0] * KMH
+    axes[0].set_title(title or f"Time response at {speed:.1f} km/h ({result.message})")
+    return fig
+
+
+def wheelset_figure(results, title=""):
+    """Wheelset 1's lateral displacement against time at several speeds (paper Figs. 6-8).
+
+    Parameters
+    ----------
+    results : list of SimulationResult
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    fig, axes = plt.subplots(len(results), 1, sharex=True, figsize=(9, 2.4 * len(results)),
+                             constrained_layout=True, squeeze=False)
+    for ax, result in zip(axes[:, 0], results):
+        ax.plot(result.time, 1e3 * result["y_1"], lw=1.0)
+        ax.set_ylabel("y_1 [mm]")
+        ax.set_title(f"{result.speed[0] * KMH:.1f} km/h: {result.message}", fontsize=10)
+        ax.grid(alpha=0.3)
+    axes[-1, 0].set_xlabel("time [s]")
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
+def hopf_figure(diagram, flange_clearance=None, ramps=(), title=""):
+    """Limit-cycle amplitude against speed in the style of the paper's Fig. 9.
+
+    Stable cycles solid, unstable dashed, one colour per branch; folds as
+    crosses; brute-force runs as dots (filled: still hunting); the linear and
+    nonlinear critical speeds as vertical lines. Ramp runs, if given, as thin
+    envelope curves.
+
+    Parameters
+    ----------
+    diagram : HopfDiagram
+    flange_clearance : float, optional
+        delta_fl [m], drawn as a horizontal line.
+    ramps : sequence of TimeDomainResult
+        Ramp runs (envelope against speed).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    fig, ax = plt.subplots(figsize=(9, 5.5), constrained_layout=True)
+    for k, item in enumerate(diagram.branches):
+        orbits = item.branch.orbits
+        if not orbits:
+            continue
+        speed = np.array([o.speed for o in orbits]) * KMH
+        amplitude = np.array([o.amplitude for o in orbits]) * 1e3
+        stable = np.array([o.stable for o in orbits])
+        colour = f"C{k}"
+        for flag, style in ((True, "-"), (False, "--")):
+            # A segment joins orbits i, i+1 drawn in the style of orbit i+1.
+            masked = np.where(np.append(stable[1:] == flag, False) | (stable == flag), amplitude, np.nan)
+            ax.plot(speed, masked, style, color=colour, lw=1.6 if flag else 1.0,
+                    label=f"{item.label}: {'stable' if flag else 'unstable'}")
+        for fold in item.branch.folds:
+            ax.plot(fold.orbit.speed * KMH, fold.orbit.amplitude * 1e3, "x", color=colour, ms=8, mew=1.5)
+    if diagram.brute is not None:
+        runs = diagram.brute.runs
+        hunting = np.array([r.hunting for r in runs])
+        speed = np.array([r.speed for r in runs]) * KMH
+        amplitude = np.array([r.amplitude for r in runs]) * 1e3
+        ax.plot(speed[hunting], amplitude[hunting], "o", color="k", ms=4, label="brute force: hunting")
+        ax.plot(speed[~hunting], amplitude[~hunting], "o", mfc="none", color="k", ms=4,
+                label="brute force: dying out")
+    for run in ramps:
+        ax.plot(run.speed_history * KMH, run.envelope * 1e3, lw=0.6, alpha=0.7,
+                label=f"ramp {run.rate:g} m/s$^2$")
+    ax.axvline(diagram.linear_critical_speed * KMH, color="0.3", ls=":",
+               label=f"linear critical speed {diagram.linear_critical_speed * KMH:.1f} km/h")
+    if diagram.nonlinear_critical_speed is not None:
+        ax.axvline(diagram.nonlinear_critical_speed * KMH, color="C3", ls="-.",
+                   label=f"nonlinear critical speed {diagram.nonlinear_critical_speed * KMH:.1f} km/h")
+    if flange_clearance is not None:
+        ax.axhline(flange_clearance * 1e3, color="0.6", lw=0.8, label="flange clearance")
+    speeds = [o.speed for b in diagram.branches for o in b.branch.orbits]
+    speeds += [r.speed for r in diagram.brute.runs] if diagram.brute is not None else []
+    low = min(speeds + [diagram.linear_critical_speed]) * KMH
+    high = max(speeds + [diagram.linear_critical_speed]) * KMH
+    ax.set_xlim(low - 0.05 * (high - low), high + 0.05 * (high - low))
+    ax.set_ylim(bottom=0)
+    ax.set_xlabel("speed [km/h]")
+    ax.set_ylabel("largest wheelset lateral amplitude [mm]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="lower right", ncol=2)
+    ax.set_title(title or f"Limit cycles (flange smoothing {diagram.smoothing * 1e3:g} mm; crosses: folds)",
+                 fontsize=10)
+    return fig
+
+
+def comfort_figure(runs, floor, title=""):
+    """Fig. 15: carbody floor lateral acceleration over bogie 1 for each damper law, and the figures.
+
+    Parameters
+    ----------
+    runs : dict of str to (SimulationResult, dict)
+        Damper law -> its run and ``railsim.ride.response.assess`` result.
+    floor : FloorPoints
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    from railsim.ride.response import carbody_floor_acceleration
+
+    fig, (ax_t, ax_b) = plt.subplots(2, 1, figsize=(9, 7), constrained_layout=True,
+                                     gridspec_kw={"height_ratios": [3, 2]})
+    x = floor.positions["over bogie 1"]
+    for k, (name, (result, _)) in enumerate(runs.items()):
+        ax_t.plot(result.time, carbody_floor_acceleration(result, floor.depth, x), lw=0.8, color=f"C{k}",
+                  label=name, alpha=0.85)
+    ax_t.axhline(2.5, color="C3", lw=0.8, ls="--", label="UIC 518 limit 2.5 m/s$^2$")
+    ax_t.axhline(-2.5, color="C3", lw=0.8, ls="--")
+    ax_t.set_xlabel("time [s]")
+    ax_t.set_ylabel("lateral acceleration [m/s$^2$]")
+    ax_t.set_title("carbody floor over bogie 1", fontsize=10)
+    ax_t.grid(alpha=0.3)
+    ax_t.legend(fontsize=8, loc="upper right")
+    figures = (("peak_lateral_acc", "peak"), ("rms_lateral_acc", "RMS"), ("wd_rms_p95", "Wd 5 s RMS, p95"))
+    width = 0.8 / len(runs)
+    for k, (name, (_, assessment)) in enumerate(runs.items()):
+        values = [assessment[key] for key, _ in figures]
+        bars = ax_b.bar(np.arange(len(figures)) + (k - (len(runs) - 1) / 2) * width, values, width,
+                        color=f"C{k}", label=name)
+        ax_b.bar_label(bars, fmt="%.3f", fontsize=7)
+    ax_b.set_xticks(np.arange(len(figures)), [label for _, label in figures])
+    ax_b.set_ylabel("worst floor point [m/s$^2$]")
+    ax_b.grid(alpha=0.3, axis="y")
+    ax_b.legend(fontsize=8)
+    if title:
+        fig.suptitle(title, fontsize=11)
+    return fig
+
+
+def save_figure(fig, path):
+    """Write a figure by its suffix (.png, .pdf, .svg), whole or not at all."""
+    from railsim.output import atomic_write, check_output_path
+
+    path = check_output_path(path, (".png", ".pdf", ".svg"))
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format=path.suffix[1:].lower(), dpi=130)
+    plt.close(fig)
+    atomic_write(path, lambda handle: handle.write(buffer.getvalue()))
+    return path

@@ -1,0 +1,1 @@
+"""Ride comfort and running safety from carbody and wheelset accelerations."""

@@ -1,0 +1,1 @@
+"""Parameter sweeps: the grid, the engine, the SQLite store and the exports."""

@@ -1,0 +1,130 @@
+"""The grid of a parameter sweep: ``--param NAME=START:STOP:COUNT`` or ``NAME=A,B,C``, full factorial."""
+
+import itertools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from railsim.errors import RailsimInputError
+
+FORMS = "NAME=START:STOP:COUNT (e.g. k_oy=200e3:3e6:20) or NAME=A,B,C"
+
+
+@dataclass(frozen=True)
+class Grid:
+    """Swept parameters and their values; the points are every combination, in C order.
+
+    Attributes
+    ----------
+    names : tuple of str
+        In the order given (the grid's dimensions).
+    values : tuple of tuple of float
+        The values of each, increasing.
+    log : tuple of str
+        The names spaced logarithmically.
+    """
+
+    names: tuple
+    values: tuple
+    log: tuple = ()
+
+    @property
+    def shape(self):
+        return tuple(len(v) for v in self.values)
+
+    @property
+    def size(self):
+        return math.prod(self.shape)
+
+    def points(self):
+        """(index, {name: value}) for every point, index the flat C-order position."""
+        for index, combination in enumerate(itertools.product(*self.values)):
+            yield index, dict(zip(self.names, combination))
+
+    def to_dict(self):
+        return {name: list(values) for name, values in zip(self.names, self.values)}
+
+
+def _number(text, spec):
+    try:
+        value = float(text)
+    except ValueError:
+        raise RailsimInputError(f"--param {spec}: '{text}' is not a number; expected {FORMS}") from None
+    if not math.isfinite(value):
+        raise RailsimInputError(f"--param {spec}: '{text}' is not finite; expected {FORMS}")
+    return value
+
+
+def parse_axis(spec, log=False):
+    """One ``--param`` value: (name, values).
+
+    Parameters
+    ----------
+    spec : str
+        ``NAME=START:STOP:COUNT`` (COUNT >= 2 values from START to STOP,
+        both included) or ``NAME=A,B,C``.
+    log : bool
+        Space START:STOP:COUNT logarithmically (START, STOP > 0).
+    """
+    name, sep, body = spec.partition("=")
+    name = name.strip()
+    if not sep or not name or not body.strip():
+        raise RailsimInputError(f"--param '{spec}': expected {FORMS}")
+    if ":" in body:
+        parts = body.split(":")
+        if len(parts) != 3:
+            raise RailsimInputError(f"--param {spec}: expected START:STOP:COUNT, three fields")
+        start, stop = _number(parts[0], spec), _number(parts[1], spec)
+        try:
+            count = int(parts[2])
+        except ValueError:
+            raise RailsimInputError(f"--param {spec}: COUNT '{parts[2]}' is not a whole number") from None
+        if count < 2:
+            raise RailsimInputError(f"--param {spec}: COUNT {count}: expected at least 2 (a list A,B for other cases)")
+        if not stop > start:
+            raise RailsimInputError(f"--param {spec}: expected STOP > START")
+        if log:
+            if start <= 0:
+                raise RailsimInputError(f"--param {spec} with --log {name}: log spacing needs START > 0")
+            values = np.geomspace(start, stop, count)
+        else:
+            values = np.linspace(start, stop, count)
+    else:
+        values = sorted({_number(item, spec) for item in body.split(",") if item.strip()})
+        if not values:
+            raise RailsimInputError(f"--param '{spec}': no values; expected {FORMS}")
+    return name, tuple(float(v) for v in values)
+
+
+def parse_grid(specs, log_names=(), base=None):
+    """The grid of several ``--param`` specs.
+
+    Parameters
+    ----------
+    specs : sequence of str
+    log_names : sequence of str
+        Names given to ``--log``; each must be swept with START:STOP:COUNT.
+    base : ParameterSet, optional
+        Checks every name and every value against the model's rules.
+
+    Returns
+    -------
+    Grid
+    """
+    if not specs:
+        raise RailsimInputError(f"no --param given; expected at least one, {FORMS}")
+    log_names = tuple(dict.fromkeys(log_names))
+    axes = [parse_axis(spec, log=spec.partition("=")[0].strip() in log_names) for spec in specs]
+    names = [name for name, _ in axes]
+    repeated = sorted({n for n in names if names.count(n) > 1})
+    if repeated:
+        raise RailsimInputError(f"--param {', '.join(repeated)} given more than once; give each parameter once")
+    for name in log_names:
+        if name not in names:
+            raise RailsimInputError(f"--log {name}: not swept; add --param {name}=START:STOP:COUNT")
+    if base is not None:
+        for name, values in axes:
+            for value in values:
+                base.with_values(**{name: value})  # unknown names and out-of-range values raise here
+    return Grid(tuple(names), tuple(v for _, v in axes), log_names)

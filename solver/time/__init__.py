@@ -1,0 +1,1 @@
+"""Time integration: the numba integrators, simulations and their results."""

@@ -1,0 +1,54 @@
+"""scipy's ``solve_ivp`` on the generated right-hand side and Jacobian: the reference integrator."""
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from railsim.generated import vehicle
+
+from railsim.inputs.dampers import no_law
+from railsim.time.integrate import vector_field
+from railsim.layout import sidecar
+
+
+def simulate_reference(params, options, track, method="Radau", rtol=1e-8, atol=1e-10):
+    """Integrate with ``scipy.integrate.solve_ivp`` (the implicit methods use the generated Jacobian).
+
+    Parameters
+    ----------
+    params : ParameterSet
+    options : SimulationOptions
+        Speed, acceleration, duration, model, initial state and output times.
+    track : track object of ``railsim.inputs.track``
+    method : str
+        Any solve_ivp method ("RK45", "DOP853", "Radau", "BDF", "LSODA").
+    rtol, atol : float
+
+    Returns
+    -------
+    scipy.integrate OdeResult
+        ``t`` and ``y`` (34, k) at the options' output times.
+    """
+    p = params.vector()
+    offsets = np.asarray(track.offsets(params["l"], params["a"]), dtype=float)
+    n2 = len(sidecar()["states"])
+    u, out, jac = np.zeros(6), np.empty(n2), np.empty((n2, n2))
+    fields = (options.linear, p, options.speed, options.acceleration, track.kind, track.coeffs,
+              track.samples, offsets, *no_law())
+
+    def rhs(t, x):
+        vector_field(t, x, *fields, u, out)
+        return out.copy()
+
+    def jacobian(t, x):
+        vector_field(t, x, *fields, u, out)  # fills u, the inputs at t
+        v = options.speed + options.acceleration * t
+        if options.linear:
+            vehicle.state_matrix(v, p, jac)
+        else:
+            vehicle.jacobian(t, x, v, p, u, jac)
+        return jac.copy()
+
+    t_out = options.output_times()
+    implicit = method in ("Radau", "BDF", "LSODA")
+    return solve_ivp(rhs, (t_out[0], t_out[-1]), options.initial_state(), method=method, t_eval=t_out,
+                     rtol=rtol, atol=atol, **({"jac": jacobian} if implicit else {}))

@@ -1,0 +1,126 @@
+"""The result of a time response: named signals, exports (CSV, .npz, .mat) and figures."""
+
+import io
+import json
+from dataclasses import dataclass
+
+import numpy as np
+
+from railsim.layout import coordinates
+from railsim.output import atomic_write, check_output_path, write_arrays
+
+SUFFIXES = (".csv", ".npz", ".mat")
+EXPORT_BYTES_PER_SAMPLE = 2500  # peak memory of ``save`` per sample: the table, CSV text and its bytes [B]
+PLOT_BYTES_PER_SAMPLE = 1000  # ... of a response figure's lines [B]
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """Time, the 17 coordinates, their velocities and accelerations, inputs and provenance.
+
+    Attributes
+    ----------
+    time : ndarray, shape (k,)
+        [s].
+    q, qd, qdd : ndarray, shape (k, 17)
+        Coordinates [m, rad], velocities and accelerations, docs/model.md order.
+    track : ndarray, shape (k, 4)
+        Track lateral deviation under each wheelset [m].
+    damper_force : ndarray, shape (k, 2)
+        Force of each bogie's secondary lateral damper pair from its control law [N]
+        (0 with the model's own passive damper, which acts through rho_cy).
+    damper : str
+        The damper law's name, or "model".
+    speed : ndarray, shape (k,)
+        [m/s].
+    status : int
+        0 on success (``railsim.time.integrate``).
+    message : str
+    t_end : float
+        The end of the run, or the time it diverged [s].
+    params : ParameterSet
+    options : dict
+        The SimulationOptions that produced it.
+    track_description : dict
+    n_steps, n_rejected, n_fev : int
+        Accepted and rejected steps (a step retried to end on a flange corner counts as
+        rejected), right-hand-side evaluations.
+    fixed_step : dict or None
+        rk4: its substeps per sample, step [s] and stability limit (``railsim.time.simulate.FixedStep``).
+    error_check : dict or None
+        The estimate of the global error by a more accurate run (``railsim.time.simulate.ErrorCheck``).
+    """
+
+    time: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    track: np.ndarray
+    damper_force: np.ndarray
+    damper: str
+    speed: np.ndarray
+    status: int
+    message: str
+    t_end: float
+    params: object
+    options: dict
+    track_description: dict
+    n_steps: int = 0
+    n_rejected: int = 0
+    n_fev: int = 0
+    fixed_step: dict = None
+    error_check: dict = None
+
+    @property
+    def success(self):
+        return self.status == 0
+
+    def __getitem__(self, name):
+        """A signal by name: ``"y_1"``, ``"y_1_d"`` (velocity), ``"y_1_dd"`` (acceleration), ``"eta_1"``."""
+        names = coordinates()
+        for suffix, array in (("_dd", self.qdd), ("_d", self.qd), ("", self.q)):
+            base = name[: -len(suffix)] if suffix and name.endswith(suffix) else name
+            if (suffix == "" or name.endswith(suffix)) and base in names:
+                return array[:, names.index(base)]
+        if name.startswith("eta_") and name[4:] in "1234":
+            return self.track[:, int(name[4:]) - 1]
+        raise KeyError(f"no signal '{name}'; expected a coordinate (y_1), velocity (y_1_d), "
+                       "acceleration (y_1_dd) or track input (eta_1)")
+
+    def columns(self):
+        """Column names and the (k, c) table used by every export."""
+        names = coordinates()
+        header = (["time", "speed"] + list(names) + [f"{n}_d" for n in names] + [f"{n}_dd" for n in names]
+                  + [f"eta_{i}" for i in range(1, 5)])
+        table = np.column_stack([self.time, self.speed, self.q, self.qd, self.qdd, self.track])
+        return header, table
+
+    def metadata(self):
+        """JSON-ready provenance: parameters, options, track, status."""
+        return {
+            "parameter_set": self.params.name, "parameters": self.params.values,
+            "options": self.options, "track": self.track_description,
+            "status": self.status, "message": self.message, "t_end": self.t_end,
+            "n_steps": self.n_steps, "n_rejected": self.n_rejected, "n_fev": self.n_fev,
+            "fixed_step": self.fixed_step, "error_check": self.error_check,
+        }
+
+    def save(self, path):
+        """Write CSV, .npz or .mat by the suffix, whole or not at all.
+
+        The CSV carries the metadata as ``#`` comment lines; .npz and .mat
+        carry it as a JSON string ``metadata``.
+        """
+        path = check_output_path(path, SUFFIXES)
+        header, table = self.columns()
+        meta = json.dumps(self.metadata())
+        if path.suffix.lower() == ".csv":
+            text = io.StringIO()
+            text.write(f"# railsim time response; units SI (m, rad, s); {self.message}\n# {meta}\n")
+            np.savetxt(text, table, delimiter=",", header=",".join(header), comments="", fmt="%.10g")
+            atomic_write(path, lambda handle: handle.write(text.getvalue().encode()))
+        else:
+            arrays = {name: table[:, k] for k, name in enumerate(header)}
+            arrays["metadata"] = np.array(meta)
+            write_arrays(path, arrays)
+        return path

@@ -1,0 +1,542 @@
+"""Time response of the vehicle on a track: options, the run, and its result."""
+
+import math
+import signal
+import threading
+from contextlib import contextmanager
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from railsim.generated import vehicle
+
+from railsim.inputs.dampers import no_law
+from railsim.errors import RailsimInputError
+from railsim.time.integrate import NOT_FINITE, OUT_OF_RANGE, STATUS_TEXT, SUCCESS, WHEELSET_Y, integrate
+from railsim.linear.matrices import state_matrix
+from railsim.layout import coordinates, sidecar
+from railsim.time.results import SimulationResult
+from railsim.inputs.track import FlatTrack
+
+METHODS = {"dopri5": 0, "rk4": 1}
+CHUNK_SECONDS = 0.5  # simulated time between progress reports [s]
+RK4_SAFETY = 0.5  # rk4's step is at most this fraction of its stability limit (for accuracy as well)
+RK4_SPEEDS = 5  # speeds of a ramp at which the stability limit is evaluated
+RK4_MAX_STEPS = 1e9  # more fixed steps than this in one run are refused (hours of computing)
+SAMPLE_BYTES = 8 * (1 + 34 + 34 + 6)  # one output sample as recorded: time, state, x', inputs [B]
+MEMORY_SHARE = 0.5  # a run may use at most this share of the memory available
+ERROR_CHECK_FACTOR = 10.0  # the companion run of ``check_error``: tolerances this much tighter
+ERROR_SHARE = 1e-3  # a result is established if its error estimate is within this share of each signal
+ERROR_FLOOR = 1e-9  # ... plus this [m, rad] (the default atol)
+TIGHTEST_RTOL = 1e-14  # no companion run below this relative tolerance (rounding dominates)
+
+
+@dataclass(frozen=True, kw_only=True)
+class SimulationOptions:
+    """What to simulate, validated on creation.
+
+    Attributes
+    ----------
+    speed : float
+        Speed at t = 0 [m/s].
+    duration : float
+        [s].
+    acceleration : float
+        Rate of change of the speed [m/s^2]; the speed must stay > 0.
+    linear : bool
+        The linear model (eps = 1, no flange) instead of the nonlinear one.
+    method : str
+        ``"dopri5"`` (adaptive) or ``"rk4"`` (fixed step).
+    rtol, atol : float
+        dopri5 tolerances.
+    sample_rate : float
+        Output samples per second [Hz].
+    substeps : int
+        rk4 steps per output interval, at least; ``simulate`` raises them to keep the step
+        within ``RK4_SAFETY`` of RK4's stability limit (``fixed_step``).
+    initial : dict of str to float
+        Initial values by coordinate (``"y_1"``) or velocity (``"y_1_d"``) name; others 0.
+    max_wheelset_displacement : float
+        A wheelset further from the track centre [m] ends the run as diverged.
+    """
+
+    speed: float
+    duration: float
+    acceleration: float = 0.0
+    linear: bool = False
+    method: str = "dopri5"
+    rtol: float = 1e-6
+    atol: float = 1e-9
+    sample_rate: float = 200.0
+    substeps: int = 10
+    initial: dict = field(default_factory=dict)
+    max_wheelset_displacement: float = 0.05
+
+    def __post_init__(self):
+        problems = []
+        for name in ("speed", "duration", "sample_rate", "rtol", "atol", "max_wheelset_displacement"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                problems.append(f"{name} = {value!r}: expected a finite number > 0")
+        if not math.isfinite(self.acceleration):
+            problems.append(f"acceleration = {self.acceleration!r}: expected a finite number")
+        elif not problems and self.speed + self.acceleration * self.duration <= 0:
+            problems.append(f"the speed falls to {3.6 * (self.speed + self.acceleration * self.duration):g} km/h "
+                            f"by the end of the run; expected it to stay > 0 (shorten the run or the deceleration)")
+        elif not problems and not math.isfinite(self.duration * self.sample_rate):
+            problems.append(f"duration {self.duration:g} s at {self.sample_rate:g} Hz: more output samples "
+                            "than can be counted; shorten the run or lower the sample rate")
+        elif not problems and round(self.duration * self.sample_rate) < 1:
+            problems.append(f"duration {self.duration:g} s is shorter than one output interval "
+                            f"(sample rate {self.sample_rate:g} Hz); run longer or sample faster")
+        if isinstance(self.rtol, float) and self.rtol >= 1:
+            problems.append(f"rtol = {self.rtol:g}: expected a relative tolerance below 1, e.g. 1e-6")
+        if self.method not in METHODS:
+            problems.append(f"method '{self.method}': expected one of {', '.join(METHODS)}")
+        if not (isinstance(self.substeps, int) and self.substeps >= 1):
+            problems.append(f"substeps = {self.substeps!r}: expected an integer >= 1")
+        states = sidecar()["states"]
+        for name, value in self.initial.items():
+            if name not in states:
+                problems.append(f"initial value for '{name}': expected a coordinate or velocity name "
+                                f"such as y_1 or y_1_d")
+            elif not math.isfinite(value):
+                problems.append(f"initial value {name} = {value}: expected a finite number")
+        if problems:
+            raise RailsimInputError("; ".join(problems))
+
+    def sample_count(self):
+        """Output samples of the run, both ends included (a float: it may be astronomically large)."""
+        return math.floor(self.duration * self.sample_rate + 0.5) + 1.0
+
+    def distance(self):
+        """Distance the leading wheelset travels over the run [m]."""
+        return self.duration * (self.speed + 0.5 * self.acceleration * self.duration)
+
+    def output_times(self):
+        """Output times [s], ndarray from 0 to duration at ``sample_rate``."""
+        count = int(round(self.duration * self.sample_rate))
+        return np.linspace(0.0, count / self.sample_rate, count + 1)
+
+    def initial_state(self):
+        """x0, ndarray of shape (34,)."""
+        x0 = np.zeros(len(sidecar()["states"]))
+        for name, value in self.initial.items():
+            x0[sidecar()["states"].index(name)] = value
+        return x0
+
+
+def available_memory():
+    """Memory available to a new allocation [B]: MemAvailable of /proc/meminfo, else the
+    physical memory; None if neither is known."""
+    try:
+        with open("/proc/meminfo") as handle:
+            for line in handle:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        import os
+
+        return os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (AttributeError, ValueError, OSError):
+        return None
+
+
+def check_memory(samples, bytes_per_sample, what="the run"):
+    """Refuse a run whose results would not fit in memory, before any computation.
+
+    Parameters
+    ----------
+    samples : float
+        Output samples held at once.
+    bytes_per_sample : float
+        Memory per sample [B] over every copy held at the peak.
+    what : str
+        What needs it, for the message.
+
+    Raises
+    ------
+    RailsimInputError
+        If the estimate exceeds ``MEMORY_SHARE`` of the available memory.
+    """
+    need = samples * bytes_per_sample
+    available = available_memory()
+    if available is not None and need > MEMORY_SHARE * available:
+        raise RailsimInputError(
+            f"{what} would hold {samples:.4g} output samples, about {_size(need)} in memory, more than "
+            f"{MEMORY_SHARE:.0%} of the {_size(available)} available; lower the sample rate or the "
+            f"duration (at most about {MEMORY_SHARE * available / bytes_per_sample:.3g} samples)")
+
+
+def _size(n_bytes):
+    for unit, scale in (("TB", 1e12), ("GB", 1e9), ("MB", 1e6)):
+        if n_bytes >= scale:
+            return f"{n_bytes / scale:.3g} {unit}"
+    return f"{n_bytes / 1e3:.3g} kB"
+
+
+def result_bytes_per_sample(copies=1):
+    """Peak memory per output sample of ``copies`` results [B]: each one's recorded chunks and
+    their concatenation (the result), with the chunks freed after each run."""
+    return SAMPLE_BYTES * (copies + 1)
+
+
+@contextmanager
+def deferred_interrupt():
+    """Hold Ctrl-C (SIGINT) while compiled code runs; yields a function that says if it came.
+
+    numba code cannot be interrupted safely: a KeyboardInterrupt raised while it runs surfaces
+    as a SystemError. Inside this block SIGINT only sets a flag, which the caller checks
+    between chunks and answers with KeyboardInterrupt. Outside the main thread (where
+    signals cannot be handled) it does nothing.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield lambda: False
+        return
+    caught = []
+    previous = signal.signal(signal.SIGINT, lambda signum, frame: caught.append(signum))
+    try:
+        yield lambda: bool(caught)
+    finally:
+        signal.signal(signal.SIGINT, previous if previous is not None else signal.default_int_handler)
+
+
+@dataclass(frozen=True)
+class ErrorCheck:
+    """A run's global error, estimated by a companion run of higher accuracy.
+
+    Attributes
+    ----------
+    established : bool
+        True if every coordinate's estimated error is within ``ERROR_SHARE`` of its largest
+        value plus ``ERROR_FLOOR``.
+    companion : str
+        How the companion run was made more accurate.
+    coordinate : str
+        The coordinate with the largest error relative to its allowance (the companion's
+        message if it did not finish).
+    error : float
+        Its estimated error: the largest difference of the two runs [m or rad].
+    scale : float
+        Its largest absolute value over the run [m or rad].
+    time : float
+        When the difference was largest [s].
+    """
+
+    established: bool
+    companion: str
+    coordinate: str = ""
+    error: float = 0.0
+    scale: float = 0.0
+    time: float = 0.0
+
+    def to_dict(self):
+        return asdict(self)
+
+    def describe(self):
+        """One sentence: the estimate, or why the result is not established."""
+        if not math.isfinite(self.error):
+            return f"a run with {self.companion} did not finish ({self.coordinate}) where this one did"
+        share = f"{100 * self.error / self.scale:.2g} % of its range" if self.scale > 0 else "its range is 0"
+        return (f"a run with {self.companion} differs from this one by at most {self.error:.3g} in "
+                f"{self.coordinate} (at t = {self.time:.4g} s; {share})")
+
+
+def check_error(params, options, result, track=None, damper=None):
+    """Estimate ``result``'s global error by running it again more accurately.
+
+    dopri5's error control bounds the error of each step; the error at the end of a run can be
+    far larger where the motion amplifies small differences (flange impacts, chaotic motion).
+    The companion run uses tolerances ``ERROR_CHECK_FACTOR`` x tighter (rk4: twice the
+    substeps); its difference from ``result`` estimates ``result``'s error (global error
+    follows the tolerance), and the result is established if it stays within ``ERROR_SHARE``
+    of every coordinate's range plus ``ERROR_FLOOR``.
+
+    Parameters
+    ----------
+    params, options, track, damper
+        As given to ``simulate`` for ``result``.
+    result : SimulationResult
+        A successful run.
+
+    Returns
+    -------
+    ErrorCheck
+    """
+    from dataclasses import replace
+
+    if options.method == "rk4":
+        substeps = 2 * result.fixed_step["substeps"]
+        companion, how = replace(options, substeps=substeps), f"rk4 at {substeps} steps per sample"
+    else:
+        rtol, atol = options.rtol / ERROR_CHECK_FACTOR, options.atol / ERROR_CHECK_FACTOR
+        if rtol < TIGHTEST_RTOL:
+            return ErrorCheck(established=True, companion=f"none: rtol {options.rtol:g} is at the floor")
+        companion, how = replace(options, rtol=rtol, atol=atol), f"rtol {rtol:.3g}, atol {atol:.3g}"
+    other = simulate(params, companion, track, damper=damper)
+    names = coordinates()
+    if not other.success:
+        return ErrorCheck(established=False, companion=how, coordinate=other.message, error=math.inf,
+                          scale=0.0, time=other.t_end)
+    difference = np.abs(result.q - other.q)
+    error, scale = difference.max(axis=0), np.abs(other.q).max(axis=0)
+    allowance = ERROR_SHARE * scale + ERROR_FLOOR
+    k = int(np.argmax(error / allowance))
+    return ErrorCheck(established=bool(error[k] <= allowance[k]), companion=how, coordinate=names[k],
+                      error=float(error[k]), scale=float(scale[k]),
+                      time=float(result.time[int(np.argmax(difference[:, k]))]))
+
+
+def failure_advice(result):
+    """What a failed run's status means for its model and what to change, one sentence."""
+    linear = result.options["linear"]
+    if result.status in (NOT_FINITE, OUT_OF_RANGE) and linear:
+        return ("Above the critical speed the linear model grows without bound: use the nonlinear model, "
+                "a lower speed or a shorter run")
+    if result.status == OUT_OF_RANGE:
+        limit = 1e3 * result.options["max_wheelset_displacement"]
+        return (f"A wheelset went more than {limit:g} mm from the track centre, far beyond the flange "
+                f"clearance: the vehicle derails or climbs the flange, which the model (no wheel lift) "
+                f"does not cover; lower the speed, the track irregularity or the initial offsets, or "
+                f"check the flange and suspension parameters")
+    if result.status == NOT_FINITE:
+        if result.options["method"] == "rk4":
+            return "The fixed rk4 step did not hold the model; use dopri5 or check the parameters"
+        return ("The state became infinite or NaN: the parameters make the model extreme (check the "
+                "stiffnesses and masses) or the tolerances are too loose; tighten rtol/atol")
+    return ("The model is too stiff for the error control at these tolerances: check the stiffness "
+            "parameters, or loosen rtol/atol")
+
+
+def check_adhesion(params, fix=""):
+    """Raise RailsimInputError unless mu Q > 0, the nonlinear model's adhesion limit; ``fix`` ends the message."""
+    if params["mu"] * params["Q"] <= 0:
+        raise RailsimInputError(f"mu = {params['mu']:g}, Q = {params['Q']:g} N: the nonlinear model needs "
+                                f"mu > 0 and Q > 0 (the adhesion limit mu Q){fix}")
+
+
+def check_runnable(params, options):
+    """Raise RailsimInputError if the model cannot run with these parameters."""
+    if not options.linear:
+        check_adhesion(params, "; use --linear or set both")
+
+
+def rk4_amplification(z):
+    """RK4's amplification factor R(z) = 1 + z + z^2/2 + z^3/6 + z^4/24, vectorised over complex z."""
+    return 1 + z * (1 + z / 2 * (1 + z / 3 * (1 + z / 4)))
+
+
+def rk4_stability_radius(eigenvalues):
+    """The largest h |lambda| with |R(s lambda)| <= 1 for every s in (0, h] along each eigenvalue's ray.
+
+    Eigenvalues with Re >= 0 (growing modes, followed for accuracy, not stability) impose
+    nothing and give inf. On the negative real axis the radius is 2.785, on the imaginary
+    axis 2 sqrt(2).
+
+    Parameters
+    ----------
+    eigenvalues : ndarray of complex, shape (m,)
+
+    Returns
+    -------
+    ndarray, shape (m,)
+        h |lambda| at the region's boundary along each ray [-].
+    """
+    lam = np.asarray(eigenvalues, dtype=complex)
+    radius = np.full(lam.shape, np.inf)
+    decaying = lam.real < 0
+    if not decaying.any():
+        return radius
+    direction = lam[decaying] / np.abs(lam[decaying])
+    reach = np.linspace(1e-3, 4.0, 4000)
+    outside = np.abs(rk4_amplification(direction[:, None] * reach[None, :])) > 1 + 1e-12
+    first = np.where(outside.any(axis=1), reach[np.argmax(outside, axis=1)] - reach[1] + reach[0], reach[-1])
+    radius[decaying] = first
+    return radius
+
+
+def fastest_modes(p, options):
+    """Eigenvalues of the linearised vehicle over the run's speeds [1/s], ndarray (m,) complex.
+
+    The state matrix A(v) at ``RK4_SPEEDS`` speeds from the start to the end speed; for the
+    nonlinear model also the Jacobian with every wheelset in flange contact (1 mm past
+    delta_fl), whose flange stiffness k_fl the linear model leaves out. Creep saturation only
+    lowers the creep forces' rates, so these bound the nonlinear model's fastest modes.
+    """
+    end = options.speed + options.acceleration * options.duration
+    values = []
+    n2 = 2 * len(coordinates())
+    contact = np.zeros(n2)
+    delta = p[sidecar()["parameters"]["delta_fl"]["index"]]
+    contact[WHEELSET_Y] = delta + 1e-3
+    jac = np.empty((n2, n2))
+    for v in np.linspace(options.speed, end, RK4_SPEEDS):
+        values.append(np.linalg.eigvals(state_matrix(v, p)))
+        if not options.linear:
+            vehicle.jacobian(0.0, contact, float(v), p, np.zeros(6), jac)
+            values.append(np.linalg.eigvals(jac))
+    return np.concatenate(values)
+
+
+@dataclass(frozen=True)
+class FixedStep:
+    """rk4's steps per output interval and why.
+
+    Attributes
+    ----------
+    substeps : int
+        Steps per output interval used.
+    step : float
+        The step [s].
+    stable_step : float
+        The largest stable step over the run's speeds [s].
+    eigenvalue : complex
+        The eigenvalue that sets it [1/s].
+    raised : bool
+        True if more substeps than asked were needed.
+    """
+
+    substeps: int
+    step: float
+    stable_step: float
+    eigenvalue: complex
+    raised: bool
+
+    def to_dict(self):
+        """JSON-ready (the eigenvalue as [real, imaginary])."""
+        return {"substeps": self.substeps, "step_s": self.step, "stable_step_s": self.stable_step,
+                "eigenvalue": [self.eigenvalue.real, self.eigenvalue.imag], "raised": self.raised,
+                "safety": RK4_SAFETY, "description": self.describe()}
+
+    def describe(self):
+        """One line for a summary."""
+        lam = self.eigenvalue
+        value = f"{lam.real:.4g}" + (f" +- {abs(lam.imag):.4g}i" if lam.imag else "")
+        why = (f"raised to stay inside RK4's stability region: {RK4_SAFETY:g} x the limit "
+               f"{self.stable_step:.3g} s set by the eigenvalue {value} 1/s" if self.raised
+               else f"within RK4's stability limit {self.stable_step:.3g} s")
+        return f"{self.substeps} steps of {self.step:.3g} s per sample ({why})"
+
+
+def fixed_step(p, options):
+    """The rk4 substeps: at least ``options.substeps``, and enough for a step of at most
+    ``RK4_SAFETY`` x the stability limit of the fastest mode over the run (``fastest_modes``)."""
+    eigenvalues = fastest_modes(p, options)
+    limits = rk4_stability_radius(eigenvalues) / np.abs(eigenvalues)
+    k = int(np.argmin(limits))
+    stable = float(limits[k])
+    interval = 1.0 / options.sample_rate
+    needed = int(math.ceil(interval / (RK4_SAFETY * stable))) if math.isfinite(stable) else 1
+    substeps = max(options.substeps, needed)
+    return FixedStep(substeps=substeps, step=interval / substeps, stable_step=stable,
+                     eigenvalue=complex(eigenvalues[k]), raised=substeps > options.substeps)
+
+
+def flange_corners(params, options):
+    """Clearances [m] where the flange force has a corner: delta_fl for the exact dead band
+    of the nonlinear model, none for the linear model or a rounded band (smooth, C2)."""
+    if options.linear or params["flange_smoothing"] > 0:
+        return np.zeros(0)
+    return np.array([params["delta_fl"]])
+
+
+def _run_chunks(options, p, track, offsets, law, substeps, corners, progress, interrupted):
+    """``integrate`` over the output times, ``CHUNK_SECONDS`` of simulated time at a call.
+
+    Returns the recorded pieces (a list of [times, states, derivatives, inputs]), the step
+    counts (3,), the status and the time of the last good state; KeyboardInterrupt between
+    chunks if ``interrupted()``.
+    """
+    t_out = options.output_times()
+    per_chunk = max(1, int(round(CHUNK_SECONDS * options.sample_rate)))
+    x = options.initial_state()
+    pieces, stats = [], np.zeros(3, dtype=np.int64)
+    status, t_end = SUCCESS, 0.0
+    for start in range(0, len(t_out) - 1, per_chunk):
+        if interrupted():
+            raise KeyboardInterrupt
+        times = t_out[start: start + per_chunk + 1]
+        status, count, *arrays, n_steps, n_rejected, n_fev, t_end = integrate(
+            METHODS[options.method], times, x, options.linear, p, options.speed, options.acceleration,
+            track.kind, track.coeffs, track.samples, offsets, *law, options.rtol, options.atol,
+            substeps, options.max_wheelset_displacement, 10_000_000, corners)
+        stats += (n_steps, n_rejected, n_fev)
+        first = 0 if start == 0 else 1  # a later chunk's first sample repeats the last one's end
+        pieces.append([a[first:count] for a in arrays])
+        if status != SUCCESS:
+            break
+        x = arrays[1][count - 1].copy()
+        if progress is not None:
+            progress(float(times[-1]), float(t_out[-1]))
+    if interrupted():
+        raise KeyboardInterrupt
+    return pieces, stats, status, t_end
+
+
+def simulate(params, options, track=None, progress=None, damper=None):
+    """Integrate the vehicle over a track.
+
+    Parameters
+    ----------
+    params : ParameterSet
+    options : SimulationOptions
+    track : track object of ``railsim.inputs.track``, optional
+        Default: a straight, perfect track.
+    progress : callable, optional
+        Called as ``progress(t_done, t_total)`` after each chunk of simulated time.
+    damper : DamperLaw, optional
+        A control law for the secondary lateral dampers (``railsim.inputs.dampers``); it
+        replaces the model's passive rho_cy. Default: the model's own damper.
+
+    Returns
+    -------
+    SimulationResult
+        With ``status`` and ``message``; on divergence it holds the samples up
+        to the last good one and ``t_end``, the time it happened.
+
+    Raises
+    ------
+    RailsimInputError
+        Before any computation: a run whose results would not fit in memory, a run that
+        would take the vehicle past the end of a sampled track, an rk4 run needing more
+        than ``RK4_MAX_STEPS`` stable steps.
+    KeyboardInterrupt
+        On Ctrl-C (SIGINT), at the end of the chunk of simulated time it came in.
+    """
+    if track is None:
+        track = FlatTrack()
+    check_runnable(params, options)
+    check_memory(options.sample_count(), result_bytes_per_sample())
+    track.check_run_length(options.distance(), params["l"], params["a"])
+    if damper is None:
+        law = no_law()
+        p = params.vector()
+    else:
+        law = damper.arrays(params)
+        p = damper.model_parameters(params).vector()
+    offsets = np.asarray(track.offsets(params["l"], params["a"]), dtype=float)
+    corners = flange_corners(params, options)
+    with deferred_interrupt() as interrupted:
+        fixed = fixed_step(p, options) if options.method == "rk4" else None
+        if fixed and fixed.substeps * options.sample_count() > RK4_MAX_STEPS:
+            raise RailsimInputError(f"rk4 would need {fixed.substeps * options.sample_count():.3g} steps of "
+                                    f"{fixed.step:.3g} s to stay stable ({fixed.describe()}); use dopri5, "
+                                    "which chooses its own steps")
+        substeps = fixed.substeps if fixed else options.substeps
+        pieces, stats, status, t_end = _run_chunks(options, p, track, offsets, law, substeps, corners,
+                                                   progress, interrupted)
+    times, states, rates, inputs = (np.concatenate(parts) for parts in zip(*pieces))
+    message = STATUS_TEXT[status]
+    if status != SUCCESS:
+        message += f" at t = {t_end:.4f} s"
+    n = len(coordinates())
+    return SimulationResult(
+        time=times, q=states[:, :n], qd=states[:, n:], qdd=rates[:, n:], track=inputs[:, :4],
+        damper_force=inputs[:, 4:6], damper="model" if damper is None else damper.name,
+        speed=options.speed + options.acceleration * times, status=int(status), message=message,
+        t_end=float(t_end if status != SUCCESS else times[-1]), params=params,
+        options=asdict(options), track_description=track.describe(),
+        n_steps=int(stats[0]), n_rejected=int(stats[1]), n_fev=int(stats[2]),
+        fixed_step=None if fixed is None else fixed.to_dict())
