@@ -12,10 +12,12 @@ from pathlib import Path
 import sympy
 
 from railsim.model.coordinates import BODIES, COORDINATES, INPUTS
+from railsim.model.kinematics import GRAVITY
 from railsim.model.parameters import DEFAULTS, PARAMETERS
 from railsim.model.vehicle import build_model
 
 from .lagrange import form_lagranges_equations
+from .layout import build_layout
 from .linearize import first_order, linear_forcing, linear_matrices, nonlinear_forcing
 from .printer import HELPERS, function_source
 
@@ -56,18 +58,31 @@ def build_sources():
     speed_nonlinear = f_nonlinear.diff(model.v)
     state_matrix = f_linear.jacobian(states)
 
-    used = set().union(*(m.free_symbols for m in (f_nonlinear, jac_nonlinear, lin.input)))
+    layout = build_layout(model, eom)
+    used = set().union(*(m.free_symbols for m in (f_nonlinear, jac_nonlinear, lin.input)),
+                       *(expr.free_symbols for _, expr in layout.assignments()))
     vector = [name for name in PARAMETERS if model.parameters[name] in used]
-    sources = {model.parameters[name]: f"p[{k}]" for k, name in enumerate(vector)}
+    parameter_sources = {model.parameters[name]: f"p[{k}]" for k, name in enumerate(vector)}
+    sources = dict(parameter_sources)
     sources.update({s: f"x[{k}]" for k, s in enumerate(states)})
     sources.update({s: f"u[{k}]" for k, s in enumerate(model.inputs)})
     sources[model.v] = "v"
+    # The ride functions read rows of samples: q, q'' of shape (k, n).
+    ride_sources = dict(parameter_sources)
+    ride_sources.update({s: f"q[:, {k}]" for k, s in enumerate(eom.q)})
+    ride_sources.update({s: f"qdd[:, {k}]" for k, s in enumerate(layout.qdd)})
+    sensors = model.sensors
+    ride_sources.update({sensors.depth: "depth", sensors.position: "position", sensors.gravity: "GRAVITY"})
 
     order = ", ".join(vector)
     p_doc = f"p : ndarray, shape ({len(vector)},)\n        Parameters, in order: {order}."
     state_doc = (f"x : ndarray, shape ({2 * n},)\n        State [q, q'], q in order: "
                  f"{', '.join(COORDINATES)}.")
-    u_doc = f"u : ndarray, shape ({len(INPUTS)},)\n        Inputs: {', '.join(INPUTS)} [m, m, m, m, N, N]."
+    units = ", ".join(entry["unit"] for entry in layout.inputs)
+    u_doc = f"u : ndarray, shape ({len(INPUTS)},)\n        Inputs: {', '.join(INPUTS)} [{units}]."
+    rows_doc = (f"q, qdd : ndarray, shape (k, {n})\n        Coordinates and their accelerations at k samples "
+                f"[m, rad, m/s^2, rad/s^2].")
+    n_w, n_d = len(model.wheelsets), len(model.dampers)
 
     def doc(summary, *params):
         body = "\n    ".join(params)
@@ -94,7 +109,27 @@ def build_sources():
          _vector_assignments(speed_nonlinear), "out[:] = 0.0", [2 * n]),
         ("rhs_linear", "t, x, v, p, u, out", doc("Fill out (2n,) with x' of the linear model (Eq. 16).", t_doc, state_doc, v_doc, p_doc, u_doc),
          _vector_assignments(f_linear), "out[:] = 0.0", [2 * n]),
+        ("wheelset_positions", "p, out",
+         doc(f"Fill out ({n_w},) with x of each wheelset along the car [m], leading first.", p_doc),
+         layout.positions, "out[:] = 0.0", [n_w]),
+        ("damper_state", "x, p, out",
+         doc(f"Fill out ({n_d}, 4) with each controlled damper's deflection dy [m], its rate dy' [m/s] and "
+             "the lateral velocities of its upper and lower attachment points [m/s].", state_doc, p_doc),
+         layout.damper_state, "out[:, :] = 0.0", [n_d, 4]),
+        ("damper_parallel_stiffness", "p, out",
+         doc(f"Fill out ({n_d},) with the stiffness of one spring in parallel with each damper [N/m].", p_doc),
+         layout.stiffness, "out[:] = 0.0", [n_d]),
+        ("carbody_floor_acceleration", "q, qdd, p, depth, position, out",
+         doc("Fill out (k,) with what a lateral accelerometer on the carbody floor reads [m/s^2]: "
+             "y'' + g phi of the point\n    ``depth`` [m] below the carbody's centre of mass at x = "
+             "``position`` [m] along the car.", rows_doc, p_doc),
+         layout.floor, "out[:] = 0.0", ["k"]),
+        ("bogie_frame_accelerations", "q, qdd, p, out",
+         doc(f"Fill out (k, {n_w}) with what a lateral accelerometer on the bogie frame over each wheelset "
+             "reads [m/s^2],\n    at the frame's centre of mass height: y'' + g phi.", rows_doc, p_doc),
+         layout.frames, "out[:, :] = 0.0", ["k", n_w]),
     ]
+    ride = {"carbody_floor_acceleration", "bogie_frame_accelerations"}
 
     model_hash, codegen_hash = source_hash(ROOT / "model"), source_hash(ROOT / "codegen")
     header = (
@@ -106,18 +141,21 @@ def build_sources():
     parameter_lines = "\n".join(f"    {k:2d} {name:<22s} [{PARAMETERS[name][0]}] {PARAMETERS[name][2]}"
                                 for k, name in enumerate(vector))
     docstring = (
-        f'"""Equations of motion of the 17-DOF lateral vehicle model, generated from model/.\n\n'
+        f'"""Equations of motion of the {n}-DOF lateral vehicle model, generated from model/.\n\n'
         f"Every function fills a preallocated ``out`` array. n = {n} coordinates, state\n"
-        f"x = [q, q'] of length {2 * n}, m = {len(INPUTS)} inputs.\n\n"
+        f"x = [q, q'] of length {2 * n}, m = {len(INPUTS)} inputs. The constants below the hashes\n"
+        f"describe the layout; the solver reads every size and index from them.\n\n"
         f"Coordinates: {', '.join(COORDINATES)}.\n"
         f"Inputs u: {', '.join(INPUTS)}.\n\n"
         f"Parameter vector p:\n{parameter_lines}\n"
         f'"""\n'
     )
-    body = "\n\n".join(function_source(name, args, fdoc, assignments, sources, zero_fill)
+    body = "\n\n".join(function_source(name, args, fdoc, assignments,
+                                       ride_sources if name in ride else sources, zero_fill)
                        for name, args, fdoc, assignments, zero_fill, _ in functions)
-    text = f"{header}{docstring}\nimport math\n\nimport numba\n\nMODEL_SHA256 = \"{model_hash}\"\n" \
-           f"CODEGEN_SHA256 = \"{codegen_hash}\"\n\n{HELPERS}\n\n{body}"
+    constants = layout.constants(n, len(vector), vector)
+    text = f"{header}{docstring}\nimport math\n\nimport numba\nimport numpy as np\n\n" \
+           f"MODEL_SHA256 = \"{model_hash}\"\nCODEGEN_SHA256 = \"{codegen_hash}\"\n\n{constants}\n{HELPERS}\n\n{body}"
 
     mass_parameters = sorted({str(s) for s in lin.mass.diagonal().free_symbols},
                              key=list(PARAMETERS).index)
@@ -128,13 +166,18 @@ def build_sources():
         "coordinates": list(COORDINATES),
         "bodies": {body: list(names) for body, names in BODIES.items()},
         "states": [str(s) for s in states],
-        "inputs": list(INPUTS),
+        "sizes": {"coordinates": n, "states": 2 * n, "inputs": len(INPUTS), "parameters": len(vector),
+                  "wheelsets": n_w, "dampers": n_d},
+        "inputs": layout.inputs,
+        "wheelsets": layout.wheelsets,
+        "dampers": layout.dampers,
         "parameter_vector": vector,
         "parameters": {name: {"unit": unit, "kind": kind, "description": text_,
                               "index": vector.index(name) if name in vector else None}
                        for name, (unit, kind, text_) in PARAMETERS.items()},
         "defaults": DEFAULTS,
         "mass_parameters": mass_parameters,
+        "gravity": GRAVITY,
         "functions": {name: {"args": args.split(", "), "out_shape": shape}
                       for name, args, _, _, _, shape in functions},
     }

@@ -5,18 +5,30 @@ two secondary sets at +-d_s and each wheelset two axle boxes at +-d_o, so
 every term carries a factor 2 (docs/model.md).
 """
 
-from .coordinates import BOGIE_SIGN, WHEELSET_BOGIE, WHEELSET_SIGN
+from .coordinates import WHEELSET_BOGIE, WHEELSET_SIGN
+from .kinematics import bogie_position, point_lateral
+
+
+def secondary_lateral_attachments(q, p, j):
+    """Lateral displacements [m] of the two attachment points of bogie j's secondary lateral pair.
+
+    Returns
+    -------
+    upper, lower : sympy.Expr
+        The carbody attachment (h_cc below its centre of mass, at x = s_j l):
+        y_c + s_j l psi_c + h_cc phi_c; the bogie attachment (h_cb above the
+        bogie centre of mass): y_bj - h_cb phi_bj.
+    """
+    upper = point_lateral(q["y_c"], q["psi_c"], q["phi_c"], bogie_position(p, j), -p["h_cc"])
+    lower = point_lateral(q[f"y_b{j}"], q[f"psi_b{j}"], q[f"phi_b{j}"], 0, p["h_cb"])
+    return upper, lower
 
 
 def secondary_lateral_deflection(q, p, j):
-    """Lateral deflection dy_j of the secondary suspension of bogie j [m].
-
-    Carbody attachment (h_cc below its centre of mass, at x = s_j l) minus the
-    bogie attachment (h_cb above the bogie centre of mass).
-    """
-    s_j = BOGIE_SIGN[j]
-    return (q["y_c"] + p["h_cc"] * q["phi_c"] + s_j * p["l"] * q["psi_c"]
-            - q[f"y_b{j}"] + p["h_cb"] * q[f"phi_b{j}"])
+    """Lateral deflection dy_j of the secondary suspension of bogie j [m]: upper minus lower
+    attachment (``secondary_lateral_attachments``)."""
+    upper, lower = secondary_lateral_attachments(q, p, j)
+    return upper - lower
 
 
 def primary_lateral_deflection(q, p, i):

@@ -14,8 +14,8 @@ as in containers and on HPC nodes) the kernels compile in memory in every
 process, after a one-line notice on stderr. The folders of older sources are
 removed once unused for a week.
 
-`configure` runs on the import of ``railsim`` and ``railsim.generated``, before any
-kernel is defined.
+`configure` runs when this module is first imported: every module that defines
+a kernel imports it first (``railsim.generated`` does too).
 """
 
 import hashlib
@@ -152,3 +152,6 @@ def configure():
           "compiling in memory, which adds some seconds to each run. Set NUMBA_CACHE_DIR to a writable folder "
           "to keep the compiled code.", file=sys.stderr)
     return None
+
+
+configure()

@@ -1,5 +1,7 @@
 """Output files written whole or not at all, with the user's umask, into folders checked first."""
 
+import csv
+import io
 import os
 import secrets
 import tempfile
@@ -70,7 +72,7 @@ def check_output_path(path, suffixes):
     return path
 
 
-def check_output_folder(folder, what="--out"):
+def check_output_folder(folder, what="output folder"):
     """The output folder as a Path: an existing writable folder, or one whose parent is writable.
 
     Raises
@@ -169,3 +171,39 @@ def write_arrays(path, arrays):
         from scipy.io import savemat
 
         atomic_write(path, lambda handle: savemat(handle, arrays))
+
+
+def csv_text(header, rows, comments=(), number_format=None):
+    """The text of a CSV table: ``#`` comment lines, a header line, one line per row.
+
+    Parameters
+    ----------
+    header : sequence of str
+    rows : ndarray of shape (k, len(header)), or iterable of sequences, or of dicts keyed by
+        ``header`` (a missing key: an empty field)
+    comments : sequence of str
+        Lines written first, each after ``# ``.
+    number_format : str, optional
+        printf-style format of floats (e.g. ``"%.10g"``); default: Python's shortest exact form.
+    """
+    buffer = io.StringIO()
+    for line in comments:
+        buffer.write(f"# {line}\n")
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow(header)
+    if isinstance(rows, np.ndarray):  # a numeric table: numpy's writer, much faster
+        np.savetxt(buffer, rows, delimiter=",", fmt=number_format or "%.17g")
+        return buffer.getvalue()
+    for row in rows:
+        values = [row.get(name, "") for name in header] if isinstance(row, dict) else row
+        if number_format is not None:
+            values = [number_format % v if isinstance(v, (float, np.floating)) else v for v in values]
+        writer.writerow(values)
+    return buffer.getvalue()
+
+
+def write_csv(path, header, rows, comments=(), number_format=None):
+    """Write `csv_text` to ``path`` whole or not at all (`atomic_write`); returns the path."""
+    text = csv_text(header, rows, comments, number_format)
+    atomic_write(path, lambda handle: handle.write(text.encode()))
+    return Path(path)

@@ -20,6 +20,7 @@ from railsim.model.parameters import COORDINATE_MINIMUM, KIND_RANGES, SPEED_RANG
 
 from railsim.errors import ParameterError, RailsimInputError
 from railsim.layout import sidecar
+from railsim.units import KMH
 
 BUILTIN_SETS = {
     "table1": "table1.toml",
@@ -126,8 +127,8 @@ def check_speed(speed, what="speed"):
     """
     low, high = SPEED_RANGE
     if not (math.isfinite(speed) and low * (1 - 1e-12) <= speed <= high * (1 + 1e-12)):
-        raise RailsimInputError(f"{what} {speed * 3.6:g} km/h ({speed:g} m/s): expected a speed from "
-                                f"{low * 3.6:g} to {high * 3.6:g} km/h")
+        raise RailsimInputError(f"{what} = {speed:g} m/s; expected a speed from {low:g} to {high:g} m/s "
+                                f"({low * KMH:g} to {high * KMH:g} km/h)", what)
     return float(speed)
 
 
@@ -154,7 +155,7 @@ def _validated(given, set_name):
     for name in sidecar()["parameter_vector"]:
         if name not in given and name not in defaults:
             problems.append(f"parameter '{name}' ({meta[name]['description']}, {meta[name]['unit']}) is "
-                            f"missing from set '{set_name}'; add it to the file or pass --set {name}=VALUE")
+                            f"missing from set '{set_name}'; add it to the file or to the overrides ({name}=VALUE)")
     if problems:
         raise ParameterError(problems)
     return values

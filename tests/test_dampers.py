@@ -4,7 +4,7 @@ the spring while the suspension returns, passive through the law equals the mode
 import numpy as np
 import pytest
 
-from railsim.inputs.dampers import LAWS, DamperLaw, secondary_state
+from railsim.inputs.dampers import LAWS, DamperLaw, damper_states
 from railsim.errors import RailsimInputError
 from railsim.time.simulate import SimulationOptions, simulate
 from railsim.inputs.track import make_track
@@ -26,9 +26,9 @@ def _run(params, track, law, duration=4.0):
 
 def _secondary(result, params):
     """dy_j, dy_j' of both bogies at every sample, shape (k, 2) each."""
-    geometry = np.array([params["h_cc"], params["h_cb"], params["l"], params["k_cy"]])
+    p = params.vector()
     x = np.column_stack([result.q, result.qd])
-    values = np.array([[secondary_state(row, geometry, j)[:2] for j in (1, 2)] for row in x])
+    values = np.array([damper_states(row, p)[:, :2] for row in x])
     return values[:, :, 0], values[:, :, 1]
 
 

@@ -187,8 +187,17 @@ def test_cli_hopf_unconfirmed_critical_speed_exits_3(run_cli, tmp_path, monkeypa
     assert json.loads((out / "hopf.json").read_text())["nonlinear_critical_speed_kmh"] is None
 
 
+def test_cli_hopf_no_bifurcation_in_range(run_cli, tmp_path):
+    """No Hopf point in the range is a result the method cannot give (exit 3), not bad input; the
+    message says how to widen the range, in the command line's flags; no folder written."""
+    out = tmp_path / "diagram"
+    result = run_cli("hopf", "--out", out, "--no-brute", "--vmin", "100", "--vmax", "150")
+    assert result.exit_code == 3, result.output
+    assert "no Hopf bifurcation between 100 and 150 km/h" in result.stderr and "widen --vmin/--vmax" in result.stderr
+    assert not out.exists()
+
+
 @pytest.mark.parametrize("args, message", [
-    (("--vmin", "100", "--vmax", "150"), "no Hopf bifurcation between 100 and 150 km/h"),
     (("--vmin", "230", "--vmax", "220"), "expected vmax > vmin"),
     (("--vmin", "-5"), "--vmin -5"),
     (("--smoothing", "-1e-4"), "flange smoothing -0.1 mm"),
@@ -212,10 +221,11 @@ def test_cli_hopf_out_in_missing_folder(run_cli, tmp_path):
 
 
 def test_cli_nonlinear_no_hunting_at_start(run_cli):
-    """Brute force started below the linear critical speed: no hunting to follow, exit 2."""
+    """Brute force started below the linear critical speed: no hunting to follow, so the search
+    cannot begin (exit 3); the message says to start higher."""
     result = run_cli("critical-speed", "--nonlinear", "--method", "brute", "--vmax", "180")
-    assert result.exit_code == 2
-    assert "no hunting at the start speed 180.00 km/h" in result.stderr
+    assert result.exit_code == 3
+    assert "no hunting at the start speed 180.00 km/h" in result.stderr and "(--vmax)" in result.stderr
 
 
 def test_cli_nonlinear_range_without_the_fold(run_cli):
@@ -303,3 +313,10 @@ def test_cli_nonlinear_json_not_found(run_cli):
     summary = json.loads(result.stdout)
     assert summary["found"] is False and summary["nonlinear_critical_speed_kmh"] is None
     assert "left the speed range 212 to 230 km/h" in summary["reason"]
+
+
+def test_the_diagram_plots_itself(diagram, table1):
+    """The API's figure: one line per branch at least, the amplitude axis in mm."""
+    figure = diagram.plot(flange_clearance=table1["delta_fl"])
+    ax = figure.axes[0]
+    assert len(ax.lines) >= len(diagram.branches) and "mm" in ax.get_ylabel()

@@ -9,6 +9,7 @@ from railsim.time.reference import simulate_reference
 from railsim.time.simulate import SimulationOptions, simulate
 from railsim.linear.stability import KMH, linear_critical_speed
 from railsim.inputs.track import FlatTrack, PeriodicTrack
+from railsim.layout import wheelset_positions
 
 
 def states(result):
@@ -36,7 +37,7 @@ def test_linear_periodic_steady_state(table1):
     n = system.mass.shape[0]
     G = np.vstack([np.zeros_like(system.input), np.linalg.solve(system.mass, system.input)])
     omega = 2 * np.pi * speed / wavelength
-    x_i = track.offsets(table1["l"], table1["a"])
+    x_i = track.offsets(wheelset_positions(table1))
     U = np.zeros(6, dtype=complex)
     U[:4] = eta0 * np.exp(1j * 2 * np.pi * np.asarray(x_i) / wavelength)
     X = np.linalg.solve(1j * omega * np.eye(2 * n) - system.state, G @ U)

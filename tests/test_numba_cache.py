@@ -12,6 +12,7 @@ import sys
 
 import numpy as np
 import pytest
+from pathlib import Path
 
 from tests.tree import ROOT, copy_installed_layout
 
@@ -22,9 +23,29 @@ def _python(code, cwd, env_extra=None):
     return subprocess.run([sys.executable, *code], cwd=cwd, env=env, capture_output=True, text=True, timeout=300)
 
 
-CALLEE = "import numba\n\n\n@numba.njit(cache=True)\ndef value():\n    return {}\n"
-CALLER = ("import numba\n\nfrom .probe_callee import value\n\n\n"
+# Two kernel modules written as railsim's are: railsim.numba_cache imported before the first kernel.
+CALLEE = "import numba\n\nimport railsim.numba_cache\n\n\n@numba.njit(cache=True)\ndef value():\n    return {}\n"
+CALLER = ("import numba\n\nimport railsim.numba_cache\n\nfrom .probe_callee import value\n\n\n"
           "@numba.njit(cache=True)\ndef doubled():\n    return 2.0 * value()\n")
+
+
+def test_every_kernel_module_configures_the_cache_first():
+    """The cache folder is chosen when railsim.numba_cache is imported; a module that defined a
+    kernel before that import would be cached the default way (keyed on its own file only)."""
+    import re
+
+    from railsim.numba_cache import KERNEL, PACKAGES
+
+    for package in PACKAGES:
+        for path in Path(package).rglob("*.py"):
+            text = path.read_text()
+            first = KERNEL.search(text.encode())
+            if first is None:
+                continue
+            if "import railsim.numba_cache" in (path.parent / "__init__.py").read_text():
+                continue  # its package configures the cache on import (railsim.generated)
+            before = text.encode()[:first.start()].decode()
+            assert re.search(r"^(import railsim\.numba_cache|from railsim\.generated import)", before, re.M), path
 
 
 def test_an_edit_to_an_inlined_kernel_is_never_served_stale(tmp_path):
@@ -89,42 +110,66 @@ def test_nothing_writable_compiles_in_memory(read_only_tree):
 
 PROBE = """
 import json
-import numpy as np
-from railsim.parameters import load_parameter_set
+import sys
+
+from railsim.cycles.hopf import VehicleShooting
 from railsim.cycles.shooting import flow
+from railsim.parameters import load_parameter_set
+from railsim.sweep.run import make_runner
 from railsim.time.simulate import SimulationOptions, simulate
 
-ps = load_parameter_set(overrides=json.loads({overrides!r}))
-options = SimulationOptions(speed=50.0, duration=0.5, initial={{"y_1": 0.005}})
-run = simulate(ps, options)
-status, x_end = flow(options.initial_state(), 0.5, 50.0, ps.vector(), 1e-8, 1e-11, True, 0.05, 100000)[:2]
-print(json.dumps({{"simulate": run.q[-1].tolist(), "flow": x_end.tolist(), "status": int(status)}}))
+
+def ends(overrides):
+    \"\"\"The end states of simulate, the shooting flow and the Hopf diagram's shooting problem.\"\"\"
+    ps = load_parameter_set(overrides=overrides)
+    options = SimulationOptions(speed=50.0, duration=0.5, initial={"y_1": 0.005})
+    x0 = options.initial_state()
+    status, x_end = flow(x0, 0.5, 50.0, ps.vector(), 1e-8, 1e-11, True, 0.05, 100000)[:2]
+    hopf = VehicleShooting(ps.vector(), 0.17, 0, rtol=1e-8, atol=1e-11).flow(x0, 0.5, 50.0, True)
+    return {"simulate": simulate(ps, options).q[-1].tolist(), "flow": x_end.tolist(), "status": int(status),
+            "hopf": hopf.x_end.tolist()}
+
+
+if __name__ == "__main__":
+    overrides = json.loads(sys.argv[1])
+    found = ends(overrides)
+    with make_runner(workers=1, base=load_parameter_set(overrides=overrides)) as runner:  # a sweep's worker
+        found["sweep worker"] = runner.result(runner.submit(ends, overrides))["simulate"]
+    print(json.dumps(found))
 """
+KERNELS = ("simulate", "flow", "hopf", "sweep worker")
 SPRINGS = ("k_cx", "k_cy", "k_cz", "k_ox", "k_oy", "k_oz")
 
 
-def _probe(folder, overrides=None):
-    """simulate's and the shooting flow's end states for the packages in ``folder``, in a fresh process."""
-    done = _python(["-c", PROBE.format(overrides=json.dumps(overrides or {}))], folder)
+def _probe(folder, scratch, overrides=None):
+    """The end states of simulate, the shooting flow, the Hopf diagram's flow and a sweep worker's
+    run for the packages in ``folder``, in a fresh process."""
+    script = scratch / "probe" / "stale_probe.py"
+    script.parent.mkdir(exist_ok=True)
+    script.write_text(PROBE)
+    # The sweep's worker process imports the probe module too: both folders on its path.
+    done = _python([str(script), json.dumps(overrides or {})], folder,
+                   {"PYTHONPATH": f"{folder}{os.pathsep}{script.parent}"})
     assert done.returncode == 0, done.stderr
     return json.loads(done.stdout)
 
 
 def test_a_model_edit_reaches_every_compiled_kernel(tmp_path, table1):
     """Every suspension spring doubled in a copy of model/, regenerated, run with warm caches: the
-    time loop and the shooting flow (which inline the generated rhs from another module) compute
-    the new model, that is the old model with every spring stiffness doubled as a parameter."""
+    time loop, the shooting flow, the Hopf diagram's shooting problem and a sweep's worker (which
+    run kernels that inline the generated rhs from another module) compute the new model, that
+    is the old model with every spring stiffness doubled as a parameter."""
     copy_installed_layout(tmp_path)
-    before = _probe(tmp_path)  # warms the caches on the paper's model
+    before = _probe(tmp_path, tmp_path)  # warms the caches on the paper's model
     suspension = tmp_path / "railsim" / "model" / "suspension.py"
     text = suspension.read_text()
     assert "return k * deflection**2," in text
     suspension.write_text(text.replace("return k * deflection**2,", "return 2 * k * deflection**2,"))
     regenerated = _python(["-m", "railsim.codegen"], tmp_path)
     assert regenerated.returncode == 0, regenerated.stderr
-    after = _probe(tmp_path)
-    doubled = _probe(ROOT, {k: 2 * table1[k] for k in SPRINGS})  # the checkout, with its own cache
-    for kernel in ("simulate", "flow"):
+    after = _probe(tmp_path, tmp_path)
+    doubled = _probe(ROOT, tmp_path, {k: 2 * table1[k] for k in SPRINGS})  # the checkout, with its own cache
+    for kernel in KERNELS:
         assert not np.allclose(before[kernel], doubled[kernel], rtol=1e-3, atol=1e-9)  # the edit matters
         # The same model two ways: only round-off and the step choices it may shift differ.
         np.testing.assert_allclose(after[kernel], doubled[kernel], rtol=1e-5, atol=1e-10)

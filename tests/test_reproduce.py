@@ -36,7 +36,8 @@ def test_page_and_every_listed_file(reproduced):
     figures = [n for s in summary["studies"] for n in s["figures"]]
     # Figs. 3-15 of the paper: the root locus, 3-5, 6-8, 9, 10-13, 14 and 15.
     assert len(figures) == 10
-    assert "embedded" not in page and "http" not in page  # self-contained: no network needed
+    text = re.sub(r"data:image/png;base64,[A-Za-z0-9+/=]+", "", page)  # the images' bytes may spell anything
+    assert "embedded" not in text and "http" not in text  # self-contained: no network needed
     assert re.search(r"linear critical speed \[km/h\]</td><td>245.6</td><td>215.27", page)
 
 

@@ -5,7 +5,7 @@ import json
 
 import pytest
 
-from railsim.cli.comfort import run_comfort
+from railsim.ride.study import run_comfort
 from railsim.inputs.dampers import DamperLaw
 from railsim.errors import RailsimInputError
 from railsim.ride.response import G, FloorPoints, carbody_floor_acceleration

@@ -119,7 +119,7 @@ def test_mismatch_names_the_key_and_leaves_the_file(tmp_path, key):
         Store.open(path, make_meta(**{key: CHANGED[key]}))
     message = str(info.value)
     assert str(path) in message and key in message
-    assert "--restart" in message and "1 point " in message and "--store" in message
+    assert "restart=True" in message and "1 point " in message and "another store file" in message
     assert snapshot(path) == before
     assert not Path(f"{path}-shm").exists()  # not even a shared-memory file was made
 

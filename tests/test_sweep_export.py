@@ -148,7 +148,7 @@ def test_figure_2d_draws_one_map_per_critical_speed(sweep_2d):
 def test_figure_rejects_three_parameters_and_empty_stores(sweep_1d):
     meta = make_meta({"k_oy": K_OY[:2], "rho_oy": RHO_OY[:2], "k_cy": [1e5, 2e5]})
     rows = [make_row(meta, i, 100.0, 90.0) for i in range(8)]
-    with pytest.raises(RailsimInputError, match=r"sweeps 3 \(k_oy, rho_oy, k_cy\).*--csv or --netcdf"):
+    with pytest.raises(RailsimInputError, match=r"sweeps 3 \(k_oy, rho_oy, k_cy\).*as CSV or netCDF"):
         sweep_figure(meta, rows)
     with pytest.raises(RailsimInputError, match="no computed points"):
         sweep_figure(sweep_1d[0], [])

@@ -25,7 +25,7 @@ def numba_deviation(track, X):
 
 def numba_wheelsets(track, s):
     kind, coeffs, samples = track.arrays()
-    offsets = track.offsets(L_HALF, A_HALF)
+    offsets = track.offsets(X_WHEELSETS)
     out = np.empty(4)
     wheelset_deviations(kind, coeffs, samples, offsets, float(s), out)
     return out
@@ -50,7 +50,7 @@ def test_periodic_matches_eq2_for_each_wheelset():
     for t in np.linspace(0.0, 3.0, 13):
         expected = eta0 * np.cos(2 * np.pi * (v * t + X_WHEELSETS) / wavelength)  # Eq. 2, docs/model.md's x_i
         # Same formula; only the rounding of s + x_i differs (phase error ~1e-14 rad at s ~ 170 m).
-        np.testing.assert_allclose(track.wheelset_deviations(v * t, L_HALF, A_HALF), expected,
+        np.testing.assert_allclose(track.wheelset_deviations(v * t, X_WHEELSETS), expected,
                                    rtol=0, atol=1e-12 * eta0)
         np.testing.assert_allclose(numba_wheelsets(track, v * t), expected, rtol=0, atol=1e-12 * eta0)
 
@@ -64,7 +64,7 @@ def test_bump_delays_match_model_md():
     arg = s[:, None] - s0 - d[None, :]
     expected = np.where((arg >= 0) & (arg <= delta), h / 2 * (1 - np.cos(2 * np.pi * arg / delta)), 0.0)
     # docs/model.md's formula term by term; differences are rounding only (|eta| <= 6 mm).
-    np.testing.assert_allclose(track.wheelset_deviations(s, L_HALF, A_HALF), expected, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(track.wheelset_deviations(s, X_WHEELSETS), expected, rtol=0, atol=1e-15)
     for i in range(4):
         start = s0 + d[i]
         # Peak h half way through the bump, for each wheelset at its own delay (exact up to rounding).
@@ -76,7 +76,7 @@ def test_bump_delays_match_model_md():
 
 def test_flat_track_is_zero():
     track = make_track("none")
-    assert np.all(track.wheelset_deviations(np.linspace(0, 100, 11), L_HALF, A_HALF) == 0.0)  # exact
+    assert np.all(track.wheelset_deviations(np.linspace(0, 100, 11), X_WHEELSETS) == 0.0)  # exact
     assert np.all(numba_wheelsets(track, 42.0) == 0.0)
 
 
@@ -114,22 +114,22 @@ def test_wheelset_deviations_from_an_njit_loop():
 
     track = RandomTrack("erri-high", seed=1, track_length=400.0)
     times = np.linspace(0.0, 5.0, 101)
-    got = run(*track.arrays(), track.offsets(L_HALF, A_HALF), 50.0, times)
+    got = run(*track.arrays(), track.offsets(X_WHEELSETS), 50.0, times)
     # Same arithmetic as numpy; see above.
-    np.testing.assert_allclose(got, track.wheelset_deviations(50.0 * times, L_HALF, A_HALF),
+    np.testing.assert_allclose(got, track.wheelset_deviations(50.0 * times, X_WHEELSETS),
                                rtol=0, atol=1e-14 * np.max(np.abs(track.samples)))
 
 
 def test_sampled_tracks_delay_each_wheelset_by_its_distance(erri_low):
-    offsets = erri_low.offsets(L_HALF, A_HALF)
+    offsets = erri_low.offsets(X_WHEELSETS)
     np.testing.assert_allclose(offsets, X_WHEELSETS - (L_HALF + A_HALF), atol=1e-12)  # the brief's convention
     s = np.linspace(100.0, 900.0, 41)
-    eta = erri_low.wheelset_deviations(s, L_HALF, A_HALF)
+    eta = erri_low.wheelset_deviations(s, X_WHEELSETS)
     d = -offsets
     for i in range(4):
         # Wheelset i at s + d_i is where the leading wheelset was at s: the same value up to the
         # rounding of s + d_i - d_i (1e-13 m in position, 1e-15 of the rms in value).
-        later = erri_low.wheelset_deviations(s + d[i], L_HALF, A_HALF)[:, i]
+        later = erri_low.wheelset_deviations(s + d[i], X_WHEELSETS)[:, i]
         np.testing.assert_allclose(later, eta[:, 0], rtol=0, atol=1e-12 * np.std(erri_low.samples))
 
 
@@ -462,4 +462,4 @@ def test_analytic_tracks_have_no_end():
     """A bump is 0 off it by definition and a periodic track never ends: no run is refused."""
     for track in (BumpTrack(height=0.005, length=10.0), PeriodicTrack(amplitude=0.003, wavelength=20.0),
                   FlatTrack()):
-        assert track.check_run_length(1e6, L_HALF, A_HALF) is None
+        assert track.check_run_length(1e6) is None

@@ -1,16 +1,14 @@
 """``railsim comfort``: carbody accelerations, comfort and bogie stability with a damper law (Figs. 14-15)."""
 
-import csv
-import io
 import json
-import math
 
 import click
 import numpy as np
 
-from railsim.cli.common import (SimulationFailed, build_track, load_params, parameter_options, speed_ms, status,
-                         status_done, track_options)
+from railsim.cli.common import build_track, load_params, parameter_options, speed_ms, status, status_done, track_options
 from railsim.errors import RailsimInputError
+from railsim.output import csv_text
+from railsim.ride.study import run_comfort, tolerance_check, comfort_table
 
 PAPER_SPEED_KMH = 180.0  # the paper's test speed, 50 m/s
 
@@ -22,136 +20,6 @@ def _laws(text, alpha, f_max, c_min, c_max, c_sky):
     if not names:
         raise RailsimInputError(f"--damper '{text}': expected a law or a comma list of laws")
     return [DamperLaw(name, alpha=alpha, f_max=f_max, c_min=c_min, c_max=c_max, c_sky=c_sky) for name in names]
-
-
-ASSESSMENT_BYTES_PER_SAMPLE = 8 * 40  # a law's floor accelerations, filtered signals, windows [B]
-CSV_BYTES_PER_VALUE = 60  # accelerations.csv: a value as a Python float in a row list, and its text [B]
-
-
-def comfort_bytes_per_sample(n_laws, n_points, export):
-    """Peak memory of ``comfort`` per output sample [B]: every law's result and assessment at once,
-    one run's recorded chunks, a tolerance check's run and assessment, and the CSV of
-    accelerations and damper forces if written."""
-    from railsim.time.simulate import SAMPLE_BYTES
-
-    per_law = SAMPLE_BYTES + ASSESSMENT_BYTES_PER_SAMPLE
-    table = (1 + n_laws * (n_points + 2)) * CSV_BYTES_PER_VALUE if export else 0
-    return n_laws * per_law + 2 * SAMPLE_BYTES + ASSESSMENT_BYTES_PER_SAMPLE + table  # + a tolerance check
-
-
-def run_comfort(ps, laws, speed, duration, track, floor, settle, sample_rate, progress=None, export=False):
-    """Simulate each law on the same track and assess it. Returns {law name: (result, assessment)}.
-
-    Refuses (RailsimInputError) a settling time that is negative or not finite, a sample rate
-    too low for Sperling's band, an assessment shorter than one EN 12299 window, and runs whose
-    results would not fit in memory (``export``: the accelerations CSV is written too).
-    """
-    from railsim.ride.comfort import SPERLING_BAND
-    from railsim.ride.response import assess
-    from railsim.time.simulate import SimulationOptions, check_memory, simulate
-
-    if not (math.isfinite(settle) and settle >= 0):
-        raise RailsimInputError(f"--settle {settle:g} s: expected the seconds left out at the start of the "
-                                "run, a finite number >= 0")
-    if not sample_rate > 2 * SPERLING_BAND[1]:
-        raise RailsimInputError(f"--sample-rate {sample_rate:g} Hz: the assessment needs more than "
-                                f"{2 * SPERLING_BAND[1]:g} Hz (Sperling's Wz combines the lines up to "
-                                f"{SPERLING_BAND[1]:g} Hz); the default is 500 Hz")
-    if not settle < duration - 5.0:
-        raise RailsimInputError(f"--duration {duration:g} s with --settle {settle:g} s: the assessment needs "
-                                "at least 5 s after the settling time (one EN 12299 window)")
-    options = SimulationOptions(speed=speed, duration=duration, sample_rate=sample_rate)
-    check_memory(options.sample_count(), comfort_bytes_per_sample(len(laws), len(floor.positions), export),
-                 f"--duration {duration:g} at --sample-rate {sample_rate:g} with {len(laws)} damper law(s)")
-    track.check_run_length(options.distance(), ps["l"], ps["a"])
-    runs = {}
-    for law in laws:
-        if progress:
-            progress(f"simulating with the {law.name} damper")
-        result = simulate(ps, options, track, damper=law)
-        if not result.success:
-            raise SimulationFailed(f"{result.message} with the {law.name} damper at {speed * 3.6:g} km/h; "
-                                   "nothing written")
-        runs[law.name] = (result, assess(result, ps, floor, settle))
-    return runs
-
-
-FIGURES = ("peak_lateral_acc", "rms_lateral_acc", "wd_rms_p95", "sperling_wz")
-VERDICTS = ("uic518_ok", "bogie_instability_ok")
-
-
-def _headline(assessment):
-    """The figures a tolerance check compares: the table's accelerations, Wz and the bogie's RMS."""
-    figures = {name: assessment[name] for name in FIGURES}
-    figures["bogie_sliding_rms"] = max(b["max_sliding_rms"] for b in assessment["bogies"].values())
-    return figures
-
-
-def tolerance_check(ps, laws, runs, speed, duration, track, floor, settle, sample_rate, progress=None):
-    """Run each law again at 10 x tighter tolerances and compare its assessment.
-
-    A switching damper law can make the motion chaotic, so that the time history is not fixed
-    by the tolerances while its statistics are, to some per cent. Each law's assessment gets
-    ``tolerance_check``: the companion's tolerances and the relative change of each headline
-    figure. A verdict (UIC 518, EN 14363) that differs between the two runs is not established:
-    SimulationFailed.
-
-    Returns
-    -------
-    (float, str, str)
-        The largest relative change, its figure and its law.
-    """
-    from railsim.ride.response import assess
-    from railsim.time.simulate import ERROR_CHECK_FACTOR, SimulationOptions, simulate
-
-    base = SimulationOptions(speed=speed, duration=duration, sample_rate=sample_rate)
-    options = SimulationOptions(speed=speed, duration=duration, sample_rate=sample_rate,
-                                rtol=base.rtol / ERROR_CHECK_FACTOR, atol=base.atol / ERROR_CHECK_FACTOR)
-    how = f"rtol {options.rtol:.3g}, atol {options.atol:.3g}"
-    worst = (0.0, "", "")
-    for law in laws:
-        if progress:
-            progress(f"checking the {law.name} damper at tighter tolerances")
-        other = simulate(ps, options, track, damper=law)
-        assessment = runs[law.name][1]
-        if not other.success:
-            raise SimulationFailed(f"with the {law.name} damper a run at {how} {other.message} where the "
-                                   "run at the default tolerances finished: the result is not established; "
-                                   "nothing written")
-        again = assess(other, ps, floor, settle)
-        flipped = [name for name in VERDICTS if assessment[name] != again[name]]
-        if flipped:
-            raise SimulationFailed(f"with the {law.name} damper the verdict {', '.join(flipped)} changes with "
-                                   f"the tolerances (default and {how}): the figures lie on the limit within "
-                                   "their numerical spread; nothing written")
-        mine, theirs = _headline(assessment), _headline(again)
-        change = {name: abs(mine[name] - theirs[name]) / max(abs(theirs[name]), 1e-300) for name in mine}
-        assessment["tolerance_check"] = {"companion": how, "relative_change": change}
-        name = max(change, key=change.get)
-        if change[name] >= worst[0]:
-            worst = (change[name], name, law.name)
-    return worst
-
-
-def _csv(runs, floor):
-    from railsim.ride.response import carbody_floor_acceleration
-
-    names = list(runs)
-    first = runs[names[0]][0]
-    header, columns = ["time"], [first.time]
-    for law in names:
-        result = runs[law][0]
-        for point, x in floor.positions.items():
-            header.append(f"{law}: {point} [m/s^2]")
-            columns.append(carbody_floor_acceleration(result, floor.depth, x))
-        for j in (1, 2):
-            header.append(f"{law}: damper force bogie {j} [N]")
-            columns.append(result.damper_force[:, j - 1])
-    buffer = io.StringIO()
-    writer = csv.writer(buffer, lineterminator="\n")
-    writer.writerow(header)
-    writer.writerows(np.column_stack(columns).tolist())
-    return buffer.getvalue()
 
 
 @click.command()
@@ -188,7 +56,7 @@ def comfort(speed, duration, track, damper_text, alpha, f_max, c_min, c_max, c_s
     if out_dir is not None:
         from railsim.output import check_output_folder
 
-        folder = check_output_folder(out_dir)
+        folder = check_output_folder(out_dir, "--out")
     ps = load_params(params_file, assignments)
     laws = _laws(damper_text, alpha, f_max, c_min, c_max, c_sky)
     floor = FloorPoints.standard(ps, floor_depth, floor_points)
@@ -215,7 +83,7 @@ def comfort(speed, duration, track, damper_text, alpha, f_max, c_min, c_max, c_s
 
         folder.mkdir(exist_ok=True)
         text = json.dumps(document, indent=2) + "\n"
-        table = _csv(runs, floor)
+        table = csv_text(*comfort_table(runs, floor))
         write_together([
             (folder / "comfort.json", lambda path: atomic_write(path, lambda h: h.write(text.encode()))),
             (folder / "accelerations.csv", lambda path: atomic_write(path, lambda h: h.write(table.encode()))),

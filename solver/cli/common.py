@@ -1,13 +1,16 @@
 """Pieces every ``railsim`` command shares: errors, parameter options, speeds, progress."""
 
 import functools
+import math
+import re
 import sys
 
 import click
 
-from railsim.errors import RailsimInputError
-from railsim.parameters import BUILTIN_SETS, check_speed, load_parameter_set, parse_assignment
-from railsim.linear.stability import KMH
+from railsim.errors import NumericalError, RailsimInputError
+from railsim.model.parameters import SPEED_RANGE
+from railsim.parameters import BUILTIN_SETS, load_parameter_set, parse_assignment
+from railsim.units import KMH, kmh_to_ms
 
 
 class InputProblem(click.ClickException):
@@ -20,13 +23,16 @@ class InputProblem(click.ClickException):
 
 
 class RailsimGroup(click.Group):
-    """Turns the project's input errors into ``InputProblem``, and Ctrl-C anywhere into click's Abort."""
+    """Turns the library's errors into the command line's: bad input exits 2 (``InputProblem``), a
+    result a method could not establish exits 3 (``NoResult``), Ctrl-C anywhere is click's Abort."""
 
     def invoke(self, ctx):
         try:
             return super().invoke(ctx)
         except RailsimInputError as exc:
-            raise InputProblem(str(exc)) from None
+            raise InputProblem(in_cli_terms(str(exc))) from None
+        except NumericalError as exc:
+            raise NoResult(in_cli_terms(str(exc))) from None
         except SystemError as exc:
             # Ctrl-C while a numba kernel runs surfaces as "CPUDispatcher(...) returned a result with
             # an exception set", caused (through a chain of such) by the KeyboardInterrupt.
@@ -59,7 +65,38 @@ def load_params(params_file, assignments):
 
 def speed_ms(kmh, option="--speed"):
     """km/h from the command line -> m/s, refusing speeds outside 1 to 1000 km/h and non-finite ones."""
-    return check_speed(kmh / KMH, option)
+    low, high = (limit * KMH for limit in SPEED_RANGE)
+    if not (math.isfinite(kmh) and low * (1 - 1e-12) <= kmh <= high * (1 + 1e-12)):
+        raise RailsimInputError(f"{option} {kmh:g} km/h: expected a speed from {low:g} to {high:g} km/h")
+    return kmh_to_ms(kmh)
+
+
+# The library's phrases and the command line's: each error message a library function words in
+# its own arguments is shown by the command line in its flags (tests/test_cli.py keeps this list
+# true to the library's messages).
+CLI_WORDING = (
+    (r"or to the overrides \((\w+)=VALUE\)", r"or pass --set \1=VALUE"),
+    (r"open it with restart=True", "run with --restart"),
+    (r"or give another store file", "or give another --store file"),
+    (r"export it as CSV or netCDF instead", "export it with --csv or --netcdf"),
+    (r"\(a higher vmax\)", "(--vmax)"),
+    (r"widen the speed range \(vmin, vmax\)", "widen --vmin/--vmax"),
+    (r"run the linear model \(linear=True\)", "use --linear"),
+    (r"^quantities ", "--quantity "),
+    (r"^scheduler ", "--scheduler "),
+    (r"^settle (\S+ s): expected the seconds", r"--settle \1: expected the seconds"),
+    (r"^sample_rate (\S+ Hz): the assessment needs", r"--sample-rate \1: the assessment needs"),
+    (r"^duration (.*) with settle ", r"--duration \1 with --settle "),
+    (r"^duration (.*) at sample_rate ", r"--duration \1 at --sample-rate "),
+    (r"or use scheduler=None \(this machine's cores\)", "or leave --scheduler out to use this machine's cores"),
+)
+
+
+def in_cli_terms(message):
+    """A library error message with its argument names replaced by the command line's flags."""
+    for library, cli in CLI_WORDING:
+        message = re.sub(library, cli, message, flags=re.MULTILINE)
+    return message
 
 
 class SimulationFailed(click.ClickException):

@@ -1,7 +1,5 @@
 """``railsim critical-speed --nonlinear`` and ``railsim hopf``: the nonlinear critical speed and Fig. 9."""
 
-import csv
-import io
 import json
 
 import click
@@ -9,7 +7,8 @@ import click
 from railsim.cli.common import NoResult, load_params, parameter_options, speed_ms, status, status_done
 from railsim.cycles.critical import DEFAULT_RATE, DEFAULT_SMOOTHING, NotFound, nonlinear_critical_speed, smoothing_study
 from railsim.errors import RailsimInputError
-from railsim.linear.stability import KMH
+from railsim.output import csv_text
+from railsim.units import KMH
 
 
 def _speeds(vmin, vmax):
@@ -88,17 +87,13 @@ def report_nonlinear_critical_speed(ps, method, vmin, vmax, smoothing, rates, st
 
 
 def _csv_text(rows):
-    buffer = io.StringIO()
-    writer = csv.DictWriter(buffer, fieldnames=list(rows[0]), lineterminator="\n")
-    writer.writeheader()
-    writer.writerows(rows)
-    return buffer.getvalue()
+    return csv_text(list(rows[0]), rows)
 
 
 def _out_folder(out_dir):
     from railsim.output import check_output_folder
 
-    return check_output_folder(out_dir)
+    return check_output_folder(out_dir, "--out")
 
 
 def _widths(text):

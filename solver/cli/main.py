@@ -10,6 +10,7 @@ from railsim.cli.common import (NoResult, RailsimGroup, SimulationFailed, build_
                          speed_ms, track_options)
 from railsim.errors import RailsimInputError
 from railsim.parameters import parse_assignment
+from railsim.units import KMH
 
 
 @click.group(cls=RailsimGroup, context_settings={"help_option_names": ["-h", "--help"]})
@@ -42,7 +43,7 @@ def params(params_file, assignments):
         click.echo(f"{name:<22} {ps.values[name]:>14.6g}  {info['unit']:<8} {plausible_range(name):<16} "
                    f"{origin[:40]:<40} {info['description']}{used}")
     low, high = SPEED_RANGE
-    click.echo(f"\nspeeds (--speed, --vmin, --vmax, ...): {low * 3.6:g} to {high * 3.6:g} km/h; "
+    click.echo(f"\nspeeds (--speed, --vmin, --vmax, ...): {low * KMH:g} to {high * KMH:g} km/h; "
                "a value outside a plausible range is refused")
 
 
@@ -321,24 +322,18 @@ def _error_line(check):
 @parameter_options
 def reproduce(out_dir, quick, params_file, assignments):
     """Run every study of the paper and write DIR/index.html (Figs. 3-15, the paper's numbers beside ours)."""
-    import time
-
     from railsim.output import check_output_folder
-    from railsim.report.reproduce import run_studies, summary, write_page
+    from railsim.report.reproduce import reproduce as run_reproduction
 
-    folder = check_output_folder(out_dir)
+    folder = check_output_folder(out_dir, "--out")
     ps = load_params(params_file, assignments)
-    folder.mkdir(exist_ok=True)
-    start = time.perf_counter()
-    outcomes = run_studies(ps, folder, quick, progress=lambda text: click.echo(text, err=True))
-    document = summary(ps, outcomes, time.perf_counter() - start, quick)
-    write_page(ps, folder, outcomes, document)
-    failed = [o.title for o in outcomes if o.error]
+    document = run_reproduction(folder, ps, quick, progress=lambda text: click.echo(text, err=True))
+    failed = [s["title"] for s in document["studies"] if not s["ok"]]
     speeds = [("linear", document["linear_critical_speed_kmh"]), ("nonlinear", document["nonlinear_critical_speed_kmh"])]
     click.echo(f"wrote {folder}/index.html and summary.json in {document['seconds']:.0f} s; "
                + ", ".join(f"{name} critical speed " + ("none" if v is None else f"{v:.2f} km/h") for name, v in speeds))
     if failed:
-        raise SimulationFailed(f"{len(failed)} of {len(outcomes)} studies failed: {'; '.join(failed)} "
+        raise SimulationFailed(f"{len(failed)} of {len(document['studies'])} studies failed: {'; '.join(failed)} "
                                "(their messages are in the page)")
 
 

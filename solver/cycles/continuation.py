@@ -28,6 +28,9 @@ from typing import Protocol
 
 import numpy as np
 
+from railsim.errors import NumericalError
+from railsim.units import KMH
+
 
 class Shooting(Protocol):
     """What continuation needs from a system.
@@ -234,7 +237,7 @@ class ContinuationOptions:
     stop_at_fold: bool = False
 
 
-class NewtonFailure(Exception):
+class NewtonFailure(NumericalError):
     """Newton's method did not converge; ``str`` says where."""
 
 
@@ -279,7 +282,7 @@ def _flow(problem, z, variational):
     n = z.size - 2
     flow = problem.flow(z[:n], z[n], z[n + 1], variational)
     if not flow.ok:
-        raise NewtonFailure(f"the integration at {z[n + 1] * 3.6:.3f} km/h, period {z[n]:.4f} s "
+        raise NewtonFailure(f"the integration at {z[n + 1] * KMH:.3f} km/h, period {z[n]:.4f} s "
                             f"failed ({flow.message})")
     return flow
 
@@ -328,9 +331,9 @@ def correct(problem, z_guess, constraint, jac_guess, options):
         try:
             step = np.linalg.solve(np.vstack([jac * scale / rows[:, None], row]), -residual)
         except np.linalg.LinAlgError as exc:
-            raise NewtonFailure(f"the Newton step near {z[n + 1] * 3.6:.3f} km/h has no solution ({exc})") from None
+            raise NewtonFailure(f"the Newton step near {z[n + 1] * KMH:.3f} km/h has no solution ({exc})") from None
         if not np.all(np.isfinite(step)):
-            raise NewtonFailure(f"the Newton step near {z[n + 1] * 3.6:.3f} km/h is not finite")
+            raise NewtonFailure(f"the Newton step near {z[n + 1] * KMH:.3f} km/h is not finite")
         norm = np.linalg.norm(step)
         if norm > options.max_correction:  # far from the orbit: a damped step, then a fresh Jacobian
             step *= options.max_correction / norm
@@ -345,7 +348,7 @@ def correct(problem, z_guess, constraint, jac_guess, options):
             jac = None  # the chord iteration stalls: a fresh Jacobian at the next iterate
         last_norm = norm
     raise NewtonFailure(f"Newton did not converge in {options.max_iterations} iterations "
-                        f"near {z[n + 1] * 3.6:.3f} km/h (last correction {last_norm:.2e}, scaled)")
+                        f"near {z[n + 1] * KMH:.3f} km/h (last correction {last_norm:.2e}, scaled)")
 
 
 def _orbit(z, flow, arclength):
@@ -497,18 +500,18 @@ def _follow(problem, z, flow, jac, tangent, options, progress):
                 branch.folds.append(Fold(fold, orbit.stable or new.stable))
                 if options.stop_at_fold and branch.folds[-1].bounds_stable:
                     branch.outcome = "fold"
-                    branch.message = f"stopped at the fold at {fold.speed * 3.6:.3f} km/h"
+                    branch.message = f"stopped at the fold at {fold.speed * KMH:.3f} km/h"
                     break
         arclength += ds
         z, flow, jac, tangent, orbit = z_new, flow_new, jac_new, tangent_new, new
         if not vmin <= orbit.speed <= vmax:
             branch.outcome = "range"
-            branch.message = (f"the branch left the speed range {vmin * 3.6:g} to {vmax * 3.6:g} km/h "
-                              f"at {orbit.speed * 3.6:.2f} km/h")
+            branch.message = (f"the branch left the speed range {vmin * KMH:g} to {vmax * KMH:g} km/h "
+                              f"at {orbit.speed * KMH:.2f} km/h")
             break
         if _doubles_back(branch.orbits, z, scale, ds):
             branch.outcome = "reversed"
-            branch.message = (f"the path doubled back onto orbits it had passed, at {orbit.speed * 3.6:.2f} km/h "
+            branch.message = (f"the path doubled back onto orbits it had passed, at {orbit.speed * KMH:.2f} km/h "
                               f"(branches meet or lie close there)")
             break
         branch.orbits.append(orbit)
@@ -517,7 +520,7 @@ def _follow(problem, z, flow, jac, tangent, options, progress):
         if orbit.amplitude > options.max_amplitude:
             branch.outcome = "amplitude"
             branch.message = (f"the orbit left the physical range: amplitude {orbit.amplitude * 1e3:.2f} mm "
-                              f"> {options.max_amplitude * 1e3:g} mm at {orbit.speed * 3.6:.2f} km/h")
+                              f"> {options.max_amplitude * 1e3:g} mm at {orbit.speed * KMH:.2f} km/h")
             break
         if iterations <= 7:
             ds = min(options.max_step, ds * 1.5)

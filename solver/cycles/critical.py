@@ -17,12 +17,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from railsim.cycles.continuation import ContinuationOptions
-from railsim.errors import RailsimInputError
+from railsim.errors import NumericalError, RailsimInputError
 from railsim.cycles.hopf import LINEAR_CEILING, SEED_ABOVE_HOPF, N, cycle_branch, hopf_diagram, hopf_points, path_parameters
 from railsim.layout import sidecar
 from railsim.cycles.nonlinear import RunFailed, brute_force, check_ramp_size, hunting_run, ramp, step_down
 from railsim.time.simulate import check_adhesion
-from railsim.linear.stability import KMH, linear_critical_speed
+from railsim.linear.stability import linear_critical_speed
+from railsim.units import KMH
 
 METHODS = ("path", "brute", "ramp")
 DEFAULT_SMOOTHING = 1e-4  # flange corner rounding for path-following [m]
@@ -33,7 +34,7 @@ CONFIRM_MARGIN = 1 / KMH  # the path's fold is confirmed by runs this far above 
 CONFIRM_ROUNDS = 3  # simulated cycles that outlive the path's fold followed at most
 
 
-class NotFound(Exception):
+class NotFound(NumericalError):
     """The method ran but found no nonlinear critical speed; ``str`` says why."""
 
 

@@ -15,16 +15,18 @@ import numpy as np
 from scipy.optimize import brentq
 
 from railsim.cycles.continuation import Branch, ContinuationOptions, Flow, continue_from_hopf, continue_from_orbit
-from railsim.errors import RailsimInputError
+from railsim.errors import NumericalError, RailsimInputError
 from railsim.time.integrate import STATUS_TEXT, SUCCESS
 from railsim.linear.matrices import check_speed, state_matrix
-from railsim.layout import coordinates, sidecar
+from railsim.generated.vehicle import N_COORDINATES
+from railsim.layout import sidecar
 from railsim.cycles.nonlinear import HuntingNotFound, HuntingRun, end_state, settle
-from railsim.cycles.shooting import WHEELSET_Y, flow
+from railsim.cycles.shooting import WHEELSET_Y, check_flow_arguments, flow
 from railsim.time.simulate import SimulationOptions, check_adhesion, simulate
-from railsim.linear.stability import KMH, linear_critical_speed
+from railsim.linear.stability import linear_critical_speed
+from railsim.units import KMH
 
-N = len(coordinates())
+N = N_COORDINATES
 LINEAR_CEILING = 600 / KMH  # the linear critical speed is sought up to this, or the top of the range [m/s]
 HOPF_START_AMPLITUDE = 1e-5  # wheelset displacement of the first orbit next to a Hopf point [m]
 SEED_ABOVE_HOPF = 10 / KMH  # the hunting cycle is sought this far above the highest Hopf point [m/s]
@@ -69,9 +71,11 @@ class VehicleShooting:
 
     def flow(self, x0, period, speed, variational):
         if not (period > 0 and speed > 0):
-            return Flow(False, f"period {period:g} s, speed {speed:g} m/s", x0, x0, None, None, np.zeros(4))
+            return Flow(False, f"period {period:g} s, speed {speed:g} m/s", x0, x0, None, None,
+                        np.zeros(WHEELSET_Y.size))
+        x0, p = check_flow_arguments(x0, self.p)
         status, x_end, f_end, monodromy, sensitivity, amplitudes, _ = flow(
-            x0, period, speed, self.p, self.rtol, self.atol, variational, self.y_limit, self.max_steps)
+            x0, period, speed, p, self.rtol, self.atol, variational, self.y_limit, self.max_steps)
         return Flow(status == SUCCESS, STATUS_TEXT[status], x_end, f_end,
                     monodromy if variational else None, sensitivity if variational else None, amplitudes)
 
@@ -197,7 +201,7 @@ def cycle_start(result, wheelset, spread=PERIODIC_SPREAD, count=6):
     return x0, float(periods.mean())
 
 
-class NoBifurcation(RailsimInputError):
+class NoBifurcation(NumericalError):
     """The speed range holds no Hopf point."""
 
 
@@ -252,6 +256,13 @@ class HopfDiagram:
     brute: object = None
     hunting: object = None
     compute_seconds: float = 0.0
+
+    def plot(self, flange_clearance=None, title=""):
+        """The cycles' amplitude against speed, stable and unstable, with the folds and the linear
+        critical speed (paper Fig. 9); ``flange_clearance`` [m] draws the flange. Returns a Figure."""
+        from railsim.report.plots import hopf_figure
+
+        return hopf_figure(self, flange_clearance, title=title)
 
     @property
     def hunting_start(self):
@@ -380,7 +391,7 @@ def hopf_diagram(params, vmin=None, vmax=None, smoothing=1e-4, max_points=150, s
     hopf = hopf_points(p, vmin, vmax)
     if not hopf:
         raise NoBifurcation(f"no Hopf bifurcation between {vmin * KMH:g} and {vmax * KMH:g} km/h (the linear "
-                            f"critical speed is {critical.speed_kmh:.2f} km/h); widen --vmin/--vmax")
+                            f"critical speed is {critical.speed_kmh:.2f} km/h); widen the speed range (vmin, vmax)")
     options = ContinuationOptions(speed_range=(vmin, vmax), max_points=max_points, stop_at_fold=stop_at_fold)
     diagram = HopfDiagram(params["flange_smoothing"], (vmin, vmax), critical.speed, hopf, [])
     for k, speed in enumerate(hopf):

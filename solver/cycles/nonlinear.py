@@ -19,27 +19,29 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from railsim.errors import RailsimInputError
+from railsim.checks import positive
+from railsim.errors import NumericalError, RailsimInputError
 from railsim.time.integrate import OUT_OF_RANGE
+from railsim.generated.vehicle import COORDINATES, N_INPUTS, N_STATES, WHEELSET_LATERAL
 from railsim.layout import sidecar
 from railsim.time.simulate import SimulationOptions, simulate
-from railsim.linear.stability import KMH
+from railsim.units import KMH
 
-WHEELSETS = ("y_1", "y_2", "y_3", "y_4")
+WHEELSETS = tuple(COORDINATES[k] for k in WHEELSET_LATERAL)  # y_i of each wheelset, leading first
 START_OFFSET = 5e-3  # lateral offset of every wheelset for the settling run [m]
 HUNTING_FLOOR = 1e-3  # a run whose amplitude picks up again to this or more still hunts [m]
-# A ramp's run keeps every sample: time, 34 states and their rates, 6 inputs, held twice while the
+# A ramp's run keeps every sample: time, the states and their rates, the inputs, held twice while the
 # pieces are joined, and the speed and envelope arrays; refused above RAMP_MEMORY_LIMIT.
-RAMP_BYTES_PER_SAMPLE = 8 * (2 * (1 + 34 + 34 + 6) + 4)
+RAMP_BYTES_PER_SAMPLE = 8 * (2 * (1 + 2 * N_STATES + N_INPUTS) + 4)
 RAMP_MEMORY_LIMIT = 1 << 30  # [bytes]
 SIMULATED_PER_SECOND = 150.0  # simulated seconds per second of computing, about (for the message)
 
 
-class HuntingNotFound(RailsimInputError):
+class HuntingNotFound(NumericalError):
     """No hunting at the start speed: the search cannot begin."""
 
 
-class RunFailed(RailsimInputError):
+class RunFailed(NumericalError):
     """A run of a time-domain search failed (diverged, or the integration collapsed)."""
 
 
@@ -155,7 +157,7 @@ def settle(params, speed, chunk=5.0, longest=60.0, window=1.0, threshold=1e-3, s
     if amplitudes.max() < threshold:
         raise HuntingNotFound(f"no hunting at the start speed {speed * KMH:.2f} km/h (largest wheelset "
                               f"amplitude {amplitudes.max() * 1e3:.3f} mm after {elapsed:g} s); start "
-                              "higher above the linear critical speed (--vmax)")
+                              "higher above the linear critical speed (a higher vmax)")
     return result, amplitudes
 
 
@@ -394,5 +396,4 @@ def _envelope(result):
 
 def _check_positive(**values):
     for name, value in values.items():
-        if not (math.isfinite(value) and value > 0):
-            raise RailsimInputError(f"{name} = {value!r}: expected a finite number > 0")
+        positive(value, name)

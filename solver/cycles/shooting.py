@@ -8,19 +8,37 @@ request, the variational equations along the same steps:
     s'   = J(x) s + df/dv, s(0)  = 0        (the sensitivity to the speed)
 
 with J and df/dv from the generated ``jacobian`` and ``rhs_speed``. The step
-size is controlled on the state alone; the variational equations are linear
-in Phi and s and ride on those steps.
+size is controlled on the state alone (the controller of ``railsim.time.integrate``);
+the variational equations are linear in Phi and s and ride on those steps.
+Sizes and the wheelsets' indices are the generated model's.
+
+``flow`` is a numba kernel; Python callers check their arrays first with
+``check_flow_arguments`` (a wrong length would read out of bounds).
 """
 
 import numba
 import numpy as np
 
+import railsim.numba_cache  # noqa: F401  (before the kernels: caches them by source digest)
 from railsim.generated import vehicle
 
-from railsim.time.integrate import A, NOT_FINITE, OUT_OF_RANGE, STEP_TOO_SMALL, SUCCESS, TOO_MANY_STEPS, error_norm
+from railsim.layout import check_parameters, check_state
+from railsim.time.integrate import (A, NOT_FINITE, OUT_OF_RANGE, STEP_TOO_SMALL, SUCCESS, TOO_MANY_STEPS,
+                                    error_norm, step_after_acceptance, step_after_rejection)
 
-N = 17
-WHEELSET_Y = np.array([9, 11, 13, 15])  # indices of y_1..y_4 in the state
+N = vehicle.N_COORDINATES
+WHEELSET_Y = vehicle.WHEELSET_LATERAL  # state index of each wheelset's lateral displacement
+
+
+def check_flow_arguments(x0, p):
+    """(x0, p) as float arrays of the generated sizes (n_states,), (n_parameters,).
+
+    Raises
+    ------
+    RailsimInputError
+        Naming the argument of the wrong length, its length and the expected one.
+    """
+    return check_state(x0, "initial state x0"), check_parameters(p)
 
 
 @numba.njit(cache=True)
@@ -48,7 +66,7 @@ def flow(x0, period, v, p, rtol, atol, variational, y_limit, max_steps):
 
     Parameters
     ----------
-    x0 : ndarray, shape (34,)
+    x0 : ndarray, shape (n_states,)
     period : float
         Integration time T [s], > 0.
     v : float
@@ -67,20 +85,20 @@ def flow(x0, period, v, p, rtol, atol, variational, y_limit, max_steps):
     -------
     status : int
         ``railsim.time.integrate`` status code.
-    x_end : ndarray, shape (34,)
+    x_end : ndarray, shape (n_states,)
         x(T).
-    f_end : ndarray, shape (34,)
+    f_end : ndarray, shape (n_states,)
         x'(T), the derivative of x(T) with respect to T.
-    monodromy : ndarray, shape (34, 34)
+    monodromy : ndarray, shape (n_states, n_states)
         d x(T) / d x0 (zeros unless ``variational``).
-    speed_sensitivity : ndarray, shape (34,)
+    speed_sensitivity : ndarray, shape (n_states,)
         d x(T) / dv [per m/s] (zeros unless ``variational``).
-    amplitudes : ndarray, shape (4,)
+    amplitudes : ndarray, shape (n_wheelsets,)
         Largest |y_i| of each wheelset at the start and the end of every step [m].
     n_steps : int
     """
     n2 = x0.size
-    u = np.zeros(6)
+    u = np.zeros(vehicle.N_INPUTS)
     K = np.zeros((7, n2))
     KY = np.zeros((7, n2, n2 + 1))
     Y = np.zeros((n2, n2 + 1))
@@ -116,7 +134,7 @@ def flow(x0, period, v, p, rtol, atol, variational, y_limit, max_steps):
             vehicle.rhs(0.0, stage, v, p, u, K[s])
         err = error_norm(K, x, stage, step, rtol, atol)
         if err > 1.0:
-            h = step * max(0.2, 0.9 * err ** -0.2)
+            h = step_after_rejection(step, err)
             continue
         if variational:
             # The stages again, for Phi and s, at the stage states of the accepted step.
@@ -147,7 +165,5 @@ def flow(x0, period, v, p, rtol, atol, variational, y_limit, max_steps):
                 bad = True
         if bad:
             break
-        grow = 5.0 if err == 0.0 else min(5.0, 0.9 * err ** -0.2)
-        if not last or step >= h:
-            h = step * grow
+        h = step_after_acceptance(h, step, err, last)
     return status, x, K[0].copy(), Y[:, :n2].copy(), Y[:, n2].copy(), amplitudes, n_steps

@@ -1,11 +1,15 @@
-"""Control laws of the secondary lateral dampers, evaluated inside the numba time loop.
+"""Control laws of the controlled dampers, evaluated inside the numba time loop.
 
-Each bogie j has a pair of lateral dampers across the secondary suspension,
-whose deflection is dy_j (``model.suspension.secondary_lateral_deflection``):
+The generated model lists its controlled damper pairs (``DAMPER_INPUTS``); in
+Table 1's car each bogie j has a pair of lateral dampers across the secondary
+suspension, whose deflection is dy_j (``model.suspension.secondary_lateral_deflection``):
 
     dy_j  = (y_c + h_cc phi_c + s_j l psi_c) - (y_bj - h_cb phi_bj)
     dy_j' = v_c - v_b,   v_c, v_b the lateral velocities of the carbody and
                          bogie attachment points (absolute: the track is straight)
+
+The generated ``damper_state`` gives (dy_j, dy_j', v_c, v_b) of every pair and
+``damper_parallel_stiffness`` the spring beside it (k_cy), both from the model.
 
 A semi-active damper is a damper whose rate c >= 0 a controller sets: the
 force of one damper is F = -c dy', so it only ever dissipates, and the pair
@@ -28,15 +32,19 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+import railsim.numba_cache  # noqa: F401  (before the kernels: caches them by source digest)
 from railsim.errors import RailsimInputError
+from railsim.generated import vehicle
 
 NO_LAW = -1  # the model's own passive damper (rho_cy in D); no input force
 LAWS = {"passive": 0, "balance-logic": 1, "skyhook": 2, "skyhook-continuous": 3, "groundhook": 4}
-# Law parameters, one vector: [rho, alpha, f_max, c_min, c_max, c_sky].
-RHO, ALPHA, F_MAX, C_MIN, C_MAX, C_SKY = range(6)
-# Geometry: [h_cc, h_cb, l, k_cy].
-Y_C, PSI_C, PHI_C = 0, 1, 2
-N = 17
+# Law parameters, one vector.
+LAW_FIELDS = ("rho", "alpha", "f_max", "c_min", "c_max", "c_sky")
+RHO, ALPHA, F_MAX, C_MIN, C_MAX, C_SKY = range(len(LAW_FIELDS))
+# Columns of the generated damper_state: deflection, its rate, upper and lower attachment velocities.
+DAMPER_STATE_COLUMNS = ("dy", "dy_rate", "v_upper", "v_lower")
+DY, DY_RATE, V_UPPER, V_LOWER = range(len(DAMPER_STATE_COLUMNS))
+N_COLUMNS = len(DAMPER_STATE_COLUMNS)
 
 
 @numba.njit(cache=True)
@@ -96,35 +104,37 @@ def damper_rate(kind, dy, dy_rate, v_c, v_b, k_cy, law):
 
 
 @numba.njit(cache=True)
-def secondary_state(x, geometry, j):
-    """(dy_j, dy_j', v_c, v_b) of bogie j (1 or 2) from the state x (34,) [m, m/s]."""
-    h_cc, h_cb, l = geometry[0], geometry[1], geometry[2]
-    s = 1.0 if j == 1 else -1.0
-    b = 3 * j  # y_bj, psi_bj, phi_bj
-    carbody = x[Y_C] + h_cc * x[PHI_C] + s * l * x[PSI_C]
-    bogie = x[b] - h_cb * x[b + 2]
-    v_c = x[N + Y_C] + h_cc * x[N + PHI_C] + s * l * x[N + PSI_C]
-    v_b = x[N + b] - h_cb * x[N + b + 2]
-    return carbody - bogie, v_c - v_b, v_c, v_b
+def damper_states(x, p):
+    """(dy_j, dy_j', v_c, v_b) of every controlled damper pair at state x, ndarray (n_dampers, N_COLUMNS)
+    [m, m/s] (the generated ``damper_state``)."""
+    state = np.empty((vehicle.N_DAMPERS, N_COLUMNS))
+    vehicle.damper_state(x, p, state)
+    return state
 
 
 @numba.njit(cache=True)
-def sample_rates(kind, law, geometry, x, rates):
-    """The controller's sample: fill rates (2,) with each bogie's damper rate [N s/m] at state x."""
+def sample_rates(kind, law, p, x, rates):
+    """The controller's sample: fill rates (n_dampers,) with each pair's damper rate [N s/m] at state x.
+
+    ``p`` is the run's generated parameter vector (its damper geometry and the parallel springs)."""
     if kind < 0:
         return
-    for j in (1, 2):
-        dy, dy_rate, v_c, v_b = secondary_state(x, geometry, j)
-        rates[j - 1] = damper_rate(kind, dy, dy_rate, v_c, v_b, geometry[3], law)
+    state = damper_states(x, p)
+    stiffness = np.empty(vehicle.N_DAMPERS)
+    vehicle.damper_parallel_stiffness(p, stiffness)
+    for j in range(vehicle.N_DAMPERS):
+        rates[j] = damper_rate(kind, state[j, DY], state[j, DY_RATE], state[j, V_UPPER], state[j, V_LOWER],
+                               stiffness[j], law)
 
 
 @numba.njit(cache=True)
-def damper_inputs(kind, rates, geometry, x, u):
-    """Fill u[4:6] with the pair forces -2 c_j dy_j' [N] at the held rates; nothing for NO_LAW."""
+def damper_inputs(kind, rates, p, x, u):
+    """Fill u's damper inputs with the pair forces -2 c_j dy_j' [N] at the held rates; nothing for NO_LAW."""
     if kind < 0:
         return
-    for j in (1, 2):
-        u[3 + j] = -2.0 * rates[j - 1] * secondary_state(x, geometry, j)[1]
+    state = damper_states(x, p)
+    for j in range(vehicle.N_DAMPERS):
+        u[vehicle.DAMPER_INPUTS[j]] = -2.0 * rates[j] * state[j, DY_RATE]
 
 
 @dataclass(frozen=True)
@@ -166,20 +176,15 @@ class DamperLaw:
                                     "expected c_min <= c_max [N s/m]")
 
     def arrays(self, params):
-        """(kind, law vector (6,), geometry (4,)) for the numba loop, with the passive rate rho_cy of params."""
+        """(kind, law vector (len(LAW_FIELDS),)) for the numba loop, with the passive rate rho_cy of params."""
         law = np.array([params["rho_cy"], self.alpha, self.f_max, self.c_min, self.c_max, self.c_sky])
-        return LAWS[self.name], law, geometry(params)
+        return LAWS[self.name], law
 
     def model_parameters(self, params):
         """The parameter set to run with: the model's passive damper removed (the law replaces it)."""
         return params.with_values(rho_cy=0.0)
 
 
-def geometry(params):
-    """[h_cc, h_cb, l, k_cy] of a parameter set, the numba laws' geometry vector."""
-    return np.array([params["h_cc"], params["h_cb"], params["l"], params["k_cy"]])
-
-
 def no_law():
-    """The arguments of a run with the model's own passive damper."""
-    return NO_LAW, np.zeros(6), np.zeros(4)
+    """The arguments (kind, law vector) of a run with the model's own passive damper."""
+    return NO_LAW, np.zeros(len(LAW_FIELDS))

@@ -1,12 +1,14 @@
 """Track inputs: the lateral alignment deviation eta under each wheelset (paper Eq. 2-4).
 
 Every track is a deviation profile eta(X) [m] of the position X [m] along the
-track, and four offsets such that wheelset i (1..4) sees
+track, and one offset per wheelset such that wheelset i sees
 
     eta_i(t) = deviation(s(t) + offsets[i]),
 
-with s(t) the travelled distance (s = v t at constant speed). The wheelsets
-sit at x_i = l+a, l-a, -l+a, -l-a from the carbody centre (docs/model.md).
+with s(t) the travelled distance (s = v t at constant speed). The offsets come
+from the wheelsets' positions x_i along the car, leading wheelset first (the
+generated model's ``wheelset_positions``, ``railsim.layout.wheelset_positions``;
+x_i = l+a, l-a, -l+a, -l-a for Table 1's car, docs/model.md).
 
 =========  ===================================================  =====================
 kind       profile eta(X)                                       offsets[i]
@@ -14,9 +16,9 @@ kind       profile eta(X)                                       offsets[i]
 none       0                                                    0
 periodic   eta0 cos(2 pi X / L)              (Eq. 2)            x_i
 bump       (h/2)(1 - cos(2 pi X / Delta)) on [0, Delta], else 0 -s0 - d_i,
-           (Eq. 3-4 as docs/model.md reads them)                     d_i = (l+a) - x_i
-psd        random, from an alignment spectrum, sampled          x_i - (l+a)
-file       measured, from a CSV file, resampled                 x_i - (l+a)
+           (Eq. 3-4 as docs/model.md reads them)                     d_i = x_1 - x_i
+psd        random, from an alignment spectrum, sampled          x_i - x_1
+file       measured, from a CSV file, resampled                 x_i - x_1
 =========  ===================================================  =====================
 
 For the random and measured tracks the leading wheelset is at X = s and the
@@ -28,7 +30,7 @@ would take the leading wheelset past the record's end is refused
 (``check_run_length``): the track would silently turn perfect there.
 
 The time integrator runs inside numba: it gets ``kind``, ``coeffs`` and
-``samples`` (plain float64 arrays, see ``arrays()``) and ``offsets(l, a)``,
+``samples`` (plain float64 arrays, see ``arrays()``) and ``offsets(positions)``,
 and calls ``track_deviation`` or ``wheelset_deviations``.
 """
 
@@ -40,6 +42,7 @@ from typing import ClassVar
 import numba
 import numpy as np
 
+import railsim.numba_cache  # noqa: F401  (before the kernels: caches them by source digest)
 from railsim.errors import RailsimInputError
 
 TRACK_NONE = 0
@@ -121,20 +124,20 @@ def track_deviation(kind, coeffs, samples, X):
 
 @numba.njit(cache=True)
 def wheelset_deviations(kind, coeffs, samples, offsets, s, out):
-    """Fill ``out[0:4]`` with eta_i = eta(s + offsets[i]) for the four wheelsets.
+    """Fill ``out[0:w]`` with eta_i = eta(s + offsets[i]) for the w wheelsets.
 
     Parameters
     ----------
     kind, coeffs, samples
         As for ``track_deviation``.
-    offsets : ndarray of float64, shape (4,)
-        From the track's ``offsets(l, a)`` [m].
+    offsets : ndarray of float64, shape (w,)
+        From the track's ``offsets(positions)`` [m].
     s : float
         Distance travelled [m] (s = v t at constant speed).
-    out : ndarray of float64, shape (>= 4,)
+    out : ndarray of float64, shape (>= w,)
         Receives the deviations [m].
     """
-    for i in range(4):
+    for i in range(offsets.size):
         out[i] = track_deviation(kind, coeffs, samples, s + offsets[i])
 
 
@@ -184,13 +187,23 @@ def _deviation(where, name, value):
     return value
 
 
-def _wheelset_positions(l, a):
-    """x_i = l+a, l-a, -l+a, -l-a [m], shape (4,)."""
-    l = _number("track offsets", "l", l, "m")
-    a = _number("track offsets", "a", a, "m")
-    if l < 0 or a < 0:
-        raise RailsimInputError(f"track offsets: l = {l:g} m, a = {a:g} m; expected half distances >= 0")
-    return np.array([l + a, l - a, -l + a, -l - a])
+def _wheelset_positions(positions):
+    """The wheelsets' positions x_i along the car [m] as a float array (w,), leading first.
+
+    Raises
+    ------
+    RailsimInputError
+        Unless a non-empty 1-D array of finite numbers whose first (the leading wheelset) is the
+        largest.
+    """
+    x = np.asarray(positions, dtype=float)
+    if x.ndim != 1 or x.size == 0 or not np.all(np.isfinite(x)):
+        raise RailsimInputError(f"track offsets: wheelset positions {positions!r}; expected a non-empty "
+                                "list of finite positions along the car [m], leading wheelset first")
+    if x[0] < x.max():
+        raise RailsimInputError(f"track offsets: wheelset positions {x.tolist()} m; expected the leading "
+                                "wheelset (the largest x) first")
+    return x
 
 
 class _Track:
@@ -218,27 +231,29 @@ class _Track:
         value = self._profile(np.asarray(X, dtype=float))
         return float(value) if np.ndim(value) == 0 else value
 
-    def wheelset_deviations(self, s, l, a):
-        """eta_i(s) [m] for the four wheelsets, shape ``np.shape(s) + (4,)``.
+    def wheelset_deviations(self, s, positions):
+        """eta_i(s) [m] for the w wheelsets, shape ``np.shape(s) + (w,)``.
 
         Parameters
         ----------
         s : float or array_like
             Distance travelled [m].
-        l, a : float
-            Half distances between the bogie centres and between the axles of a bogie [m].
+        positions : array_like, shape (w,)
+            The wheelsets' x along the car [m], leading first (``railsim.layout.wheelset_positions``).
         """
         s = np.asarray(s, dtype=float)
-        return self._profile(s[..., None] + self.offsets(l, a))
+        return self._profile(s[..., None] + self.offsets(positions))
 
     def extent(self):
         """(first, last) position [m] where the profile is defined (infinite for periodic)."""
         return (-math.inf, math.inf)
 
-    def check_run_length(self, distance, l, a):
+    def check_run_length(self, distance, *unused):
         """Raise RailsimInputError if a run of ``distance`` [m] leaves the track's record.
 
-        The analytic tracks are defined everywhere (a bump is 0 off it by definition).
+        The analytic tracks are defined everywhere (a bump is 0 off it by definition). The
+        leading wheelset reaches the end first, so where the others sit does not matter; further
+        arguments (callers used to pass l and a) are ignored.
         """
 
 
@@ -259,10 +274,9 @@ class FlatTrack(_Track):
         object.__setattr__(self, "coeffs", np.zeros(2))
         object.__setattr__(self, "samples", np.zeros(0))
 
-    def offsets(self, l, a):
-        """Shape (4,), all 0 [m]."""
-        _wheelset_positions(l, a)
-        return np.zeros(4)
+    def offsets(self, positions):
+        """Shape (w,), all 0 [m], for the wheelsets at ``positions`` (leading first) [m]."""
+        return np.zeros(_wheelset_positions(positions).size)
 
     def _profile(self, X):
         return np.zeros_like(X)
@@ -298,9 +312,9 @@ class PeriodicTrack(_Track):
         object.__setattr__(self, "coeffs", np.array([self.amplitude, self.wavelength]))
         object.__setattr__(self, "samples", np.zeros(0))
 
-    def offsets(self, l, a):
-        """x_i = l+a, l-a, -l+a, -l-a [m], shape (4,)."""
-        return _wheelset_positions(l, a)
+    def offsets(self, positions):
+        """x_i [m], shape (w,): the wheelsets' ``positions`` along the car (leading first), Eq. 2."""
+        return _wheelset_positions(positions).copy()
 
     def _profile(self, X):
         return self.amplitude * np.cos(2.0 * np.pi * X / self.wavelength)
@@ -348,9 +362,10 @@ class BumpTrack(_Track):
         object.__setattr__(self, "coeffs", np.array([self.height, self.length]))
         object.__setattr__(self, "samples", np.zeros(0))
 
-    def offsets(self, l, a):
-        """-s0 - d_i with d_i = (l+a) - x_i [m], shape (4,)."""
-        x = _wheelset_positions(l, a)
+    def offsets(self, positions):
+        """-s0 - d_i with d_i = x_1 - x_i [m], shape (w,), for the wheelsets at ``positions``
+        (leading first) [m]."""
+        x = _wheelset_positions(positions)
         return -self.distance - (x[0] - x)
 
     def _profile(self, X):
@@ -481,9 +496,9 @@ def alignment_spectrum(name):
 # --------------------------------------------------------------------------------------------
 
 class _SampledTrack(_Track):
-    def offsets(self, l, a):
-        """x_i - (l+a) [m], shape (4,): the leading wheelset is at X = s."""
-        x = _wheelset_positions(l, a)
+    def offsets(self, positions):
+        """x_i - x_1 [m], shape (w,): the leading wheelset is at X = s; ``positions`` leading first [m]."""
+        x = _wheelset_positions(positions)
         return x - x[0]
 
     def _profile(self, X):
@@ -494,17 +509,18 @@ class _SampledTrack(_Track):
         x0, dx = self.coeffs
         return (float(x0), float(x0 + (self.samples.size - 1) * dx))
 
-    def check_run_length(self, distance, l, a):
+    def check_run_length(self, distance, *unused):
         """Raise RailsimInputError if the leading wheelset would run past the record's end.
 
         Parameters
         ----------
         distance : float
             Distance the vehicle travels over the run [m].
-        l, a : float
-            Half distances of the bogie centres and of the axles [m].
+        *unused
+            Ignored (callers used to pass l and a): the leading wheelset, at X = s, is the
+            first to reach the end whatever the others' positions.
         """
-        reach = distance + float(np.max(self.offsets(l, a)))
+        reach = float(distance)
         first, last = self.extent()
         if reach > last:
             raise RailsimInputError(

@@ -6,7 +6,7 @@ import numpy as np
 
 from railsim.generated import vehicle
 
-from railsim.layout import coordinates, sidecar
+from railsim.layout import check_parameters, coordinates, input_names, sidecar
 from railsim.parameters import check_speed  # noqa: F401  (used here and by importers)
 
 
@@ -44,9 +44,15 @@ def filled(function, shape, *args):
 
 
 def state_matrix(speed, p):
-    """The state matrix A [1/s, 1/s^2] for a parameter vector ``p``, ndarray (2n, 2n)."""
+    """The state matrix A [1/s, 1/s^2] for a parameter vector ``p``, ndarray (2n, 2n).
+
+    Raises
+    ------
+    RailsimInputError
+        If ``p`` is not of the generated parameter vector's length.
+    """
     return filled(vehicle.state_matrix, tuple(sidecar()["functions"]["state_matrix"]["out_shape"]),
-                   float(speed), p)
+                   float(speed), check_parameters(p))
 
 
 def linearize(params, speed):
@@ -57,7 +63,7 @@ def linearize(params, speed):
     LinearSystem
     """
     check_speed(speed)
-    p, v = params.vector(), float(speed)
+    p, v = check_parameters(params.vector()), float(speed)
     shape = {name: tuple(f["out_shape"]) for name, f in sidecar()["functions"].items()}
     return LinearSystem(
         speed=v,
@@ -67,5 +73,5 @@ def linearize(params, speed):
         input=filled(vehicle.input_matrix, shape["input_matrix"], v, p),
         state=filled(vehicle.state_matrix, shape["state_matrix"], v, p),
         dofs=coordinates(),
-        inputs=tuple(sidecar()["inputs"]),
+        inputs=input_names(),
     )

@@ -16,9 +16,9 @@ from railsim.generated import vehicle
 from railsim.errors import RailsimInputError
 from railsim.linear.matrices import filled, state_matrix
 from railsim.parameters import check_speed
+from railsim.units import KMH
 from railsim.layout import bodies, body_of_coordinate, coordinates
 
-KMH = 3.6  # km/h per m/s
 DOMINANT_SHARE = 0.8  # the dominant bodies hold at least this share of a mode's kinetic energy
 
 

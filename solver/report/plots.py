@@ -2,14 +2,21 @@
 
 import io
 
-import matplotlib
+import numpy as np
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from railsim.layout import bodies
+from railsim.units import KMH
 
-from railsim.layout import bodies  # noqa: E402
-from railsim.linear.stability import KMH  # noqa: E402
+
+def subplots(nrows=1, ncols=1, figsize=None, constrained_layout=True, **kwargs):
+    """A figure and its axes by matplotlib's object API: no pyplot, no backend chosen.
+
+    The figure is no pyplot window: it is saved with ``savefig`` and shown
+    by a notebook as its value.
+    """
+    fig = Figure(figsize=figsize, layout="constrained" if constrained_layout else None)
+    return fig, fig.subplots(nrows, ncols, **kwargs)
 
 
 def root_locus_figure(speeds, eigenvalues, dominant_body, critical=None, title=""):
@@ -32,7 +39,7 @@ def root_locus_figure(speeds, eigenvalues, dominant_body, critical=None, title="
     kinds = [name.split()[0] for name in bodies()]  # carbody, bogie, wheelset
     kind_names = list(dict.fromkeys(kinds))
     kind_of = np.array([kind_names.index(k) for k in kinds])[dominant_body]
-    fig, (ax_f, ax_r) = plt.subplots(2, 1, sharex=True, figsize=(8, 7), constrained_layout=True)
+    fig, (ax_f, ax_r) = subplots(2, 1, sharex=True, figsize=(8, 7), constrained_layout=True)
     upper = eigenvalues.imag >= 0  # one of each complex pair
     kmh = np.broadcast_to(speeds[:, None] * KMH, eigenvalues.shape)
     for b, name in enumerate(kind_names):
@@ -68,7 +75,7 @@ def response_figure(result, title=""):
     -------
     matplotlib.figure.Figure
     """
-    fig, axes = plt.subplots(3, 1, sharex=True, figsize=(9, 9), constrained_layout=True)
+    fig, axes = subplots(3, 1, sharex=True, figsize=(9, 9), constrained_layout=True)
     panels = [
         ("lateral displacement [mm]", 1e3, ["y_c", "y_b1", "y_b2", "y_1", "y_2", "y_3", "y_4"]),
         ("yaw [mrad]", 1e3, ["psi_c", "psi_b1", "psi_b2", "psi_1", "psi_2", "psi_3", "psi_4"]),
@@ -98,7 +105,7 @@ def wheelset_figure(results, title=""):
     -------
     matplotlib.figure.Figure
     """
-    fig, axes = plt.subplots(len(results), 1, sharex=True, figsize=(9, 2.4 * len(results)),
+    fig, axes = subplots(len(results), 1, sharex=True, figsize=(9, 2.4 * len(results)),
                              constrained_layout=True, squeeze=False)
     for ax, result in zip(axes[:, 0], results):
         ax.plot(result.time, 1e3 * result["y_1"], lw=1.0)
@@ -131,7 +138,7 @@ def hopf_figure(diagram, flange_clearance=None, ramps=(), title=""):
     -------
     matplotlib.figure.Figure
     """
-    fig, ax = plt.subplots(figsize=(9, 5.5), constrained_layout=True)
+    fig, ax = subplots(figsize=(9, 5.5), constrained_layout=True)
     for k, item in enumerate(diagram.branches):
         orbits = item.branch.orbits
         if not orbits:
@@ -195,7 +202,7 @@ def comfort_figure(runs, floor, title=""):
     """
     from railsim.ride.response import carbody_floor_acceleration
 
-    fig, (ax_t, ax_b) = plt.subplots(2, 1, figsize=(9, 7), constrained_layout=True,
+    fig, (ax_t, ax_b) = subplots(2, 1, figsize=(9, 7), constrained_layout=True,
                                      gridspec_kw={"height_ratios": [3, 2]})
     x = floor.positions["over bogie 1"]
     for k, (name, (result, _)) in enumerate(runs.items()):
@@ -231,6 +238,5 @@ def save_figure(fig, path):
     path = check_output_path(path, (".png", ".pdf", ".svg"))
     buffer = io.BytesIO()
     fig.savefig(buffer, format=path.suffix[1:].lower(), dpi=130)
-    plt.close(fig)
     atomic_write(path, lambda handle: handle.write(buffer.getvalue()))
     return path

@@ -7,9 +7,7 @@ its message and the others still run. ``write_page`` then writes
 """
 
 import base64
-import csv
 import html
-import io
 import json
 import platform
 import subprocess
@@ -21,7 +19,8 @@ from pathlib import Path
 
 import numpy as np
 
-from railsim.linear.stability import KMH
+from railsim.output import write_csv
+from railsim.units import KMH
 
 PAPER = {"linear_critical_speed_kmh": 245.6, "nonlinear_critical_speed_kmh": 234.2, "acceleration_limit": 2.5}
 PAPER_SPEED = 50.0  # the paper's test speed for Figs. 14-15 [m/s]
@@ -54,14 +53,6 @@ class Outcome:
     seconds: float = 0.0
 
 
-def _csv(path, header, rows):
-    buffer = io.StringIO()
-    writer = csv.writer(buffer, lineterminator="\n")
-    writer.writerow(header)
-    writer.writerows(rows)
-    Path(path).write_text(buffer.getvalue())
-
-
 def _save(fig, folder, name):
     from railsim.report.plots import save_figure
 
@@ -86,7 +77,7 @@ def study_linear(ps, folder, quick):
                         f"Every eigenvalue of the linear model against speed; {crossing}, against the paper's "
                         f"245.6 km/h."))
     rows = [[v * KMH, ev.real, ev.imag] for v, row in zip(speeds, eigenvalues) for ev in row if ev.imag >= 0]
-    _csv(Path(folder) / "rootlocus.csv", ["speed_kmh", "real_1_per_s", "imag_rad_per_s"], rows)
+    write_csv(Path(folder) / "rootlocus.csv", ["speed_kmh", "real_1_per_s", "imag_rad_per_s"], rows)
     out.data.append("rootlocus.csv")
     readings = {"table 1 as printed (the default)": critical.speed_kmh}
     for label, variant in (("gyro_lateral = 1 (gyroscopic partner in Q_y)", ps.with_values(gyro_lateral=1.0)),
@@ -128,8 +119,9 @@ def study_time_responses(ps, folder, quick, linear_speed):
                         f"Wheelset 1 from a 5 mm offset at 200 km/h, the linear critical speed and 235 km/h "
                         f"(Figs. 6-8): as in the paper the offset dies out below, while at and above it the car "
                         f"settles on hunting cycles of {amplitudes[1]:.1f} and {amplitudes[2]:.1f} mm."))
-    _csv(Path(folder) / "fig6-8_wheelset1.csv", ["time_s"] + [f"y_1_mm_at_{r.speed[0] * KMH:.2f}_kmh" for r in runs],
-         np.column_stack([runs[0].time] + [1e3 * r["y_1"] for r in runs]).tolist())
+    write_csv(Path(folder) / "fig6-8_wheelset1.csv",
+              ["time_s"] + [f"y_1_mm_at_{r.speed[0] * KMH:.2f}_kmh" for r in runs],
+              np.column_stack([runs[0].time] + [1e3 * r["y_1"] for r in runs]).tolist())
     out.data.append("fig6-8_wheelset1.csv")
     out.numbers = {"wheelset1_cycle_mm": dict(zip(["200", "critical", "235"], amplitudes))}
     return out
@@ -137,7 +129,6 @@ def study_time_responses(ps, folder, quick, linear_speed):
 
 def study_hopf(ps, folder, quick):
     """Fig. 9: the nonlinear critical speed by three methods and the Hopf diagram."""
-    from railsim.cli.hopf import _csv_text
     from railsim.cycles.critical import nonlinear_critical_speed
     from railsim.cycles.hopf import hopf_diagram
     from railsim.cycles.nonlinear import brute_force, ramp
@@ -155,7 +146,8 @@ def study_hopf(ps, folder, quick):
                         f"speed is {path.speed * KMH:.2f} km/h by path-following, "
                         f"{diagram.brute.speed_kmh:.2f} by brute force (dots), "
                         f"{ramps[-1].speed_kmh:.2f} by a {ramps[-1].rate:g} m/s^2 ramp (the paper: 234.2 km/h)."))
-    Path(folder, "fig9_hopf.csv").write_text(_csv_text(diagram.rows()))
+    hopf_rows = diagram.rows()
+    write_csv(Path(folder, "fig9_hopf.csv"), list(hopf_rows[0]), hopf_rows)
     out.data.append("fig9_hopf.csv")
     out.numbers = {"nonlinear_critical_speed_kmh": path.speed * KMH, "brute_force_kmh": diagram.brute.speed_kmh,
                    "ramp_kmh": {f"{r.rate:g}": r.speed_kmh for r in ramps},
@@ -215,8 +207,7 @@ def _span(values, linear, nonlinear):
 
 def study_comfort(ps, folder, quick):
     """Fig. 14 (carbody acceleration against rho_cy) and Fig. 15 (passive against balance logic)."""
-    from railsim.cli.comfort import _csv as comfort_csv
-    from railsim.cli.comfort import run_comfort
+    from railsim.ride.study import comfort_table, run_comfort
     from railsim.inputs.dampers import DamperLaw
     from railsim.report.plots import comfort_figure
     from railsim.ride.response import FloorPoints
@@ -235,7 +226,7 @@ def study_comfort(ps, folder, quick):
     floor = FloorPoints.standard(ps)
     runs = run_comfort(ps, [DamperLaw("passive"), DamperLaw("balance-logic")], PAPER_SPEED,
                        12.0 if quick else 30.0, make_track("psd", **COMFORT_TRACK), floor, 2.0, 500.0)
-    Path(folder, "fig15_comfort.csv").write_text(comfort_csv(runs, floor))
+    write_csv(Path(folder, "fig15_comfort.csv"), *comfort_table(runs, floor))
     out.data.append("fig15_comfort.csv")
     passive, semi = runs["passive"][1], runs["balance-logic"][1]
     out.figures.append((_save(comfort_figure(runs, floor, title="Passive against balance logic, 50 m/s"), folder,
@@ -248,6 +239,38 @@ def study_comfort(ps, folder, quick):
                    "fig15": {name: {k: v for k, v in a.items() if k not in ("floor_points", "bogies")}
                              for name, (_, a) in runs.items()}}
     return out
+
+
+def reproduce(folder, params=None, quick=False, progress=None):
+    """Every study of the paper into ``folder``: index.html, summary.json, the figures and their data.
+
+    Parameters
+    ----------
+    folder : str or Path
+        Created if missing (its parent must exist).
+    params : ParameterSet, optional
+        Default: Table 1.
+    quick : bool
+        Coarser grids and shorter runs (about a minute).
+    progress : callable(str), optional
+
+    Returns
+    -------
+    dict
+        The summary (summary.json): the critical speeds, each study's numbers, its time and any
+        failure. A study that fails is reported there and in the page; the others still run.
+    """
+    from railsim.output import check_output_folder
+    from railsim.parameters import load_parameter_set
+
+    folder = check_output_folder(folder, "folder")
+    ps = load_parameter_set() if params is None else params
+    folder.mkdir(exist_ok=True)
+    start = time.perf_counter()
+    outcomes = run_studies(ps, folder, quick, progress)
+    document = summary(ps, outcomes, time.perf_counter() - start, quick)
+    write_page(ps, folder, outcomes, document)
+    return document
 
 
 def run_studies(ps, folder, quick=False, progress=None):

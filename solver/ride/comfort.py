@@ -20,6 +20,7 @@ import math
 import numpy as np
 from scipy import signal as sps
 
+from railsim.checks import positive
 from railsim.errors import RailsimInputError
 
 UIC518_LIMIT = 2.5  # the paper's limit on the carbody lateral acceleration [m/s^2]
@@ -51,16 +52,6 @@ def _rate(fs, name="fs"):
     if not math.isfinite(fs) or fs <= 0:
         raise RailsimInputError(f"{name} = {fs:g} Hz; expected a sample rate > 0 Hz")
     return fs
-
-
-def _positive(name, value, unit):
-    try:
-        value = float(value)
-    except (TypeError, ValueError):
-        raise RailsimInputError(f"{name} = {value!r} is not a number; expected a number > 0 {unit}") from None
-    if not math.isfinite(value) or value <= 0:
-        raise RailsimInputError(f"{name} = {value:g} {unit}; expected a number > 0 {unit}")
-    return value
 
 
 def _record(values, name="acc"):
@@ -227,7 +218,7 @@ def running_rms(signal, fs, window=EN12299_WINDOW):
     """
     x = _record(signal, "signal")
     fs = _rate(fs)
-    window = _positive("window", window, "s")
+    window = positive(window, "window", "s")
     per_window = max(1, round(window * fs))
     count = x.size // per_window
     if count == 0:
@@ -414,7 +405,7 @@ def instability_limit(bogie_mass):
     float
         [m/s^2].
     """
-    mass = _positive("bogie_mass", bogie_mass, "kg")
+    mass = positive(bogie_mass, "bogie_mass", "kg")
     if mass < 100:
         raise RailsimInputError(f"bogie_mass = {mass:g} kg is too light for a bogie; expected the mass in kg "
                                 f"(e.g. 2300 for 2.3 t)")
@@ -474,11 +465,11 @@ def bogie_instability(acc, fs, speed, frequency, bogie_mass, window_length=100.0
     """
     x = _record(acc)
     fs = _rate(fs)
-    speed = _positive("speed", speed, "m/s")
-    frequency = _positive("frequency", frequency, "Hz")
-    half = _positive("band_half_width", band_half_width, "Hz")
-    window_length = _positive("window_length", window_length, "m")
-    step_length = _positive("step_length", step_length, "m")
+    speed = positive(speed, "speed", "m/s")
+    frequency = positive(frequency, "frequency", "Hz")
+    half = positive(band_half_width, "band_half_width", "Hz")
+    window_length = positive(window_length, "window_length", "m")
+    step_length = positive(step_length, "step_length", "m")
     limit = instability_limit(bogie_mass)
     lo, hi = frequency - half, frequency + half
     if lo <= 0:

@@ -8,19 +8,27 @@ laterally by -z phi), so a rolled body's lateral axis tilts up toward +y and
 picks up the component g phi of gravity. Carbody floor points lie at depth
 ``floor_depth`` below the carbody's centre of mass, at x along the car (+l
 over bogie 1, 0 at the centre, -l over bogie 2); bogie frame points lie
-over each wheelset at the frame's centre of mass height.
+over each wheelset at the frame's centre of mass height:
+
+    carbody floor:  a = y_c'' + depth phi_c'' + x psi_c'' + g phi_c
+    bogie frame j over wheelset i:  a = y_bj'' + s_i a psi_bj'' + g phi_bj
+
+Both are the generated model's ``carbody_floor_acceleration`` and
+``bogie_frame_accelerations``, derived from the point kinematics of ``model/``.
 """
 
 from dataclasses import dataclass, field
 
+import numpy as np
 
+from railsim.generated import vehicle
 from railsim.ride.comfort import UIC518_LIMIT, bogie_instability, lateral_comfort, peak_and_rms, sperling_wz
 from railsim.errors import RailsimInputError
+from railsim.layout import wheelsets
 from railsim.linear.stability import modes
 
-G = 9.81  # [m/s^2]
+G = vehicle.GRAVITY  # [m/s^2]
 CARBODY_HALF_LENGTH = 13.2  # [m], a 26.4 m UIC passenger coach: floor points must lie on it
-WHEELSETS = {1: (1, 1), 2: (1, -1), 3: (2, 1), 4: (2, -1)}  # wheelset -> (bogie, sign of a)
 
 
 @dataclass(frozen=True)
@@ -61,15 +69,27 @@ class FloorPoints:
 
 
 def carbody_floor_acceleration(result, depth, x):
-    """Lateral acceleration an accelerometer on the carbody floor reads [m/s^2], shape (k,)."""
-    return result["y_c_dd"] + depth * result["phi_c_dd"] + x * result["psi_c_dd"] + G * result["phi_c"]
+    """Lateral acceleration an accelerometer on the carbody floor reads [m/s^2], shape (k,).
+
+    Parameters
+    ----------
+    result : SimulationResult
+    depth : float
+        Below the carbody's centre of mass [m].
+    x : float
+        Along the car from its centre [m], toward bogie 1 positive.
+    """
+    out = np.empty(result.time.shape[0])
+    vehicle.carbody_floor_acceleration(result.q, result.qdd, result.params.vector(), float(depth), float(x), out)
+    return out
 
 
-def bogie_frame_acceleration(result, wheelset, a):
-    """Lateral acceleration of bogie frame over ``wheelset`` (1-4) [m/s^2], shape (k,)."""
-    bogie, sign = WHEELSETS[wheelset]
-    return (result[f"y_b{bogie}_dd"] + sign * a * result[f"psi_b{bogie}_dd"]
-            + G * result[f"phi_b{bogie}"])
+def bogie_frame_accelerations(result):
+    """Lateral acceleration of the bogie frame over each wheelset [m/s^2], shape (k, n_wheelsets),
+    leading wheelset first."""
+    out = np.empty((result.time.shape[0], vehicle.N_WHEELSETS))
+    vehicle.bogie_frame_accelerations(result.q, result.qdd, result.params.vector(), out)
+    return out
 
 
 def hunting_frequency(params, speed):
@@ -118,13 +138,15 @@ def assess(result, params, floor, settle=0.0):
         }
     frequency = hunting_frequency(params, speed)
     bogies = {}
-    for wheelset in WHEELSETS:
-        acc = bogie_frame_acceleration(result, wheelset, params["a"])[keep]
-        check = bogie_instability(acc, fs, speed, frequency, params["m_b"] + 2 * params["m_o"])
-        bogie = f"bogie {WHEELSETS[wheelset][0]}"
+    frames = bogie_frame_accelerations(result)[keep]
+    layout = wheelsets()
+    for i, wheelset in enumerate(layout):
+        bogie = wheelset["bogie"]
+        axles = sum(1 for other in layout if other["bogie"] == bogie)
+        check = bogie_instability(frames[:, i], fs, speed, frequency, params["m_b"] + axles * params["m_o"])
         worst = bogies.get(bogie)
         if worst is None or check["max_sliding_rms"] > worst["max_sliding_rms"]:
-            bogies[bogie] = {"over_wheelset": wheelset, "max_sliding_rms": check["max_sliding_rms"],
+            bogies[bogie] = {"over_wheelset": i + 1, "max_sliding_rms": check["max_sliding_rms"],
                              "limit": check["limit"], "band_hz": check["band_hz"], "ok": check["ok"]}
     worst = {key: max(p[key] for p in points.values())
              for key in ("peak_lateral_acc", "rms_lateral_acc", "wd_rms_p95", "n_mv_lateral", "sperling_wz")}

@@ -14,14 +14,12 @@ Every function takes the sweep description ``meta`` and its computed ``rows``
     ``finished_at``.
 """
 
-import csv
-import io
 
 import numpy as np
 
 from railsim.errors import RailsimInputError
 from railsim.layout import sidecar
-from railsim.output import atomic_write, check_output_path
+from railsim.output import atomic_write, check_output_path, write_csv
 
 ROW_FIELDS = ("status", "message", "seconds", "model_sha256", "parameters_sha256", "finished_at")
 STATUS_CODES = {"ok": 1, "failed": 0}
@@ -83,13 +81,7 @@ def export_csv(meta, rows, path):
     RailsimInputError
         If ``path`` does not end in .csv or its folder does not exist.
     """
-    path = check_output_path(path, (".csv",))
-    buffer = io.StringIO()
-    writer = csv.DictWriter(buffer, fieldnames=columns(meta, rows), lineterminator="\n")
-    writer.writeheader()
-    writer.writerows(table(meta, rows))
-    atomic_write(path, lambda handle: handle.write(buffer.getvalue().encode()))
-    return path
+    return write_csv(check_output_path(path, (".csv",)), columns(meta, rows), table(meta, rows))
 
 
 def result_unit(name):
@@ -223,7 +215,7 @@ def _check_plottable(meta, rows):
     names = list(meta["parameters"])
     if not 1 <= len(names) <= 2:
         raise RailsimInputError(f"plot draws one or two swept parameters; this store sweeps {len(names)} "
-                                f"({', '.join(names)}): export it with --csv or --netcdf")
+                                f"({', '.join(names)}): export it as CSV or netCDF instead")
     if not rows:
         raise RailsimInputError("this store has no computed points yet: run the sweep first, then plot it")
     results = result_names(rows)
@@ -231,7 +223,7 @@ def _check_plottable(meta, rows):
     groups = [group for group in groups if group]
     if not groups:
         raise RailsimInputError("this store holds no critical speeds or accelerations to plot: export it "
-                                "with --csv or --netcdf")
+                                "as CSV or netCDF instead")
     return groups
 
 
@@ -278,11 +270,11 @@ def sweep_figure(meta, rows):
 
 
 def _line_figure(meta, dataset, groups):
-    from railsim.report.plots import plt  # with the Agg backend
+    from railsim.report.plots import subplots
 
     (name,) = meta["parameters"]
     x = dataset[name].values
-    fig, axes = plt.subplots(len(groups), 1, figsize=(8, 3 + 2.5 * len(groups)), sharex=True,
+    fig, axes = subplots(len(groups), 1, figsize=(8, 3 + 2.5 * len(groups)), sharex=True,
                              constrained_layout=True, squeeze=False)
     failed = dataset["status"].values == STATUS_CODES["failed"]
     for ax, group in zip(axes[:, 0], groups):
@@ -314,7 +306,7 @@ def _line_figure(meta, dataset, groups):
 
 
 def _map_figure(meta, dataset, speeds):
-    from railsim.report.plots import plt  # with the Agg backend
+    from railsim.report.plots import subplots
 
     x_name, y_name = meta["parameters"]
     log = meta.get("log", ())
@@ -323,7 +315,7 @@ def _map_figure(meta, dataset, speeds):
     finite = np.concatenate([dataset[s].values[np.isfinite(dataset[s].values)] for s in speeds])
     vmin, vmax = (finite.min(), finite.max()) if finite.size else (0.0, 1.0)  # one scale for all maps
     failed = dataset["status"].values == STATUS_CODES["failed"]
-    fig, axes = plt.subplots(1, len(speeds), figsize=(5.5 * len(speeds) + 1, 4.8), squeeze=False,
+    fig, axes = subplots(1, len(speeds), figsize=(5.5 * len(speeds) + 1, 4.8), squeeze=False,
                              constrained_layout=True)
     for ax, speed in zip(axes[0], speeds):
         # Variables are (x, y); pcolormesh wants rows along y.

@@ -8,7 +8,8 @@ points into tasks.
 
 from railsim.cycles.critical import NotFound, nonlinear_critical_speed
 from railsim.errors import RailsimInputError
-from railsim.linear.stability import KMH, linear_critical_speed
+from railsim.linear.stability import linear_critical_speed
+from railsim.units import KMH
 
 # The comfort quantity's run: the paper's test speed on a fixed random track (ERRI B176 low level).
 COMFORT_SPEED = 50.0  # [m/s]

@@ -28,8 +28,7 @@ from contextlib import suppress
 from dataclasses import dataclass
 from datetime import datetime, timezone
 
-from railsim.cycles.critical import NotFound
-from railsim.errors import RailsimInputError
+from railsim.errors import NumericalError, RailsimInputError
 from railsim.sweep.quantities import QUANTITIES, point_cost
 
 TASK_SECONDS = 1.0  # compute per task the batching aims at [s]
@@ -58,7 +57,7 @@ class SweepSpec:
     def __post_init__(self):
         unknown = [q for q in self.quantities if q not in QUANTITIES]
         if unknown or not self.quantities:
-            raise RailsimInputError(f"--quantity {','.join(self.quantities) or '(none)'}: expected a comma list "
+            raise RailsimInputError(f"quantities {','.join(self.quantities) or '(none)'}: expected a comma list "
                                     f"of {', '.join(QUANTITIES)}")
 
 
@@ -172,7 +171,7 @@ def evaluate_batch(base, points, quantities, method):
         for name in quantities if params is not None else ():
             try:
                 results.update(QUANTITIES[name](params, method))
-            except (RailsimInputError, NotFound) as exc:  # a failed point is recorded; the sweep goes on
+            except (RailsimInputError, NumericalError) as exc:  # a failed point is recorded; the sweep goes on
                 problems.append(f"{name}: {exc}")
             except Exception as exc:  # so is an unexpected error, with where it happened
                 problems.append(f"{name}: {type(exc).__name__}: {exc} ({_where(exc)})")
@@ -487,9 +486,9 @@ class _DaskRunner:
         try:
             self.client = Client(self.scheduler, timeout="10s")
         except (OSError, TimeoutError, ValueError) as exc:
-            raise RailsimInputError(f"--scheduler {self.scheduler}: cannot reach a Dask scheduler there "
-                                    f"({exc}); start one (`dask scheduler`) or leave --scheduler out "
-                                    "to use this machine's cores") from None
+            raise RailsimInputError(f"scheduler {self.scheduler}: cannot reach a Dask scheduler there "
+                                    f"({exc}); start one (`dask scheduler`) or use scheduler=None "
+                                    "(this machine's cores)", "scheduler") from None
 
     def submit(self, function, *args):
         try:

@@ -68,8 +68,8 @@ class StoreMismatch(RailsimInputError):
         points = f"{count} point" + ("" if count == 1 else "s")
         super().__init__("\n".join([f"sweep store '{path}' belongs to another sweep or model version:",
                                     *(f"  - {d}" for d in self.differences),
-                                    f"run with --restart to discard its {points} and start anew, "
-                                    "or give another --store file"]))
+                                    f"open it with restart=True to discard its {points} and start anew, "
+                                    "or give another store file"]), "store")
 
     def __reduce__(self):
         return type(self), (self.path, self.differences, self.count)

@@ -21,15 +21,20 @@ of either end of the step), so that every step integrates a smooth field.
 A run stops early with a status when the state is no longer finite, when a
 wheelset leaves the physical range (more than ``y_limit`` off the track's
 centre line, |y_i - eta_i|), or when the step size collapses.
+
+Every size and index (state, inputs, wheelsets, dampers) is the generated
+model's (``railsim.generated.vehicle``).
 """
 
 import numba
 import numpy as np
 
+import railsim.numba_cache  # noqa: F401  (before the kernels: caches them by source digest)
 from railsim.generated import vehicle
 
 from railsim.inputs.dampers import damper_inputs, sample_rates
-from railsim.inputs.track import wheelset_deviations
+from railsim.inputs.track import track_deviation
+from railsim.layout import check_length, check_parameters, check_state
 
 SUCCESS, NOT_FINITE, OUT_OF_RANGE, STEP_TOO_SMALL, TOO_MANY_STEPS = 0, 1, 2, 3, 4
 STATUS_TEXT = {
@@ -39,9 +44,6 @@ STATUS_TEXT = {
     STEP_TOO_SMALL: "failed: the step size fell below the floor",
     TOO_MANY_STEPS: "failed: too many steps",
 }
-
-N = 17  # coordinates
-WHEELSET_Y = np.array([9, 11, 13, 15])  # indices of y_1..y_4 in the state
 
 # Dormand-Prince 5(4) tableau (Dormand & Prince 1980; Hairer, Norsett, Wanner, Table II.5.2).
 C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0])
@@ -59,20 +61,64 @@ B = A[6].copy()
 E = np.array([71 / 57600, 0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40])
 
 EVENT_SLIVER = 1e-4  # a step may run this fraction of itself past a flange corner (its error ~ sliver^2)
+MAX_SHRINK, MAX_GROW, SAFETY = 0.2, 5.0, 0.9  # dopri5's step-size controller
+
+
+def check_run_arguments(x0, p, offsets):
+    """The arrays of ``integrate`` that Python builds, checked against the generated sizes.
+
+    Parameters
+    ----------
+    x0 : array_like, shape (n_states,)
+    p : array_like, shape (n_parameters,)
+    offsets : array_like, shape (n_wheelsets,)
+
+    Returns
+    -------
+    x0, p, offsets : ndarray of float64
+
+    Raises
+    ------
+    RailsimInputError
+        Naming the argument of the wrong length, its length and the expected one.
+    """
+    return (check_state(x0, "initial state x0"), check_parameters(p),
+            check_length("track offsets", offsets, vehicle.N_WHEELSETS))
 
 
 @numba.njit(cache=True)
-def vector_field(t, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, rates, geometry, u, out):
-    """x' of the vehicle at time t [s]; fills ``u`` (6,) with the inputs used.
+def step_after_rejection(step, err):
+    """dopri5's next try [s] after a step of ``step`` [s] rejected with error norm ``err`` > 1."""
+    return step * max(MAX_SHRINK, SAFETY * err ** -0.2)
 
-    The speed is v0 + accel t [m/s], the leading wheelset at s = v0 t + accel t^2 / 2 [m].
-    The damper inputs u[4:6] are the semi-active dampers' forces at their held ``rates``
-    (``railsim.inputs.dampers``); with NO_LAW they stay as given (0: the passive damper is in D).
+
+@numba.njit(cache=True)
+def step_after_acceptance(h, step, err, last):
+    """dopri5's step size [s] after an accepted step of ``step`` [s] with error norm ``err``.
+
+    ``h`` is the step size before it; a ``last`` step shortened to end on a target time
+    says nothing of the step size and keeps ``h``.
+    """
+    grow = MAX_GROW if err == 0.0 else min(MAX_GROW, SAFETY * err ** -0.2)
+    if not last or step >= h:
+        return step * grow
+    return h
+
+
+@numba.njit(cache=True)
+def vector_field(t, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, rates, u, out):
+    """x' of the vehicle at time t [s]; fills ``u`` (n_inputs,) with the inputs used.
+
+    The speed is v0 + accel t [m/s], the leading wheelset at s = v0 t + accel t^2 / 2 [m];
+    the track input under wheelset i is eta(s + offsets[i]). The damper inputs are the
+    semi-active dampers' forces at their held ``rates`` (``railsim.inputs.dampers``); with
+    NO_LAW they stay as given (0: the passive damper is in D).
     """
     v = v0 + accel * t
     s = v0 * t + 0.5 * accel * t * t
-    wheelset_deviations(kind, coeffs, samples, offsets, s, u)
-    damper_inputs(law_kind, rates, geometry, x, u)
+    for i in range(vehicle.N_WHEELSETS):
+        u[vehicle.TRACK_INPUTS[i]] = track_deviation(kind, coeffs, samples, s + offsets[i])
+    damper_inputs(law_kind, rates, p, x, u)
     if linear:
         vehicle.rhs_linear(t, x, v, p, u, out)
     else:
@@ -102,17 +148,17 @@ def _check(x, u, y_limit):
     for k in range(x.size):
         if not np.isfinite(x[k]):
             return NOT_FINITE
-    for i in range(4):
-        if abs(x[WHEELSET_Y[i]] - u[i]) > y_limit:
+    for i in range(vehicle.N_WHEELSETS):
+        if abs(x[vehicle.WHEELSET_LATERAL[i]] - u[vehicle.TRACK_INPUTS[i]]) > y_limit:
             return OUT_OF_RANGE
     return SUCCESS
 
 
 @numba.njit(cache=True)
 def _switching(x, u, corners, g):
-    """Fill ``g`` (4 * len(corners),) with |y_i - eta_i| - c for each wheelset i and corner c [m]."""
-    for i in range(4):
-        w = abs(x[WHEELSET_Y[i]] - u[i])
+    """Fill ``g`` (n_wheelsets * len(corners),) with |y_i - eta_i| - c for each wheelset i and corner c [m]."""
+    for i in range(vehicle.N_WHEELSETS):
+        w = abs(x[vehicle.WHEELSET_LATERAL[i]] - u[vehicle.TRACK_INPUTS[i]])
         for k in range(corners.size):
             g[i * corners.size + k] = w - corners[k]
 
@@ -130,9 +176,9 @@ def _crossing(g_old, g_new):
 
 
 @numba.njit(cache=True)
-def _record(k, t, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, held, geometry, u, f,
+def _record(k, t, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, held, u, f,
             times, states, derivatives, inputs):
-    vector_field(t, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, held, geometry, u, f)
+    vector_field(t, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, held, u, f)
     times[k] = t
     states[k] = x
     derivatives[k] = f
@@ -141,7 +187,7 @@ def _record(k, t, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_k
 
 @numba.njit(cache=True)
 def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, offsets,
-              law_kind, law, geometry, rtol, atol, substeps, y_limit, max_steps, corners):
+              law_kind, law, rtol, atol, substeps, y_limit, max_steps, corners):
     """Integrate from t_out[0] and record the state at every output time.
 
     Parameters
@@ -150,7 +196,7 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
         0 for dopri5, 1 for rk4.
     t_out : ndarray, shape (k,)
         Output times [s], increasing; the first is the start.
-    x0 : ndarray, shape (34,)
+    x0 : ndarray, shape (n_states,)
     linear : bool
     p : ndarray
         Generated parameter vector.
@@ -158,8 +204,8 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
         Speed at t = 0 [m/s] and its rate of change [m/s^2].
     kind, coeffs, samples, offsets
         The track (``railsim.inputs.track``).
-    law_kind, law, geometry
-        The secondary lateral damper law (``railsim.inputs.dampers``; NO_LAW for the model's own);
+    law_kind, law
+        The controlled dampers' law (``railsim.inputs.dampers``; NO_LAW for the model's own);
         its controller samples the state at every output time and holds the dampers' rates.
     rtol, atol : float
         Tolerances of dopri5 (per state component).
@@ -177,7 +223,7 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
     status : int
     n_out : int
         Output samples recorded (all of them on success).
-    times, states, derivatives, inputs : ndarray, shapes (k,), (k, 34), (k, 34), (k, 6)
+    times, states, derivatives, inputs : ndarray, shapes (k,), (k, n_states), (k, n_states), (k, n_inputs)
     n_steps, n_rejected, n_fev : int
     t_fail : float
         Time of the last accepted state (the end on success).
@@ -187,10 +233,10 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
     times = np.zeros(k_out)
     states = np.zeros((k_out, n2))
     derivatives = np.zeros((k_out, n2))
-    inputs = np.zeros((k_out, 6))
-    u = np.zeros(6)
-    held = np.zeros(2)  # the dampers' rates, sampled at each output time and held
-    sample_rates(law_kind, law, geometry, x0, held)
+    inputs = np.zeros((k_out, vehicle.N_INPUTS))
+    u = np.zeros(vehicle.N_INPUTS)
+    held = np.zeros(vehicle.N_DAMPERS)  # the dampers' rates, sampled at each output time and held
+    sample_rates(law_kind, law, p, x0, held)
     K = np.zeros((7, n2))
     x = x0.copy()
     x_new = np.empty(n2)
@@ -198,10 +244,10 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
     f = np.empty(n2)
     t = t_out[0]
     n_steps = n_rejected = n_fev = 0
-    g_old = np.empty(4 * corners.size)
-    g_new = np.empty(4 * corners.size)
+    g_old = np.empty(vehicle.N_WHEELSETS * corners.size)
+    g_new = np.empty(vehicle.N_WHEELSETS * corners.size)
     forced = 0.0  # > 0: the next step's length, ending on a flange corner [s]
-    _record(0, t, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, held, geometry, u, f,
+    _record(0, t, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, held, u, f,
             times, states, derivatives, inputs)
     status = _check(x, u, y_limit)  # u: the track under the wheelsets at t
     n_fev += 1
@@ -216,16 +262,16 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
             h_fixed = (target - t) / substeps
             for _ in range(substeps):
                 vector_field(t, x, linear, p, v0, accel, kind, coeffs, samples, offsets,
-                             law_kind, held, geometry, u, K[0])
+                             law_kind, held, u, K[0])
                 stage[:] = x + 0.5 * h_fixed * K[0]
                 vector_field(t + 0.5 * h_fixed, stage, linear, p, v0, accel, kind, coeffs, samples, offsets,
-                             law_kind, held, geometry, u, K[1])
+                             law_kind, held, u, K[1])
                 stage[:] = x + 0.5 * h_fixed * K[1]
                 vector_field(t + 0.5 * h_fixed, stage, linear, p, v0, accel, kind, coeffs, samples, offsets,
-                             law_kind, held, geometry, u, K[2])
+                             law_kind, held, u, K[2])
                 stage[:] = x + h_fixed * K[2]
                 vector_field(t + h_fixed, stage, linear, p, v0, accel, kind, coeffs, samples, offsets,
-                             law_kind, held, geometry, u, K[3])
+                             law_kind, held, u, K[3])
                 x += h_fixed / 6.0 * (K[0] + 2.0 * K[1] + 2.0 * K[2] + K[3])
                 t += h_fixed
                 n_steps += 1
@@ -249,7 +295,7 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
                         if A[s, r] != 0.0:
                             stage += step * A[s, r] * K[r]
                     vector_field(t + C[s] * step, stage, linear, p, v0, accel, kind, coeffs, samples,
-                                 offsets, law_kind, held, geometry, u, K[s])
+                                 offsets, law_kind, held, u, K[s])
                 x_new[:] = stage  # stage 7 is evaluated at the 5th-order solution (FSAL)
                 n_fev += 6
                 err = error_norm(K, x, x_new, step, rtol, atol)
@@ -272,17 +318,15 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
                     if status != SUCCESS:
                         return status, j, times, states, derivatives, inputs, n_steps, n_rejected, n_fev, t
                     if forced == 0.0:  # a step shortened onto a corner says nothing of the step size
-                        grow = 5.0 if err == 0.0 else min(5.0, 0.9 * err ** -0.2)
-                        if not last or step >= h:
-                            h = step * grow
+                        h = step_after_acceptance(h, step, err, last)
                     forced = 0.0
                 else:
                     n_rejected += 1
-                    h = step * max(0.2, 0.9 * err ** -0.2)
+                    h = step_after_rejection(step, err)
                     forced = 0.0
         if law_kind >= 0:  # the controller's sample: new rates, and x' with them for the next step
-            sample_rates(law_kind, law, geometry, x, held)
-        _record(j, t, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, held, geometry, u, f,
+            sample_rates(law_kind, law, p, x, held)
+        _record(j, t, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, held, u, f,
                 times, states, derivatives, inputs)
         n_fev += 1
         if law_kind >= 0:

@@ -6,8 +6,8 @@ from scipy.integrate import solve_ivp
 from railsim.generated import vehicle
 
 from railsim.inputs.dampers import no_law
-from railsim.time.integrate import vector_field
-from railsim.layout import sidecar
+from railsim.time.integrate import check_run_arguments, vector_field
+from railsim.layout import wheelset_positions
 
 
 def simulate_reference(params, options, track, method="Radau", rtol=1e-8, atol=1e-10):
@@ -26,12 +26,12 @@ def simulate_reference(params, options, track, method="Radau", rtol=1e-8, atol=1
     Returns
     -------
     scipy.integrate OdeResult
-        ``t`` and ``y`` (34, k) at the options' output times.
+        ``t`` and ``y`` (n_states, k) at the options' output times.
     """
-    p = params.vector()
-    offsets = np.asarray(track.offsets(params["l"], params["a"]), dtype=float)
-    n2 = len(sidecar()["states"])
-    u, out, jac = np.zeros(6), np.empty(n2), np.empty((n2, n2))
+    x0, p, offsets = check_run_arguments(options.initial_state(), params.vector(),
+                                         track.offsets(wheelset_positions(params)))
+    n2 = vehicle.N_STATES
+    u, out, jac = np.zeros(vehicle.N_INPUTS), np.empty(n2), np.empty((n2, n2))
     fields = (options.linear, p, options.speed, options.acceleration, track.kind, track.coeffs,
               track.samples, offsets, *no_law())
 
@@ -50,5 +50,5 @@ def simulate_reference(params, options, track, method="Radau", rtol=1e-8, atol=1
 
     t_out = options.output_times()
     implicit = method in ("Radau", "BDF", "LSODA")
-    return solve_ivp(rhs, (t_out[0], t_out[-1]), options.initial_state(), method=method, t_eval=t_out,
+    return solve_ivp(rhs, (t_out[0], t_out[-1]), x0, method=method, t_eval=t_out,
                      rtol=rtol, atol=atol, **({"jac": jacobian} if implicit else {}))

@@ -1,13 +1,12 @@
 """The result of a time response: named signals, exports (CSV, .npz, .mat) and figures."""
 
-import io
 import json
 from dataclasses import dataclass
 
 import numpy as np
 
 from railsim.layout import coordinates
-from railsim.output import atomic_write, check_output_path, write_arrays
+from railsim.output import check_output_path, write_arrays, write_csv
 
 SUFFIXES = (".csv", ".npz", ".mat")
 EXPORT_BYTES_PER_SAMPLE = 2500  # peak memory of ``save`` per sample: the table, CSV text and its bytes [B]
@@ -82,7 +81,7 @@ class SimulationResult:
             base = name[: -len(suffix)] if suffix and name.endswith(suffix) else name
             if (suffix == "" or name.endswith(suffix)) and base in names:
                 return array[:, names.index(base)]
-        if name.startswith("eta_") and name[4:] in "1234":
+        if name.startswith("eta_") and name[4:].isdigit() and 1 <= int(name[4:]) <= self.track.shape[1]:
             return self.track[:, int(name[4:]) - 1]
         raise KeyError(f"no signal '{name}'; expected a coordinate (y_1), velocity (y_1_d), "
                        "acceleration (y_1_dd) or track input (eta_1)")
@@ -115,12 +114,54 @@ class SimulationResult:
         header, table = self.columns()
         meta = json.dumps(self.metadata())
         if path.suffix.lower() == ".csv":
-            text = io.StringIO()
-            text.write(f"# railsim time response; units SI (m, rad, s); {self.message}\n# {meta}\n")
-            np.savetxt(text, table, delimiter=",", header=",".join(header), comments="", fmt="%.10g")
-            atomic_write(path, lambda handle: handle.write(text.getvalue().encode()))
+            write_csv(path, header, table, [f"railsim time response; units SI (m, rad, s); {self.message}",
+                                                     meta], "%.10g")
         else:
             arrays = {name: table[:, k] for k, name in enumerate(header)}
             arrays["metadata"] = np.array(meta)
             write_arrays(path, arrays)
         return path
+
+    def to_xarray(self):
+        """The time history as an ``xarray.Dataset``: coordinate ``time`` [s], one variable per signal.
+
+        Variables: each coordinate (``y_1``), its velocity (``y_1_d``) and acceleration
+        (``y_1_dd``), the track deviation under each wheelset (``eta_1``), each damper law's
+        force (``F_d1``) and the speed; each with ``units`` and ``long_name`` attributes. The
+        Dataset's attributes hold the provenance (`metadata`, as JSON).
+        """
+        import xarray as xr
+
+        variables = {}
+        for names, array, rate in ((coordinates(), self.q, ""), (coordinates(), self.qd, "_d"),
+                                   (coordinates(), self.qdd, "_dd")):
+            for k, name in enumerate(names):
+                unit = _coordinate_unit(name) + {"": "", "_d": "/s", "_dd": "/s^2"}[rate]
+                what = {"": "", "_d": "velocity of ", "_dd": "acceleration of "}[rate]
+                variables[name + rate] = ("time", array[:, k], {"units": unit, "long_name": what + name})
+        for i in range(self.track.shape[1]):
+            variables[f"eta_{i + 1}"] = ("time", self.track[:, i],
+                                         {"units": "m", "long_name": f"track lateral deviation under wheelset {i + 1}"})
+        for j in range(self.damper_force.shape[1]):
+            variables[f"F_d{j + 1}"] = ("time", self.damper_force[:, j],
+                                        {"units": "N", "long_name": f"damper law force, bogie {j + 1} ({self.damper})"})
+        variables["speed"] = ("time", self.speed, {"units": "m/s", "long_name": "running speed"})
+        return xr.Dataset(variables, coords={"time": ("time", self.time, {"units": "s", "long_name": "time"})},
+                          attrs={"title": f"railsim time response: {self.message}",
+                                 "metadata": json.dumps(self.metadata())})
+
+    def plot(self, title=""):
+        """The wheelsets', bogies' and carbody's lateral motion against time (paper Figs. 3-5).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+        """
+        from railsim.report.plots import response_figure
+
+        return response_figure(self, title=title)
+
+
+def _coordinate_unit(name):
+    """A lateral displacement (y_...) is in m, a yaw or roll angle in rad."""
+    return "m" if name.startswith("y") else "rad"

@@ -11,10 +11,12 @@ import numpy as np
 from railsim.generated import vehicle
 
 from railsim.inputs.dampers import no_law
+from railsim.units import KMH
+from railsim.checks import number, positive, problem
 from railsim.errors import RailsimInputError
-from railsim.time.integrate import NOT_FINITE, OUT_OF_RANGE, STATUS_TEXT, SUCCESS, WHEELSET_Y, integrate
+from railsim.time.integrate import NOT_FINITE, OUT_OF_RANGE, STATUS_TEXT, SUCCESS, check_run_arguments, integrate
 from railsim.linear.matrices import state_matrix
-from railsim.layout import coordinates, sidecar
+from railsim.layout import coordinates, sidecar, wheelset_positions
 from railsim.time.results import SimulationResult
 from railsim.inputs.track import FlatTrack
 
@@ -23,7 +25,7 @@ CHUNK_SECONDS = 0.5  # simulated time between progress reports [s]
 RK4_SAFETY = 0.5  # rk4's step is at most this fraction of its stability limit (for accuracy as well)
 RK4_SPEEDS = 5  # speeds of a ramp at which the stability limit is evaluated
 RK4_MAX_STEPS = 1e9  # more fixed steps than this in one run are refused (hours of computing)
-SAMPLE_BYTES = 8 * (1 + 34 + 34 + 6)  # one output sample as recorded: time, state, x', inputs [B]
+SAMPLE_BYTES = 8 * (1 + 2 * vehicle.N_STATES + vehicle.N_INPUTS)  # one output sample as recorded: time, state, x', inputs [B]
 MEMORY_SHARE = 0.5  # a run may use at most this share of the memory available
 ERROR_CHECK_FACTOR = 10.0  # the companion run of ``check_error``: tolerances this much tighter
 ERROR_SHARE = 1e-3  # a result is established if its error estimate is within this share of each signal
@@ -74,14 +76,13 @@ class SimulationOptions:
 
     def __post_init__(self):
         problems = []
+        units = {"speed": "m/s", "duration": "s", "sample_rate": "Hz", "max_wheelset_displacement": "m"}
         for name in ("speed", "duration", "sample_rate", "rtol", "atol", "max_wheelset_displacement"):
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-                problems.append(f"{name} = {value!r}: expected a finite number > 0")
-        if not math.isfinite(self.acceleration):
-            problems.append(f"acceleration = {self.acceleration!r}: expected a finite number")
-        elif not problems and self.speed + self.acceleration * self.duration <= 0:
-            problems.append(f"the speed falls to {3.6 * (self.speed + self.acceleration * self.duration):g} km/h "
+            problems.append(problem(positive, getattr(self, name), name, units.get(name, "")))
+        problems.append(problem(number, self.acceleration, "acceleration", "m/s^2"))
+        problems = [p for p in problems if p]
+        if not problems and self.speed + self.acceleration * self.duration <= 0:
+            problems.append(f"the speed falls to {KMH * (self.speed + self.acceleration * self.duration):g} km/h "
                             f"by the end of the run; expected it to stay > 0 (shorten the run or the deceleration)")
         elif not problems and not math.isfinite(self.duration * self.sample_rate):
             problems.append(f"duration {self.duration:g} s at {self.sample_rate:g} Hz: more output samples "
@@ -119,7 +120,7 @@ class SimulationOptions:
         return np.linspace(0.0, count / self.sample_rate, count + 1)
 
     def initial_state(self):
-        """x0, ndarray of shape (34,)."""
+        """x0, ndarray of shape (n_states,)."""
         x0 = np.zeros(len(sidecar()["states"]))
         for name, value in self.initial.items():
             x0[sidecar()["states"].index(name)] = value
@@ -320,7 +321,7 @@ def check_adhesion(params, fix=""):
 def check_runnable(params, options):
     """Raise RailsimInputError if the model cannot run with these parameters."""
     if not options.linear:
-        check_adhesion(params, "; use --linear or set both")
+        check_adhesion(params, "; run the linear model (linear=True) or set both")
 
 
 def rk4_amplification(z):
@@ -367,15 +368,15 @@ def fastest_modes(p, options):
     """
     end = options.speed + options.acceleration * options.duration
     values = []
-    n2 = 2 * len(coordinates())
+    n2 = vehicle.N_STATES
     contact = np.zeros(n2)
     delta = p[sidecar()["parameters"]["delta_fl"]["index"]]
-    contact[WHEELSET_Y] = delta + 1e-3
+    contact[vehicle.WHEELSET_LATERAL] = delta + 1e-3
     jac = np.empty((n2, n2))
     for v in np.linspace(options.speed, end, RK4_SPEEDS):
         values.append(np.linalg.eigvals(state_matrix(v, p)))
         if not options.linear:
-            vehicle.jacobian(0.0, contact, float(v), p, np.zeros(6), jac)
+            vehicle.jacobian(0.0, contact, float(v), p, np.zeros(vehicle.N_INPUTS), jac)
             values.append(np.linalg.eigvals(jac))
     return np.concatenate(values)
 
@@ -451,7 +452,7 @@ def _run_chunks(options, p, track, offsets, law, substeps, corners, progress, in
     """
     t_out = options.output_times()
     per_chunk = max(1, int(round(CHUNK_SECONDS * options.sample_rate)))
-    x = options.initial_state()
+    x, p, offsets = check_run_arguments(options.initial_state(), p, offsets)
     pieces, stats = [], np.zeros(3, dtype=np.int64)
     status, t_end = SUCCESS, 0.0
     for start in range(0, len(t_out) - 1, per_chunk):
@@ -509,14 +510,14 @@ def simulate(params, options, track=None, progress=None, damper=None):
         track = FlatTrack()
     check_runnable(params, options)
     check_memory(options.sample_count(), result_bytes_per_sample())
-    track.check_run_length(options.distance(), params["l"], params["a"])
+    track.check_run_length(options.distance())
     if damper is None:
         law = no_law()
         p = params.vector()
     else:
         law = damper.arrays(params)
         p = damper.model_parameters(params).vector()
-    offsets = np.asarray(track.offsets(params["l"], params["a"]), dtype=float)
+    offsets = np.asarray(track.offsets(wheelset_positions(params)), dtype=float)
     corners = flange_corners(params, options)
     with deferred_interrupt() as interrupted:
         fixed = fixed_step(p, options) if options.method == "rk4" else None
@@ -531,10 +532,10 @@ def simulate(params, options, track=None, progress=None, damper=None):
     message = STATUS_TEXT[status]
     if status != SUCCESS:
         message += f" at t = {t_end:.4f} s"
-    n = len(coordinates())
+    n = vehicle.N_COORDINATES
     return SimulationResult(
-        time=times, q=states[:, :n], qd=states[:, n:], qdd=rates[:, n:], track=inputs[:, :4],
-        damper_force=inputs[:, 4:6], damper="model" if damper is None else damper.name,
+        time=times, q=states[:, :n], qd=states[:, n:], qdd=rates[:, n:], track=inputs[:, vehicle.TRACK_INPUTS],
+        damper_force=inputs[:, vehicle.DAMPER_INPUTS], damper="model" if damper is None else damper.name,
         speed=options.speed + options.acceleration * times, status=int(status), message=message,
         t_end=float(t_end if status != SUCCESS else times[-1]), params=params,
         options=asdict(options), track_description=track.describe(),

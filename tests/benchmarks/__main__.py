@@ -11,11 +11,11 @@ import traceback
 
 from .core import ROOT, BenchmarkError, format_table, record, write_json
 from .critical_speed import bench_critical_speed
-from railsim.cycles.hopf import bench_hopf
+from .hopf import bench_hopf
 from .rhs_cost import bench_rhs_cost
 from .simulation import bench_simulation
-from railsim.sweep.run import bench_sweep
-from .startup import bench_first_rhs, bench_generate
+from .sweep import bench_sweep
+from .startup import bench_first_rhs, bench_generate, bench_startup
 
 # Each entry: a function taking no argument and returning a list of core.Row.
 BENCHMARKS = [
@@ -26,6 +26,7 @@ BENCHMARKS = [
     bench_sweep,
     bench_generate,
     bench_first_rhs,
+    bench_startup,
 ]
 
 JSON_PATH = ROOT / "out" / "bench.json"

@@ -67,3 +67,36 @@ def bench_first_rhs():
     note = (f"best of {FIRST_RHS_REPEATS} (median {statistics.median(times):.2f} s): "
             "interpreter start, imports, cached njit load, one rhs call")
     return [Row("fresh process to first rhs (warm cache)", min(times), "s", "<", FIRST_RHS_TARGET_S, note)]
+
+
+IMPORT_TARGET_S = 0.3
+FIRST_COMMAND_TARGET_S = 1.5
+STARTUP_REPEATS = 5
+
+
+def _median_runs(args, repeats=STARTUP_REPEATS, cwd=None):
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        subprocess.run(args, cwd=cwd or ROOT, check=True, capture_output=True)
+        times.append(time.perf_counter() - start)
+    return statistics.median(times)
+
+
+def bench_startup():
+    """``import railsim`` over ``python -c pass``, and the first ``railsim critical-speed --linear``
+    in a fresh process with a warm numba cache, from another folder."""
+    railsim = str(Path(sys.executable).with_name("railsim"))
+    with tempfile.TemporaryDirectory(prefix="railsim-startup-") as elsewhere:
+        progress("warming the numba cache (one run, not timed)")
+        _run([railsim, "critical-speed", "--linear"])
+        bare = _median_runs([sys.executable, "-c", "pass"], cwd=elsewhere)
+        imported = _median_runs([sys.executable, "-c", "import railsim"], cwd=elsewhere)
+        command = _median_runs([railsim, "critical-speed", "--linear"], cwd=elsewhere)
+    progress(f"python -c pass {bare:.3f} s, import railsim {imported:.3f} s, critical-speed --linear {command:.2f} s")
+    return [
+        Row("import railsim, over python -c pass", imported - bare, "s", "<", IMPORT_TARGET_S,
+            f"medians of {STARTUP_REPEATS} fresh processes each: {imported:.3f} s against {bare:.3f} s"),
+        Row("first railsim critical-speed --linear (warm cache)", command, "s", "<", FIRST_COMMAND_TARGET_S,
+            f"median of {STARTUP_REPEATS} fresh processes, console script to exit"),
+    ]

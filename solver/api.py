@@ -1,0 +1,262 @@
+"""The results and studies of the Python API that the engines do not return themselves.
+
+`root_locus`, `sweep` and `comfort` wrap the engines (``railsim.linear``,
+``railsim.sweep``, ``railsim.ride``) into result objects that hold their data,
+convert to ``xarray`` and plot. Speeds are in m/s, as everywhere in the library.
+"""
+
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from railsim.errors import RailsimInputError
+
+
+@dataclass
+class RootLocus:
+    """The eigenvalues of the linear model against speed.
+
+    Attributes
+    ----------
+    speeds : ndarray, shape (s,)
+        [m/s].
+    eigenvalues : ndarray of complex, shape (s, 2n)
+        [1/s].
+    dominant_body : ndarray of str, shape (s, 2n)
+        The body holding most of each mode's kinetic and potential energy.
+    critical : CriticalSpeed
+        The linear critical speed in the speeds' range.
+    """
+
+    speeds: np.ndarray
+    eigenvalues: np.ndarray
+    dominant_body: np.ndarray
+    critical: object
+
+    def to_xarray(self):
+        """``xarray.Dataset`` with ``real`` [1/s], ``frequency`` [Hz] and ``body`` over (speed, mode)."""
+        import xarray as xr
+
+        coords = {"speed": ("speed", self.speeds, {"units": "m/s"}), "mode": np.arange(self.eigenvalues.shape[1])}
+        return xr.Dataset({
+            "real": (("speed", "mode"), self.eigenvalues.real, {"units": "1/s", "long_name": "real part"}),
+            "frequency": (("speed", "mode"), np.abs(self.eigenvalues.imag) / (2 * np.pi),
+                          {"units": "Hz", "long_name": "damped natural frequency"}),
+            "body": (("speed", "mode"), self.dominant_body, {"long_name": "dominant body"}),
+        }, coords=coords)
+
+    def plot(self, title=""):
+        """Frequency and real part of every eigenvalue against speed; returns a matplotlib Figure."""
+        from railsim.layout import bodies
+        from railsim.report.plots import root_locus_figure
+
+        index = {name: k for k, name in enumerate(bodies())}
+        codes = np.vectorize(index.__getitem__)(self.dominant_body)
+        return root_locus_figure(self.speeds, self.eigenvalues, codes, self.critical, title=title)
+
+
+def root_locus(params, speeds):
+    """Eigenvalues of the linear model over ``speeds`` [m/s] (each > 0) and the linear critical speed
+    in their range; returns a `RootLocus`."""
+    from railsim.layout import bodies
+    from railsim.linear.stability import linear_critical_speed
+    from railsim.linear.stability import root_locus as eigenvalues_over
+
+    speeds = np.asarray(speeds, dtype=float)
+    if speeds.ndim != 1 or speeds.size < 2:
+        raise RailsimInputError(f"speeds: expected at least two speeds in m/s, got {speeds!r}", "speeds")
+    values, dominant = eigenvalues_over(params, speeds)
+    names = np.array(list(bodies()))
+    critical = linear_critical_speed(params, vmin=float(speeds.min()), vmax=float(speeds.max()))
+    return RootLocus(speeds, values, names[dominant], critical)
+
+
+@dataclass
+class SweepResult:
+    """The points of a parameter sweep: the description ``meta`` and one row per grid point.
+
+    ``rows`` hold each point's parameter values, results and any failure
+    (``railsim.sweep.store``); a failed point has no results and its
+    reason in ``problems``.
+    """
+
+    meta: dict
+    rows: list
+
+    def to_xarray(self):
+        """``xarray.Dataset`` over the swept parameters: one variable per result, with units."""
+        from railsim.sweep.export import to_dataset
+
+        return to_dataset(self.meta, self.rows)
+
+    def to_csv(self, path):
+        """Write the table (one row per point) to ``path`` (.csv), whole or not at all."""
+        from railsim.sweep.export import export_csv
+
+        return export_csv(self.meta, self.rows, path)
+
+    def plot(self):
+        """The critical speeds (or accelerations) against the swept parameter (Figs. 10-14), or maps
+        over two; returns a matplotlib Figure."""
+        from railsim.sweep.export import sweep_figure
+
+        return sweep_figure(self.meta, self.rows)
+
+    @property
+    def failed(self):
+        """The rows of points that failed, with their reasons in ``problems``."""
+        return [row for row in self.rows if row.get("problems")]
+
+
+def parameter_sweep(params, grid, quantities=("linear",), method="path", log=(), workers=None, scheduler=None, store=None,
+          restart=False, progress=None):
+    """Compute ``quantities`` at every point of a full-factorial grid around ``params``.
+
+    Parameters
+    ----------
+    params : ParameterSet
+        The values of every parameter not swept.
+    grid : dict of str to array_like
+        Parameter name -> its values (SI units), e.g. ``{"k_oy": np.linspace(2e5, 3e6, 9)}``.
+    quantities : sequence of str
+        Any of ``"linear"`` (critical speed), ``"nonlinear"`` (by ``method``), ``"comfort"``.
+    method : str
+        The nonlinear critical speed's method: ``"path"``, ``"brute"`` or ``"ramp"``.
+    log : sequence of str
+        Swept names spaced logarithmically (plots use log axes for them).
+    workers : int, optional
+        Local worker processes (default: the machine's cores).
+    scheduler : str, optional
+        ``"local"`` for a Dask cluster on this machine, or a Dask scheduler's address
+        (``tcp://host:8786``); default: local processes.
+    store : str or Path, optional
+        SQLite store the points are committed to as they complete; a sweep run again on it
+        resumes. Default: a temporary store, removed afterwards.
+    restart : bool
+        Discard a store's points from another sweep or model version instead of refusing it.
+    progress : callable(computed, total, row), optional
+
+    Returns
+    -------
+    SweepResult
+        Failed points are kept with their reasons (`SweepResult.failed`).
+    """
+    from railsim.sweep.grid import Grid
+    from railsim.sweep.run import SweepSpec, check_scheduler, make_runner, run_sweep, sweep_meta
+    from railsim.sweep.store import Store
+
+    if not isinstance(grid, dict) or not grid:
+        raise RailsimInputError(f"grid: expected a dict of parameter name -> values, got {grid!r}", "grid")
+    axes = {}
+    for name, values in grid.items():
+        values = np.unique(np.asarray(values, dtype=float).ravel())
+        if values.size == 0 or not np.all(np.isfinite(values)):
+            raise RailsimInputError(f"grid['{name}']: expected finite values, got {grid[name]!r}", "grid")
+        axes[name] = tuple(float(v) for v in values)
+    unknown = [name for name in log if name not in axes]
+    if unknown:
+        raise RailsimInputError(f"log {', '.join(unknown)}: not swept; expected names of the grid", "log")
+    spec = SweepSpec(params, Grid(tuple(axes), tuple(axes.values()), tuple(log)), tuple(quantities), method)
+    params.with_values(**{name: values[0] for name, values in axes.items()})  # unknown names refused now
+    check_scheduler(scheduler, workers if scheduler not in (None, "local") else None)
+    meta = sweep_meta(spec)
+    with tempfile.TemporaryDirectory(prefix="railsim-sweep-") as scratch:
+        path = Path(store) if store is not None else Path(scratch) / "sweep.sqlite"
+        Store.check(path, meta, restart=restart)
+        with make_runner(workers, scheduler, params) as runner, Store.open(path, meta, restart=restart) as opened:
+            run_sweep(spec, opened, runner, progress=progress)
+        with Store.read(path) as done:
+            return SweepResult(meta, done.rows())
+
+
+@dataclass
+class ComfortResult:
+    """Carbody accelerations and ride comfort of each damper law on the same track.
+
+    Attributes
+    ----------
+    runs : dict of str to (SimulationResult, dict)
+        Damper law name -> its time response and assessment (``railsim.ride.response.assess``:
+        peak, RMS, EN 12299 N_MV, Sperling Wz, UIC 518 and EN 14363 verdicts).
+    floor : FloorPoints
+        The carbody floor points assessed.
+    """
+
+    runs: dict
+    floor: object
+
+    @property
+    def assessments(self):
+        """Damper law name -> its assessment."""
+        return {name: assessment for name, (_, assessment) in self.runs.items()}
+
+    def to_xarray(self):
+        """``xarray.Dataset`` of the floor accelerations [m/s^2] and damper forces [N] against time."""
+        import xarray as xr
+
+        from railsim.ride.study import comfort_table
+
+        header, table = comfort_table(self.runs, self.floor)
+        variables = {name: ("time", table[:, k], {"units": name[name.rindex("[") + 1:-1]})
+                     for k, name in enumerate(header) if k > 0}
+        return xr.Dataset(variables, coords={"time": ("time", table[:, 0], {"units": "s"})})
+
+    def plot(self, title=""):
+        """Floor accelerations of each law against time and their spectra (Fig. 15); returns a Figure."""
+        from railsim.report.plots import comfort_figure
+
+        return comfort_figure(self.runs, self.floor, title=title)
+
+
+def comfort(params, dampers=("passive",), speed=50.0, duration=30.0, track=None, floor=None, settle=2.0,
+            sample_rate=500.0, check_tolerances=False, progress=None):
+    """Simulate and assess each damper law on the same track (paper Figs. 14-15).
+
+    Parameters
+    ----------
+    params : ParameterSet
+    dampers : sequence of str or DamperLaw
+        Laws by name (``"passive"``, ``"balance-logic"``, ``"skyhook"``, ...) or configured.
+    speed : float
+        [m/s] (the paper's 50 m/s by default).
+    duration : float
+        [s].
+    track : Track, optional
+        Default: the ERRI low-level random track, seed 1, as in the paper's study.
+    floor : FloorPoints, optional
+        Default: 0.5 m below the carbody's centre of mass, over each bogie and at the centre.
+    settle : float
+        Seconds left out at the start [s].
+    sample_rate : float
+        Output and controller sample rate [Hz].
+    check_tolerances : bool
+        Run each law again at 10 x tighter tolerances; the change of each figure is recorded in its
+        assessment's ``tolerance_check``, and a verdict that changes raises SimulationFailed.
+    progress : callable(str), optional
+
+    Returns
+    -------
+    ComfortResult
+    """
+    from railsim.checks import positive
+    from railsim.inputs.dampers import DamperLaw
+    from railsim.inputs.track import make_track
+    from railsim.parameters import check_speed
+    from railsim.ride.response import FloorPoints
+    from railsim.ride.study import run_comfort, tolerance_check
+
+    laws = [law if isinstance(law, DamperLaw) else DamperLaw(law) for law in dampers]
+    if not laws:
+        raise RailsimInputError("dampers: expected at least one damper law", "dampers")
+    speed = check_speed(speed)
+    duration = positive(duration, "duration", "s")
+    if track is None:  # the paper's study: 3-150 m wavelengths, long enough for the run and the car
+        track = make_track("psd", spectrum="erri-low", seed=1, band=(3.0, 150.0),
+                           track_length=max(1700.0, speed * duration + 200.0))
+    floor = FloorPoints.standard(params) if floor is None else floor
+    runs = run_comfort(params, laws, speed, duration, track, floor, settle, sample_rate, progress)
+    if check_tolerances:
+        tolerance_check(params, laws, runs, speed, duration, track, floor, settle, sample_rate, progress)
+    return ComfortResult(runs, floor)

@@ -1,0 +1,60 @@
+"""Checks of the numbers a caller gives: one message form for every library argument.
+
+Each check returns the value as a float or raises `RailsimInputError` naming the
+argument, the value given and what was expected, e.g. ``speed = -3 m/s; expected a
+number > 0 m/s``.
+``where`` prefixes the message with the object being built (``"periodic track"``).
+"""
+
+import math
+
+import numpy as np
+
+from railsim.errors import RailsimInputError
+
+
+def _prefix(where):
+    return f"{where}: " if where else ""
+
+
+def number(value, name, unit="", where=None):
+    """``value`` as a finite float; refuses non-numbers (booleans and strings too), NaN and infinities."""
+    unit_text = f" in {unit}" if unit else ""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise RailsimInputError(f"{_prefix(where)}{name} = {value!r} is not a number; expected a number{unit_text}",
+                                name)
+    value = float(value)
+    if not math.isfinite(value):
+        raise RailsimInputError(f"{_prefix(where)}{name} = {value}; expected a finite number{unit_text}", name)
+    return value
+
+
+def positive(value, name, unit="", where=None, kind="a number"):
+    """``value`` as a finite float > 0 (``kind`` words what it is: "a length")."""
+    value = number(value, name, unit, where)
+    if value <= 0:
+        raise RailsimInputError(f"{_prefix(where)}{name} = {value:g}{_unit(unit)}; expected {kind} > 0{_unit(unit)}",
+                                name)
+    return value
+
+
+def nonnegative(value, name, unit="", where=None, kind="a number"):
+    """``value`` as a finite float >= 0."""
+    value = number(value, name, unit, where)
+    if value < 0:
+        raise RailsimInputError(f"{_prefix(where)}{name} = {value:g}{_unit(unit)}; expected {kind} >= 0{_unit(unit)}",
+                                name)
+    return value
+
+
+def _unit(unit):
+    return f" {unit}" if unit else ""
+
+
+def problem(check, *args, **kwargs):
+    """The message `check` would raise, or None: for collecting every problem before raising once."""
+    try:
+        check(*args, **kwargs)
+    except RailsimInputError as exc:
+        return str(exc)
+    return None

@@ -1,0 +1,92 @@
+"""railsim as a distribution: one top-level package, a wheel that works from anywhere, a fast import."""
+
+import os
+import subprocess
+import sys
+import sysconfig
+import zipfile
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+@pytest.fixture(scope="module")
+def wheel(tmp_path_factory):
+    """``pip wheel .`` of the checkout (pip builds it in isolation, as a user's pip would)."""
+    folder = tmp_path_factory.mktemp("wheel")
+    built = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--quiet", "-w", str(folder), str(ROOT)],
+                           capture_output=True, text=True, timeout=600)
+    assert built.returncode == 0, built.stderr
+    (path,) = folder.glob("railsim-*.whl")
+    return path
+
+
+def test_the_wheel_holds_railsim_and_nothing_else_at_top_level(wheel):
+    names = zipfile.ZipFile(wheel).namelist()
+    top = {name.split("/")[0] for name in names}
+    assert {t for t in top if not t.endswith(".dist-info")} == {"railsim"}
+    for needed in ("railsim/generated/vehicle.py", "railsim/generated/vehicle.json",
+                   "railsim/model/parameter_sets/table1.toml", "railsim/codegen/generate.py",
+                   "railsim/cli/main.py", "railsim/time/integrate.py"):
+        assert needed in names, needed
+
+
+def test_the_wheel_installed_in_an_empty_venv_runs_from_another_folder(wheel, tmp_path):
+    """An empty venv gets the wheel; its dependencies are this environment's (a .pth to its
+    site-packages, whose own .pth files, the checkout's editable finder among them, are not run)."""
+    venv = tmp_path / "venv"
+    subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(venv)], check=True, timeout=120)
+    python = venv / "bin" / "python"
+    site = Path(subprocess.run([python, "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+                               capture_output=True, text=True, check=True).stdout.strip())
+    (site / "dependencies.pth").write_text(sysconfig.get_paths()["purelib"] + "\n")
+    installed = subprocess.run([sys.executable, "-m", "pip", "--python", str(python), "install", "--no-deps",
+                                "--quiet", str(wheel)], capture_output=True, text=True, timeout=600)
+    assert installed.returncode == 0, installed.stderr
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    (elsewhere / "model.py").write_text("raise SystemExit('a user module named model was imported')\n")
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "NUMBA_CACHE_DIR")}
+    env["HOME"] = str(tmp_path)
+    where = subprocess.run([python, "-c", "import railsim.cli.main, railsim.model.parameters as m; print(m.__file__)"],
+                           cwd=elsewhere, capture_output=True, text=True, env=env, timeout=300)
+    assert where.returncode == 0, where.stderr
+    assert where.stdout.strip().startswith(str(site)), where.stdout  # the wheel's copy, not the checkout
+    run = subprocess.run([venv / "bin" / "railsim", "critical-speed", "--linear"], cwd=elsewhere,
+                         capture_output=True, text=True, env=env, timeout=600)
+    assert run.returncode == 0, run.stderr
+    assert "linear critical speed: 215.27 km/h" in run.stdout  # Table 1 (tests/test_table1.py)
+
+
+def test_import_is_light():
+    """``import railsim`` loads none of the heavy libraries; each comes with the name that needs it."""
+    code = ("import sys, railsim\n"
+            "heavy = [m for m in ('numba', 'sympy', 'dask', 'distributed', 'matplotlib', 'xarray', 'scipy') "
+            "if m in sys.modules]\n"
+            "print(','.join(heavy))")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, check=True)
+    assert result.stdout.strip() == ""
+
+
+def test_every_public_name_resolves_and_is_documented():
+    import railsim
+
+    for name in railsim.__all__:
+        assert getattr(railsim, name) is not None, name
+        if name not in ("KMH", "BUILTIN_SETS"):
+            assert name in railsim.__doc__ or getattr(railsim, name).__doc__, name
+    with pytest.raises(AttributeError, match="no attribute 'nosuch'"):
+        railsim.nosuch
+
+
+def test_plots_choose_no_backend():
+    """The figures use matplotlib's object API: importing them loads no pyplot and sets no backend,
+    so a notebook's inline backend stays in charge."""
+    code = ("import sys, matplotlib\n"
+            "before = matplotlib.rcParams._get_backend_or_none()\n"
+            "import railsim.report.plots, railsim.sweep.export\n"
+            "print('matplotlib.pyplot' in sys.modules, before == matplotlib.rcParams._get_backend_or_none())")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, check=True)
+    assert result.stdout.split() == ["False", "True"]
