@@ -7,11 +7,12 @@ model is documented in the repository's ``docs/model.md``. SI units
 throughout: speeds in m/s (``kmh_to_ms`` converts), lengths in m, forces in N.
 
 Parameters
-    ``load_parameter_set(name_or_path=None, overrides=None)`` -> ParameterSet
+    ``load_parameter_set(path_or_name=None, overrides=None)`` -> ParameterSet
     (Table 1 by default); ``params.with_values(k_oy=2e6)`` a modified copy;
     ``params["k_oy"]``, ``params.unit("k_oy")``; ``BUILTIN_SETS``.
 Linear model
-    ``linearize(params, speed)`` -> LinearSystem (M, C, K, B, A);
+    ``linearize(params, speed)`` -> LinearSystem (``.mass``, ``.damping``, ``.stiffness``,
+    ``.input``, ``.state``: M, C, K, B of M q'' + C q' + K q = B u, and A);
     ``modes(params, speed)`` -> list of Mode (frequency, damping, body);
     ``linear_critical_speed(params, vmin, vmax)`` -> CriticalSpeed;
     ``root_locus(params, speeds)`` -> RootLocus (``.plot()``, ``.to_xarray()``).

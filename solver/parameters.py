@@ -246,25 +246,3 @@ def load_parameter_set(path_or_name=None, overrides=None):
         sources[name] = "override"
     return ParameterSet(str(data.get("name", Path(key).stem)), str(data.get("title", "")),
                         str(data.get("source", origin)), given, sources)
-
-
-_EXAMPLES = {"--set": "k_oy=1e6", "--initial": "y_1=0.005"}
-
-
-def parse_assignment(text, option="--set"):
-    """``"NAME=VALUE"`` -> (name, float), for ``--set`` and the like (``option`` names it in messages).
-
-    Raises
-    ------
-    RailsimInputError
-    """
-    name, sep, value = text.partition("=")
-    name, value = name.strip(), value.strip()
-    if not sep or not name:
-        raise RailsimInputError(f"{option} expects NAME=VALUE (e.g. {option} {_EXAMPLES.get(option, 'k_oy=1e6')}); got '{text}'")
-    try:
-        number = float(value)
-    except ValueError:
-        raise RailsimInputError(f"{option} {name}: '{value}' is not a number; expected a number, "
-                                f"e.g. {option} {_EXAMPLES.get(option, 'k_oy=1e6')}") from None
-    return name, number

@@ -5,7 +5,8 @@ import math
 import pytest
 
 from railsim.errors import ParameterError, RailsimInputError
-from railsim.parameters import load_parameter_set, parse_assignment
+from railsim.cli.common import parse_assignment
+from railsim.parameters import load_parameter_set
 
 
 def test_table1_values_and_defaults(table1):

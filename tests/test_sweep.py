@@ -63,7 +63,7 @@ def test_grid_forms(table1):
     (["k_oy"], (), "expected NAME=START:STOP:COUNT"),
     (["k_oy=nan,1"], (), "not finite"),
     (["k_oy=0:1e6:3"], ["k_oy"], "log spacing needs START > 0"),
-    (["k_oy=1:2:3"], ["rho_oy"], "--log rho_oy: not swept"),
+    (["k_oy=1:2:3"], ["rho_oy"], "log rho_oy: not swept"),
     (["k_oy=1:2:3", "k_oy=1,2"], (), "more than once"),
     (["k_oyy=1:2:3"], (), "k_oy"),  # unknown name: the closest names are suggested
     (["m_o=-10,1410"], (), "m_o"),  # a negative mass
@@ -243,3 +243,12 @@ def test_cli_sweep_bad_input(run_cli, tmp_path, args, message):
 def test_cli_sweep_store_in_missing_folder(run_cli, tmp_path):
     result = run_cli("sweep", "--param", "k_oy=1e5,2e5", "--store", tmp_path / "no" / "s.sqlite")
     assert result.exit_code == 2 and "does not exist" in result.stderr
+
+
+def test_cli_grid_errors_speak_of_flags(run_cli, tmp_path):
+    """The library names a grid axis; the command line shows it as the --param and --log it came from."""
+    result = run_cli("sweep", "--param", "k_oy=a:2:3", "--store", tmp_path / "s.sqlite")
+    assert result.exit_code == 2 and "--param k_oy=a:2:3: 'a' is not a number" in result.stderr
+    result = run_cli("sweep", "--param", "k_oy=1e5:1e6:3", "--log", "rho_oy", "--store", tmp_path / "s.sqlite")
+    assert result.exit_code == 2 and "--log rho_oy: not swept; add --param rho_oy=START:STOP:COUNT" in result.stderr
+    assert not (tmp_path / "s.sqlite").exists()

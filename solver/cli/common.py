@@ -9,7 +9,7 @@ import click
 
 from railsim.errors import NumericalError, RailsimInputError
 from railsim.model.parameters import SPEED_RANGE
-from railsim.parameters import BUILTIN_SETS, load_parameter_set, parse_assignment
+from railsim.parameters import BUILTIN_SETS, load_parameter_set
 from railsim.units import KMH, kmh_to_ms
 
 
@@ -58,6 +58,28 @@ def parameter_options(command):
                              "Default: table1.")(command)
 
 
+_EXAMPLES = {"--set": "k_oy=1e6", "--initial": "y_1=0.005"}
+
+
+def parse_assignment(text, option="--set"):
+    """``"NAME=VALUE"`` -> (name, float), for ``--set`` and the like (``option`` names it in messages).
+
+    Raises
+    ------
+    RailsimInputError
+    """
+    name, sep, value = text.partition("=")
+    name, value = name.strip(), value.strip()
+    if not sep or not name:
+        raise RailsimInputError(f"{option} expects NAME=VALUE (e.g. {option} {_EXAMPLES.get(option, 'k_oy=1e6')}); got '{text}'")
+    try:
+        number = float(value)
+    except ValueError:
+        raise RailsimInputError(f"{option} {name}: '{value}' is not a number; expected a number, "
+                                f"e.g. {option} {_EXAMPLES.get(option, 'k_oy=1e6')}") from None
+    return name, number
+
+
 def load_params(params_file, assignments):
     overrides = dict(parse_assignment(text) for text in assignments)
     return load_parameter_set(params_file, overrides)
@@ -83,6 +105,10 @@ CLI_WORDING = (
     (r"widen the speed range \(vmin, vmax\)", "widen --vmin/--vmax"),
     (r"run the linear model \(linear=True\)", "use --linear"),
     (r"^quantities ", "--quantity "),
+    (r"^axis ", "--param "),
+    (r"^no axis given", "no --param given"),
+    (r"with log (\w+): log spacing", r"with --log \1: log spacing"),
+    (r"^log (\w+): not swept; add an axis", r"--log \1: not swept; add --param"),
     (r"^scheduler ", "--scheduler "),
     (r"^settle (\S+ s): expected the seconds", r"--settle \1: expected the seconds"),
     (r"^sample_rate (\S+ Hz): the assessment needs", r"--sample-rate \1: the assessment needs"),

@@ -7,9 +7,8 @@ import click
 import numpy as np
 
 from railsim.cli.common import (NoResult, RailsimGroup, SimulationFailed, build_track, load_params, parameter_options,
-                         speed_ms, track_options)
+                                parse_assignment, speed_ms, track_options)
 from railsim.errors import RailsimInputError
-from railsim.parameters import parse_assignment
 from railsim.units import KMH
 
 
@@ -233,7 +232,7 @@ def simulate(speed, final_speed, duration, track, linear, method, rtol, atol, sa
                  f"--duration {duration:g} at --sample-rate {sample_rate:g}")
     compare_options = [replace(options, speed=speed_ms(kmh), acceleration=0.0) for kmh in compare]
     for each in [options, *compare_options]:
-        track.check_run_length(each.distance(), ps["l"], ps["a"])
+        track.check_run_length(each.distance())
     model = "linear" if linear else "nonlinear"
     with click.progressbar(length=int(round(duration * 1000)), label="simulating", file=sys.stderr,
                            show_eta=True, hidden=not sys.stderr.isatty()) as bar:

@@ -43,6 +43,7 @@ import numba
 import numpy as np
 
 import railsim.numba_cache  # noqa: F401  (before the kernels: caches them by source digest)
+from railsim import checks
 from railsim.errors import RailsimInputError
 
 TRACK_NONE = 0
@@ -163,24 +164,12 @@ def _sampled_numpy(x0, dx, samples, X):
 # Input checks
 # --------------------------------------------------------------------------------------------
 
-def _number(where, name, value, unit):
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise RailsimInputError(f"{where}: {name} = {value!r} is not a number; expected a number in {unit}")
-    value = float(value)
-    if not math.isfinite(value):
-        raise RailsimInputError(f"{where}: {name} = {value}; expected a finite number in {unit}")
-    return value
-
-
-def _positive(where, name, value, unit="m"):
-    value = _number(where, name, value, unit)
-    if value <= 0:
-        raise RailsimInputError(f"{where}: {name} = {value:g} {unit}; expected a length > 0 {unit}")
-    return value
+def _length(where, name, value):
+    return checks.positive(value, name, "m", where, kind="a length")
 
 
 def _deviation(where, name, value):
-    value = _number(where, name, value, "m")
+    value = checks.number(value, name, "m", where)
     if abs(value) > MAX_DEVIATION:
         raise RailsimInputError(f"{where}: {name} = {value:g} m; expected |{name}| <= {MAX_DEVIATION:g} m "
                                 f"(deviations are in metres: 5 mm is 0.005)")
@@ -248,12 +237,11 @@ class _Track:
         """(first, last) position [m] where the profile is defined (infinite for periodic)."""
         return (-math.inf, math.inf)
 
-    def check_run_length(self, distance, *unused):
+    def check_run_length(self, distance):
         """Raise RailsimInputError if a run of ``distance`` [m] leaves the track's record.
 
         The analytic tracks are defined everywhere (a bump is 0 off it by definition). The
-        leading wheelset reaches the end first, so where the others sit does not matter; further
-        arguments (callers used to pass l and a) are ignored.
+        leading wheelset reaches the end first, so where the others sit does not matter.
         """
 
 
@@ -308,7 +296,7 @@ class PeriodicTrack(_Track):
     def __post_init__(self):
         where = "periodic track"
         object.__setattr__(self, "amplitude", _deviation(where, "amplitude", self.amplitude))
-        object.__setattr__(self, "wavelength", _positive(where, "wavelength", self.wavelength))
+        object.__setattr__(self, "wavelength", _length(where, "wavelength", self.wavelength))
         object.__setattr__(self, "coeffs", np.array([self.amplitude, self.wavelength]))
         object.__setattr__(self, "samples", np.zeros(0))
 
@@ -353,8 +341,8 @@ class BumpTrack(_Track):
     def __post_init__(self):
         where = "bump track"
         object.__setattr__(self, "height", _deviation(where, "height", self.height))
-        object.__setattr__(self, "length", _positive(where, "length", self.length))
-        distance = _number(where, "distance", self.distance, "m")
+        object.__setattr__(self, "length", _length(where, "length", self.length))
+        distance = checks.number(self.distance, "distance", "m", where)
         if distance < 0:
             raise RailsimInputError(f"{where}: distance = {distance:g} m; expected a distance >= 0 m "
                                     "ahead of the leading wheelset")
@@ -509,16 +497,14 @@ class _SampledTrack(_Track):
         x0, dx = self.coeffs
         return (float(x0), float(x0 + (self.samples.size - 1) * dx))
 
-    def check_run_length(self, distance, *unused):
+    def check_run_length(self, distance):
         """Raise RailsimInputError if the leading wheelset would run past the record's end.
 
         Parameters
         ----------
         distance : float
-            Distance the vehicle travels over the run [m].
-        *unused
-            Ignored (callers used to pass l and a): the leading wheelset, at X = s, is the
-            first to reach the end whatever the others' positions.
+            Distance the vehicle travels over the run [m]. The leading wheelset, at X = s, is
+            the first to reach the end whatever the others' positions.
         """
         reach = float(distance)
         first, last = self.extent()
@@ -542,8 +528,8 @@ def _band(where, band):
     except (TypeError, ValueError):
         raise RailsimInputError(f"{where}: band = {band!r}; expected (shortest, longest) wavelength "
                                 "in m, e.g. (3, 150)") from None
-    lo = _positive(where, "band's shortest wavelength", lo)
-    hi = _positive(where, "band's longest wavelength", hi)
+    lo = _length(where, "band's shortest wavelength", lo)
+    hi = _length(where, "band's longest wavelength", hi)
     if not lo < hi:
         raise RailsimInputError(f"{where}: band = ({lo:g}, {hi:g}) m; expected shortest < longest "
                                 "wavelength, e.g. (3, 150)")
@@ -598,8 +584,8 @@ class RandomTrack(_SampledTrack):
         if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
             raise RailsimInputError(f"{where}: seed = {seed!r}; expected an integer >= 0")
         band = _band(where, self.band)
-        length = _positive(where, "track_length", self.track_length)
-        dx = _positive(where, "dx", self.dx)
+        length = _length(where, "track_length", self.track_length)
+        dx = _length(where, "dx", self.dx)
         if band[0] < MIN_SAMPLES_PER_WAVELENGTH * dx:
             raise RailsimInputError(
                 f"{where}: dx = {dx:g} m is too coarse for the shortest wavelength {band[0]:g} m; expected "
@@ -692,7 +678,7 @@ class MeasuredTrack(_SampledTrack):
         position, deviation, lines = _read_csv(path, where)
         _check_record(position, deviation, lines, where)
         spacing = np.diff(position)
-        dx = float(np.median(spacing)) if self.dx is None else _positive(where, "dx", self.dx)
+        dx = float(np.median(spacing)) if self.dx is None else _length(where, "dx", self.dx)
         span = position[-1] - position[0]
         n = int(math.floor(span / dx + 1e-9)) + 1
         if n < MIN_POINTS:

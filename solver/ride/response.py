@@ -24,6 +24,7 @@ import numpy as np
 from railsim.generated import vehicle
 from railsim.ride.comfort import UIC518_LIMIT, bogie_instability, lateral_comfort, peak_and_rms, sperling_wz
 from railsim.errors import RailsimInputError
+from railsim.units import KMH
 from railsim.layout import wheelsets
 from railsim.linear.stability import modes
 
@@ -97,7 +98,7 @@ def hunting_frequency(params, speed):
     for mode in modes(params, speed):
         if mode.frequency_hz > 3.0 and not mode.dominant_bodies[0].startswith("carbody"):
             return mode.frequency_hz
-    raise RailsimInputError(f"no bogie or wheelset mode above 3 Hz at {speed * 3.6:g} km/h")
+    raise RailsimInputError(f"no bogie or wheelset mode above 3 Hz at {speed * KMH:g} km/h")
 
 
 def assess(result, params, floor, settle=0.0):
@@ -154,5 +155,5 @@ def assess(result, params, floor, settle=0.0):
         **worst, "uic518_limit": UIC518_LIMIT, "uic518_ok": worst["peak_lateral_acc"] < UIC518_LIMIT,
         "bogie_instability_ok": all(b["ok"] for b in bogies.values()),
         "floor_depth_m": floor.depth, "floor_points": points, "bogies": bogies,
-        "hunting_frequency_hz": frequency, "speed_kmh": speed * 3.6, "damper": result.damper,
+        "hunting_frequency_hz": frequency, "speed_kmh": speed * KMH, "damper": result.damper,
     }

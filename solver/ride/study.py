@@ -53,7 +53,7 @@ def run_comfort(ps, laws, speed, duration, track, floor, settle, sample_rate, pr
     options = SimulationOptions(speed=speed, duration=duration, sample_rate=sample_rate)
     check_memory(options.sample_count(), comfort_bytes_per_sample(len(laws), len(floor.positions), export),
                  f"duration {duration:g} s at sample_rate {sample_rate:g} Hz with {len(laws)} damper law(s)")
-    track.check_run_length(options.distance(), ps["l"], ps["a"])
+    track.check_run_length(options.distance())
     runs = {}
     for law in laws:
         if progress:

@@ -1,4 +1,4 @@
-"""The grid of a parameter sweep: ``--param NAME=START:STOP:COUNT`` or ``NAME=A,B,C``, full factorial."""
+"""The grid of a parameter sweep: axes ``NAME=START:STOP:COUNT`` or ``NAME=A,B,C`` (``--param``), full factorial."""
 
 import itertools
 import math
@@ -50,9 +50,9 @@ def _number(text, spec):
     try:
         value = float(text)
     except ValueError:
-        raise RailsimInputError(f"--param {spec}: '{text}' is not a number; expected {FORMS}") from None
+        raise RailsimInputError(f"axis {spec}: '{text}' is not a number; expected {FORMS}") from None
     if not math.isfinite(value):
-        raise RailsimInputError(f"--param {spec}: '{text}' is not finite; expected {FORMS}")
+        raise RailsimInputError(f"axis {spec}: '{text}' is not finite; expected {FORMS}")
     return value
 
 
@@ -70,30 +70,30 @@ def parse_axis(spec, log=False):
     name, sep, body = spec.partition("=")
     name = name.strip()
     if not sep or not name or not body.strip():
-        raise RailsimInputError(f"--param '{spec}': expected {FORMS}")
+        raise RailsimInputError(f"axis '{spec}': expected {FORMS}")
     if ":" in body:
         parts = body.split(":")
         if len(parts) != 3:
-            raise RailsimInputError(f"--param {spec}: expected START:STOP:COUNT, three fields")
+            raise RailsimInputError(f"axis {spec}: expected START:STOP:COUNT, three fields")
         start, stop = _number(parts[0], spec), _number(parts[1], spec)
         try:
             count = int(parts[2])
         except ValueError:
-            raise RailsimInputError(f"--param {spec}: COUNT '{parts[2]}' is not a whole number") from None
+            raise RailsimInputError(f"axis {spec}: COUNT '{parts[2]}' is not a whole number") from None
         if count < 2:
-            raise RailsimInputError(f"--param {spec}: COUNT {count}: expected at least 2 (a list A,B for other cases)")
+            raise RailsimInputError(f"axis {spec}: COUNT {count}: expected at least 2 (a list A,B for other cases)")
         if not stop > start:
-            raise RailsimInputError(f"--param {spec}: expected STOP > START")
+            raise RailsimInputError(f"axis {spec}: expected STOP > START")
         if log:
             if start <= 0:
-                raise RailsimInputError(f"--param {spec} with --log {name}: log spacing needs START > 0")
+                raise RailsimInputError(f"axis {spec} with log {name}: log spacing needs START > 0")
             values = np.geomspace(start, stop, count)
         else:
             values = np.linspace(start, stop, count)
     else:
         values = sorted({_number(item, spec) for item in body.split(",") if item.strip()})
         if not values:
-            raise RailsimInputError(f"--param '{spec}': no values; expected {FORMS}")
+            raise RailsimInputError(f"axis '{spec}': no values; expected {FORMS}")
     return name, tuple(float(v) for v in values)
 
 
@@ -113,16 +113,16 @@ def parse_grid(specs, log_names=(), base=None):
     Grid
     """
     if not specs:
-        raise RailsimInputError(f"no --param given; expected at least one, {FORMS}")
+        raise RailsimInputError(f"no axis given; expected at least one, {FORMS}")
     log_names = tuple(dict.fromkeys(log_names))
     axes = [parse_axis(spec, log=spec.partition("=")[0].strip() in log_names) for spec in specs]
     names = [name for name, _ in axes]
     repeated = sorted({n for n in names if names.count(n) > 1})
     if repeated:
-        raise RailsimInputError(f"--param {', '.join(repeated)} given more than once; give each parameter once")
+        raise RailsimInputError(f"axis {', '.join(repeated)} given more than once; give each parameter once")
     for name in log_names:
         if name not in names:
-            raise RailsimInputError(f"--log {name}: not swept; add --param {name}=START:STOP:COUNT")
+            raise RailsimInputError(f"log {name}: not swept; add an axis {name}=START:STOP:COUNT")
     if base is not None:
         for name, values in axes:
             for value in values:
