@@ -1,10 +1,18 @@
 """Shared fixtures: the Table 1 parameter set and a CLI runner."""
 
+import signal
+
 import pytest
 from click.testing import CliRunner
 
 from railsim.cli.main import cli
 from railsim.parameters import load_parameter_set
+
+# A suite started in the background of a non-interactive shell inherits SIGINT ignored, and so
+# would every railsim process it starts (Python keeps an ignored SIGINT ignored), which the Ctrl-C
+# tests need to see as a terminal sends it. A handler here is reset to the default in each child.
+if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
 @pytest.fixture(scope="session")
