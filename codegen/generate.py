@@ -1,4 +1,4 @@
-"""Write ``generated/vehicle.py`` and its sidecar ``generated/vehicle.json`` from ``model/``.
+"""Write each vehicle's ``generated/<module>.py`` and its sidecar ``generated/<module>.json`` from ``model/``.
 
 The output is deterministic: the same model and sympy version give
 byte-identical files. Each file records the hashes of the ``model/`` and
@@ -11,10 +11,9 @@ from pathlib import Path
 
 import sympy
 
-from railsim.model.coordinates import BODIES, COORDINATES, INPUTS
 from railsim.model.kinematics import GRAVITY
 from railsim.model.parameters import DEFAULTS, PARAMETERS
-from railsim.model.vehicle import build_model
+from railsim.model.vehicles import VEHICLES, build_model, vehicle_module
 
 from .lagrange import form_lagranges_equations
 from .layout import build_layout
@@ -22,7 +21,6 @@ from .linearize import first_order, linear_forcing, linear_matrices, nonlinear_f
 from .printer import HELPERS, function_source
 
 ROOT = Path(__file__).resolve().parent.parent
-MODULE_NAME = "vehicle"
 
 
 def source_hash(folder):
@@ -44,9 +42,9 @@ def _vector_assignments(vector):
     return [(f"out[{k}]", vector[k]) for k in range(len(vector))]
 
 
-def build_sources():
-    """Derive everything and return (module text, sidecar dict)."""
-    model = build_model()
+def build_sources(vehicle="paper"):
+    """Derive everything for one vehicle and return (module text, sidecar dict)."""
+    model = build_model(vehicle)
     eom = form_lagranges_equations(model)
     lin = linear_matrices(model, eom)
     states = [*eom.q, *eom.qd]
@@ -59,6 +57,7 @@ def build_sources():
     state_matrix = f_linear.jacobian(states)
 
     layout = build_layout(model, eom)
+    COORDINATES, INPUTS = layout.coordinates, layout.input_names
     used = set().union(*(m.free_symbols for m in (f_nonlinear, jac_nonlinear, lin.input)),
                        *(expr.free_symbols for _, expr in layout.assignments()))
     vector = [name for name in PARAMETERS if model.parameters[name] in used]
@@ -129,6 +128,8 @@ def build_sources():
              "reads [m/s^2],\n    at the frame's centre of mass height: y'' + g phi.", rows_doc, p_doc),
          layout.frames, "out[:, :] = 0.0", ["k", n_w]),
     ]
+    if not layout.floor:  # no carbody: no floor to assess
+        functions = [f for f in functions if f[0] != "carbody_floor_acceleration"]
     ride = {"carbody_floor_acceleration", "bogie_frame_accelerations"}
 
     model_hash, codegen_hash = source_hash(ROOT / "model"), source_hash(ROOT / "codegen")
@@ -141,7 +142,8 @@ def build_sources():
     parameter_lines = "\n".join(f"    {k:2d} {name:<22s} [{PARAMETERS[name][0]}] {PARAMETERS[name][2]}"
                                 for k, name in enumerate(vector))
     docstring = (
-        f'"""Equations of motion of the {n}-DOF lateral vehicle model, generated from model/.\n\n'
+        f'"""Equations of motion of vehicle \'{vehicle}\' ({n} coordinates), generated from model/.\n\n'
+        f"{vehicle_module(vehicle).TITLE}.\n\n"
         f"Every function fills a preallocated ``out`` array. n = {n} coordinates, state\n"
         f"x = [q, q'] of length {2 * n}, m = {len(INPUTS)} inputs. The constants below the hashes\n"
         f"describe the layout; the solver reads every size and index from them.\n\n"
@@ -163,8 +165,11 @@ def build_sources():
         "model_sha256": model_hash,
         "codegen_sha256": codegen_hash,
         "sympy_version": sympy.__version__,
+        "vehicle": vehicle,
+        "title": vehicle_module(vehicle).TITLE,
+        "parameter_sets": list(vehicle_module(vehicle).PARAMETER_SETS),
         "coordinates": list(COORDINATES),
-        "bodies": {body: list(names) for body, names in BODIES.items()},
+        "bodies": {body: list(names) for body, names in model.bodies.items()},
         "states": [str(s) for s in states],
         "sizes": {"coordinates": n, "states": 2 * n, "inputs": len(INPUTS), "parameters": len(vector),
                   "wheelsets": n_w, "dampers": n_d},
@@ -184,14 +189,18 @@ def build_sources():
     return text, sidecar
 
 
-def write(folder=ROOT / "generated"):
-    """Regenerate the module and sidecar in ``folder``, each written atomically."""
-    text, sidecar = build_sources()
+def write(folder=ROOT / "generated", vehicles=None, progress=None):
+    """Regenerate each vehicle's module and sidecar (``<module>.py``, ``<module>.json``) in
+    ``folder``, each file written atomically; default: every vehicle of ``model.vehicles``."""
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    for name, content in ((f"{MODULE_NAME}.py", text),
-                          (f"{MODULE_NAME}.json", json.dumps(sidecar, indent=2) + "\n")):
-        tmp = folder / f".{name}.tmp"
-        tmp.write_text(content)
-        tmp.replace(folder / name)
+    for vehicle in vehicles or VEHICLES:
+        if progress:
+            progress(vehicle)
+        text, sidecar = build_sources(vehicle)
+        module = VEHICLES[vehicle]
+        for name, content in ((f"{module}.py", text), (f"{module}.json", json.dumps(sidecar, indent=2) + "\n")):
+            tmp = folder / f".{name}.tmp"
+            tmp.write_text(content)
+            tmp.replace(folder / name)
     return folder

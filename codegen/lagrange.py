@@ -36,7 +36,7 @@ def form_lagranges_equations(model):
 
     Parameters
     ----------
-    model : model.vehicle.VehicleModel
+    model : model.assembly.VehicleModel
 
     Returns
     -------

@@ -87,7 +87,7 @@ def build_layout(model, eom):
 
     Parameters
     ----------
-    model : model.vehicle.VehicleModel
+    model : model.assembly.VehicleModel
     eom : codegen.lagrange.EquationsOfMotion
 
     Returns
@@ -133,7 +133,7 @@ def build_layout(model, eom):
         positions=[(f"out[{i}]", plain(w.position)) for i, w in enumerate(model.wheelsets)],
         damper_state=damper_state,
         stiffness=[(f"out[{j}]", plain(d.parallel_stiffness)) for j, d in enumerate(model.dampers)],
-        floor=[("out[:]", plain(model.sensors.floor))],
+        floor=[] if model.sensors.floor is None else [("out[:]", plain(model.sensors.floor))],
         frames=[(f"out[:, {i}]", plain(expr)) for i, expr in enumerate(model.sensors.frames)],
         inputs=input_info,
         wheelsets=[{"name": w.name, "bogie": w.bogie, "lateral": coordinates.index(w.lateral.func.__name__),

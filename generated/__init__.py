@@ -1,7 +1,8 @@
 """Code generated from ``model/`` by ``make generate``; never edited by hand.
 
-``vehicle.py`` holds the numba functions, ``vehicle.json`` the parameter
-vector's order, units and the hashes of the sources it came from.
+Each vehicle of ``model.vehicles`` has ``<module>.py``, its numba functions and layout,
+and ``<module>.json``, the parameter vector's order, units, the layout and the hashes of
+the sources it came from.
 """
 
 import railsim.numba_cache

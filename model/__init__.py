@@ -1,8 +1,9 @@
-"""The symbolic 17-degree-of-freedom lateral model of a bogie passenger car.
+"""The symbolic models of railway vehicles, assembled from components.
 
-Nothing here is numeric: ``model.vehicle.build_model`` returns the energies,
-the dissipation function and the generalized forces as sympy expressions;
-``codegen`` turns them into equations of motion and compiled code. The
-submodules ``coordinates`` and ``parameters`` are plain data and import
-without sympy.
+Nothing here is numeric: ``model.vehicles.build_model(name)`` returns a vehicle's
+energies, dissipation function and generalized forces as sympy expressions,
+summed from the rigid bodies, suspension elements and wheelsets of
+``model.components`` (``model.assembly``); ``codegen`` turns them into
+equations of motion and compiled code. The submodules ``coordinates`` and
+``parameters`` are plain data and import without sympy.
 """

@@ -7,6 +7,8 @@ along the body's lateral axis reads the specific force y_point'' + g phi (the
 rolled body's lateral axis picks up g phi of gravity).
 """
 
+import sympy
+
 from .coordinates import BOGIE_SIGN, WHEELSET_BOGIE, WHEELSET_SIGN
 
 GRAVITY = 9.81  # [m/s^2], the accelerometers' gravity
@@ -37,4 +39,4 @@ def point_lateral(y, psi, phi, x, z):
 
 def lateral_specific_force(y, psi, phi, x, z, t, g):
     """What a lateral accelerometer at (x, z) on the body reads [m/s^2]: y_point'' + g phi."""
-    return point_lateral(y, psi, phi, x, z).diff(t, 2) + g * phi
+    return sympy.sympify(point_lateral(y, psi, phi, x, z)).diff(t, 2) + g * phi

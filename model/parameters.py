@@ -60,6 +60,16 @@ PARAMETERS = {
     "delta_fl": ("m", "length", "flange clearance (dead band half width)"),
     "k_fl": ("N/m", "stiffness", "flange contact stiffness"),
     "flange_smoothing": ("m", "smoothing", "half width of the rounding of each flange corner (0: exact dead band)"),
+    # secondary yaw dampers (vehicle paper-yaw-dampers): a longitudinal pair per bogie
+    "rho_yd": ("N s/m", "damping", "yaw damper rate, one damper"),
+    "d_yd": ("m", "length", "lateral half distance of the yaw dampers"),
+    # a wheelset held to a fixed frame (vehicle wheelset): totals on the wheelset, no factor 2
+    "k_wy": ("N/m", "stiffness", "lateral stiffness holding the wheelset to the frame, total"),
+    "k_wpsi": ("N m/rad", "stiffness", "yaw stiffness holding the wheelset to the frame, total"),
+    "rho_wy": ("N s/m", "damping", "lateral damping between the wheelset and the frame, total"),
+    "rho_wpsi": ("N m s/rad", "damping", "yaw damping between the wheelset and the frame, total"),
+    # a carbody on its wheelsets (vehicle two-axle-wagon)
+    "h_co": ("m", "height", "carbody centre of mass above the primary suspension (no bogies)"),
     # optional physics (docs/model.md), 0 by default so that the default is the paper
     "gyro_lateral": ("1", "flag", "1 adds the gyroscopic term + I_oy (v/r0)(lam/e) psi' to Q_y"),
     "wheelset_roll_primary": ("1", "flag", "1 makes the primary vertical deflection +-d_o (phi_b - (lam/e) y)"),
@@ -75,6 +85,8 @@ DEFAULTS = {
     "flange_smoothing": 0.0,
     "gyro_lateral": 0.0,
     "wheelset_roll_primary": 0.0,
+    "rho_wy": 0.0,
+    "rho_wpsi": 0.0,
 }
 
 # kind -> (lowest, whether the lowest itself is valid, highest): the physically plausible range of a

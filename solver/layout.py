@@ -1,7 +1,7 @@
 """The generated model's layout for Python code: names, sizes, indices, and length checks.
 
-Everything comes from ``railsim.generated.vehicle`` (module constants) and its
-sidecar ``generated/vehicle.json``; nothing here knows how many coordinates,
+Everything comes from ``railsim.generated.paper`` (module constants) and its
+sidecar ``generated/paper.json``; nothing here knows how many coordinates,
 wheelsets or inputs the vehicle has.
 """
 
@@ -12,7 +12,7 @@ from importlib import resources
 import numpy as np
 
 from railsim.errors import RailsimInputError
-from railsim.generated import vehicle
+from railsim.generated import paper as vehicle
 
 
 @cache
@@ -25,9 +25,9 @@ def sidecar():
         If the sidecar and the generated module come from different runs of
         ``make generate``.
     """
-    info = json.loads(resources.files("railsim.generated").joinpath("vehicle.json").read_text())
+    info = json.loads(resources.files("railsim.generated").joinpath("paper.json").read_text())
     if info["model_sha256"] != vehicle.MODEL_SHA256:
-        raise RuntimeError("generated/vehicle.json and generated/vehicle.py disagree: run `make generate`")
+        raise RuntimeError("generated/paper.json and generated/paper.py disagree: run `make generate`")
     return info
 
 
@@ -105,7 +105,7 @@ def check_length(name, values, expected):
     if array.ndim != 1 or array.shape[0] != expected:
         got = f"length {array.shape[0]}" if array.ndim == 1 else f"shape {array.shape}"
         raise RailsimInputError(f"{name} has {got}; expected length {expected} "
-                                f"(the generated model's layout, generated/vehicle.py)")
+                                f"(the generated model's layout, generated/paper.py)")
     return array
 
 

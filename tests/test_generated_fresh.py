@@ -8,18 +8,30 @@ from pathlib import Path
 import sympy
 
 from railsim.codegen.generate import source_hash
-from railsim.generated import vehicle
-from railsim.layout import sidecar
 
 ROOT = Path(__file__).resolve().parent.parent
 
 
+def _generated_files(folder):
+    return sorted(p.name for p in Path(folder).iterdir() if p.suffix in (".py", ".json") and p.name != "__init__.py")
+
+
 def test_generated_is_current():
-    """A model or codegen edit without `make generate` fails here."""
+    """A model or codegen edit without `make generate` fails here, for every vehicle."""
+    import importlib
+    import json
+
+    from railsim.model.vehicles import VEHICLES
+
     stale = "generated/ is stale: run `make generate` and commit generated/"
-    assert vehicle.MODEL_SHA256 == source_hash(ROOT / "model"), stale
-    assert vehicle.CODEGEN_SHA256 == source_hash(ROOT / "codegen"), stale
-    assert sidecar()["sympy_version"] == sympy.__version__, "generated with another sympy: " + stale
+    assert _generated_files(ROOT / "generated") == sorted(f"{m}{s}" for m in VEHICLES.values() for s in (".json", ".py"))
+    for module in VEHICLES.values():
+        generated = importlib.import_module(f"railsim.generated.{module}")
+        assert generated.MODEL_SHA256 == source_hash(ROOT / "model"), stale
+        assert generated.CODEGEN_SHA256 == source_hash(ROOT / "codegen"), stale
+        info = json.loads((ROOT / "generated" / f"{module}.json").read_text())
+        assert info["model_sha256"] == generated.MODEL_SHA256, stale
+        assert info["sympy_version"] == sympy.__version__, "generated with another sympy: " + stale
 
 
 def test_generation_is_deterministic(tmp_path):
@@ -27,7 +39,8 @@ def test_generation_is_deterministic(tmp_path):
     env = {**os.environ, "PYTHONHASHSEED": "12345"}
     subprocess.run([sys.executable, "-m", "railsim.codegen", str(tmp_path)], cwd=ROOT, env=env,
                    check=True, capture_output=True)
-    for name in ("vehicle.py", "vehicle.json"):
+    assert _generated_files(tmp_path) == _generated_files(ROOT / "generated")
+    for name in _generated_files(tmp_path):
         assert (tmp_path / name).read_bytes() == (ROOT / "generated" / name).read_bytes(), name
 
 

@@ -42,10 +42,10 @@ def setup():
     from railsim.codegen.lagrange import form_lagranges_equations
     from railsim.codegen.linearize import first_order, linear_forcing, nonlinear_forcing
     from railsim.model.functions import safe_hypot
-    from railsim.model.vehicle import build_model
-    import railsim.generated.vehicle as gv
+    from railsim.model.vehicles import build_model
+    import railsim.generated.paper as gv
 
-    vector = json.loads((ROOT / "generated" / "vehicle.json").read_text())["parameter_vector"]
+    vector = json.loads((ROOT / "generated" / "paper.json").read_text())["parameter_vector"]
     model = build_model()
     eom = form_lagranges_equations(model)
     f_nonlinear = first_order(eom.mass_matrix, nonlinear_forcing(model, eom), eom.q, eom.qd)

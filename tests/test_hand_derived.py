@@ -142,7 +142,7 @@ def symbolic():
     from railsim.codegen.lagrange import form_lagranges_equations
     from railsim.codegen.linearize import linear_matrices
     from railsim.model.coordinates import COORDINATES, INPUTS
-    from railsim.model.vehicle import build_model
+    from railsim.model.vehicles import build_model
 
     model = build_model()
     eom = form_lagranges_equations(model)
@@ -190,9 +190,9 @@ def test_symbolic_free_symbols(symbolic):
 
 @pytest.fixture(scope="module")
 def gen():
-    import railsim.generated.vehicle as gv
+    import railsim.generated.paper as gv
 
-    vector = json.loads((ROOT / "generated" / "vehicle.json").read_text())["parameter_vector"]
+    vector = json.loads((ROOT / "generated" / "paper.json").read_text())["parameter_vector"]
     return gv, vector
 
 

@@ -1,4 +1,4 @@
-"""The hand-written rhs (tests/benchmarks/hand_rhs.py) against railsim.generated.vehicle.rhs.
+"""The hand-written rhs (tests/benchmarks/hand_rhs.py) against railsim.generated.paper.rhs.
 
 The two are independent writings of the same equations of docs/model.md: one by
 hand, one by sympy through Lagrange's equations. They differ only in the
@@ -11,7 +11,7 @@ an O(1) relative error.
 import numpy as np
 import pytest
 
-from railsim.generated import vehicle
+from railsim.generated import paper as vehicle
 from railsim.parameters import load_parameter_set
 from tests.benchmarks.hand_rhs import hand_rhs, max_relative_difference, parameter_vector, relative_difference
 from tests.benchmarks.states import random_states, regimes

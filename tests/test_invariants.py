@@ -35,9 +35,9 @@ def suspension_only(values):
 
 @pytest.fixture(scope="module")
 def gen():
-    import railsim.generated.vehicle as gv
+    import railsim.generated.paper as gv
 
-    vector = json.loads((ROOT / "generated" / "vehicle.json").read_text())["parameter_vector"]
+    vector = json.loads((ROOT / "generated" / "paper.json").read_text())["parameter_vector"]
 
     def matrices(values, v):
         p = np.array([values[name] for name in vector], dtype=float)

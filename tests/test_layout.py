@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from railsim.errors import RailsimInputError
-from railsim.generated import vehicle
+from railsim.generated import paper as vehicle
 from railsim.layout import check_state, sidecar, wheelset_positions, wheelsets
 from railsim.time.simulate import SimulationOptions, simulate
 

@@ -161,10 +161,11 @@ def test_a_model_edit_reaches_every_compiled_kernel(tmp_path, table1):
     is the old model with every spring stiffness doubled as a parameter."""
     copy_installed_layout(tmp_path)
     before = _probe(tmp_path, tmp_path)  # warms the caches on the paper's model
-    suspension = tmp_path / "railsim" / "model" / "suspension.py"
-    text = suspension.read_text()
-    assert "return k * deflection**2," in text
-    suspension.write_text(text.replace("return k * deflection**2,", "return 2 * k * deflection**2,"))
+    components = tmp_path / "railsim" / "model" / "components.py"  # every spring's potential energy
+    text = components.read_text()
+    assert "return n * self.stiffness * self.deflection**2," in text
+    components.write_text(text.replace("return n * self.stiffness * self.deflection**2,",
+                                       "return 2 * n * self.stiffness * self.deflection**2,"))
     regenerated = _python(["-m", "railsim.codegen"], tmp_path)
     assert regenerated.returncode == 0, regenerated.stderr
     after = _probe(tmp_path, tmp_path)

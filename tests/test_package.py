@@ -1,6 +1,7 @@
 """railsim as a distribution: one top-level package, a wheel that works from anywhere, a fast import."""
 
 import os
+import shutil
 import subprocess
 import sys
 import sysconfig
@@ -16,7 +17,10 @@ ROOT = Path(__file__).resolve().parent.parent
 def wheel(tmp_path_factory):
     """``pip wheel .`` of the checkout (pip builds it in isolation, as a user's pip would)."""
     folder = tmp_path_factory.mktemp("wheel")
-    built = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--quiet", "-w", str(folder), str(ROOT)],
+    source = folder / "source"  # a copy: the build's own folders (build/, *.egg-info) stay out of the checkout
+    shutil.copytree(ROOT, source, ignore=shutil.ignore_patterns(".git", ".venv", "out", "build", "__pycache__",
+                                                                 "*.egg-info", ".pytest_cache"))
+    built = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--quiet", "-w", str(folder), str(source)],
                            capture_output=True, text=True, timeout=600)
     assert built.returncode == 0, built.stderr
     (path,) = folder.glob("railsim-*.whl")
@@ -27,7 +31,7 @@ def test_the_wheel_holds_railsim_and_nothing_else_at_top_level(wheel):
     names = zipfile.ZipFile(wheel).namelist()
     top = {name.split("/")[0] for name in names}
     assert {t for t in top if not t.endswith(".dist-info")} == {"railsim"}
-    for needed in ("railsim/generated/vehicle.py", "railsim/generated/vehicle.json",
+    for needed in ("railsim/generated/paper.py", "railsim/generated/paper.json",
                    "railsim/model/parameter_sets/table1.toml", "railsim/codegen/generate.py",
                    "railsim/cli/main.py", "railsim/time/integrate.py"):
         assert needed in names, needed

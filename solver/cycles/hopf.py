@@ -18,7 +18,7 @@ from railsim.cycles.continuation import Branch, ContinuationOptions, Flow, conti
 from railsim.errors import NumericalError, RailsimInputError
 from railsim.time.integrate import STATUS_TEXT, SUCCESS
 from railsim.linear.matrices import check_speed, state_matrix
-from railsim.generated.vehicle import N_COORDINATES
+from railsim.generated.paper import N_COORDINATES
 from railsim.layout import sidecar
 from railsim.cycles.nonlinear import HuntingNotFound, HuntingRun, end_state, settle
 from railsim.cycles.shooting import WHEELSET_Y, check_flow_arguments, flow

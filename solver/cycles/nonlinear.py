@@ -22,7 +22,7 @@ import numpy as np
 from railsim.checks import positive
 from railsim.errors import NumericalError, RailsimInputError
 from railsim.time.integrate import OUT_OF_RANGE
-from railsim.generated.vehicle import COORDINATES, N_INPUTS, N_STATES, WHEELSET_LATERAL
+from railsim.generated.paper import COORDINATES, N_INPUTS, N_STATES, WHEELSET_LATERAL
 from railsim.layout import sidecar
 from railsim.time.simulate import SimulationOptions, simulate
 from railsim.units import KMH

@@ -20,7 +20,7 @@ import numba
 import numpy as np
 
 import railsim.numba_cache  # noqa: F401  (before the kernels: caches them by source digest)
-from railsim.generated import vehicle
+from railsim.generated import paper as vehicle
 
 from railsim.layout import check_parameters, check_state
 from railsim.time.integrate import (A, NOT_FINITE, OUT_OF_RANGE, STEP_TOO_SMALL, SUCCESS, TOO_MANY_STEPS,

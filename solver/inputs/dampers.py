@@ -2,7 +2,7 @@
 
 The generated model lists its controlled damper pairs (``DAMPER_INPUTS``); in
 Table 1's car each bogie j has a pair of lateral dampers across the secondary
-suspension, whose deflection is dy_j (``model.suspension.secondary_lateral_deflection``):
+suspension, whose deflection is dy_j (``model.vehicles.paper.secondary_lateral_damper``):
 
     dy_j  = (y_c + h_cc phi_c + s_j l psi_c) - (y_bj - h_cb phi_bj)
     dy_j' = v_c - v_b,   v_c, v_b the lateral velocities of the carbody and
@@ -34,7 +34,7 @@ import numpy as np
 
 import railsim.numba_cache  # noqa: F401  (before the kernels: caches them by source digest)
 from railsim.errors import RailsimInputError
-from railsim.generated import vehicle
+from railsim.generated import paper as vehicle
 
 NO_LAW = -1  # the model's own passive damper (rho_cy in D); no input force
 LAWS = {"passive": 0, "balance-logic": 1, "skyhook": 2, "skyhook-continuous": 3, "groundhook": 4}

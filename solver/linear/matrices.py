@@ -4,7 +4,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from railsim.generated import vehicle
+from railsim.generated import paper as vehicle
 
 from railsim.layout import check_parameters, coordinates, input_names, sidecar
 from railsim.parameters import check_speed  # noqa: F401  (used here and by importers)

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
-from railsim.generated import vehicle
+from railsim.generated import paper as vehicle
 
 from railsim.errors import RailsimInputError
 from railsim.linear.matrices import filled, state_matrix

@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from railsim.generated import vehicle
+from railsim.generated import paper as vehicle
 from railsim.ride.comfort import UIC518_LIMIT, bogie_instability, lateral_comfort, peak_and_rms, sperling_wz
 from railsim.errors import RailsimInputError
 from railsim.units import KMH

@@ -96,7 +96,7 @@ def _digest(document):
 
 
 def _model_hashes():
-    from railsim.generated import vehicle
+    from railsim.generated import paper as vehicle
 
     return vehicle.MODEL_SHA256, vehicle.CODEGEN_SHA256
 

@@ -23,14 +23,14 @@ wheelset leaves the physical range (more than ``y_limit`` off the track's
 centre line, |y_i - eta_i|), or when the step size collapses.
 
 Every size and index (state, inputs, wheelsets, dampers) is the generated
-model's (``railsim.generated.vehicle``).
+model's (``railsim.generated.paper``).
 """
 
 import numba
 import numpy as np
 
 import railsim.numba_cache  # noqa: F401  (before the kernels: caches them by source digest)
-from railsim.generated import vehicle
+from railsim.generated import paper as vehicle
 
 from railsim.inputs.dampers import damper_inputs, sample_rates
 from railsim.inputs.track import track_deviation

@@ -3,7 +3,7 @@
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from railsim.generated import vehicle
+from railsim.generated import paper as vehicle
 
 from railsim.inputs.dampers import no_law
 from railsim.time.integrate import check_run_arguments, vector_field

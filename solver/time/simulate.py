@@ -8,7 +8,7 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from railsim.generated import vehicle
+from railsim.generated import paper as vehicle
 
 from railsim.inputs.dampers import no_law
 from railsim.units import KMH

@@ -56,7 +56,7 @@ def parameter_vector(values):
 def hand_rhs(t, x, v, P, u, out):
     """Fill out (34,) with x' = [q', M^-1 F(x, u)] of the nonlinear model.
 
-    Same signature as ``railsim.generated.vehicle.rhs`` except that P is in the order
+    Same signature as ``railsim.generated.paper.rhs`` except that P is in the order
     ``NAMES``. u = [eta_1..eta_4, F_d1, F_d2]. t is unused (autonomous model).
     """
     l = P[L]
@@ -227,8 +227,8 @@ def max_relative_difference(values, states, speeds, inputs):
     float
         max over states and components of |hand - generated| / max(|hand|, |generated|).
     """
-    from railsim.generated import vehicle
-    from railsim.generated.vehicle import rhs as generated_rhs
+    from railsim.generated import paper as vehicle
+    from railsim.generated.paper import rhs as generated_rhs
 
     order = _generated_order(vehicle)
     p = np.array([float(values[name]) for name in order])

@@ -30,7 +30,7 @@ def _loop_calling(rhs):
 
 def bench_rhs_cost():
     """Generated rhs against the hand-written one in an njit loop (ratio of ns/call)."""
-    from railsim.generated.vehicle import rhs as generated_rhs
+    from railsim.generated.paper import rhs as generated_rhs
     from railsim.parameters import load_parameter_set
 
     ps = load_parameter_set()

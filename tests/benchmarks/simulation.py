@@ -44,7 +44,7 @@ def _baseline(ps, speed):
     from railsim.codegen.lagrange import form_lagranges_equations
     from railsim.codegen.linearize import first_order, nonlinear_forcing
     from railsim.model.functions import safe_hypot
-    from railsim.model.vehicle import build_model
+    from railsim.model.vehicles import build_model
 
     model = build_model()
     eom = form_lagranges_equations(model)

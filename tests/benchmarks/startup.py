@@ -17,7 +17,7 @@ FIRST_RHS_REPEATS = 3
 
 FIRST_RHS = """
 import numpy as np
-from railsim.generated import vehicle
+from railsim.generated import paper as vehicle
 from railsim.parameters import load_parameter_set
 p = load_parameter_set().vector()
 x = np.full(34, 1e-3)
@@ -44,11 +44,11 @@ def bench_generate():
     with tempfile.TemporaryDirectory(prefix="railsim-generate-") as folder:
         progress(f"PYTHONHASHSEED=0 python -m railsim.codegen {folder}")
         seconds, _ = _run([sys.executable, "-m", "railsim.codegen", folder], env)
-        same = all(filecmp.cmp(Path(folder) / name, ROOT / "generated" / name, shallow=False)
-                   for name in ("vehicle.py", "vehicle.json"))
+        names = [p.name for p in Path(folder).iterdir() if p.suffix in (".py", ".json")]
+        same = all(filecmp.cmp(Path(folder) / name, ROOT / "generated" / name, shallow=False) for name in names)
     progress(f"{seconds:.1f} s; output {'identical to' if same else 'DIFFERS from'} generated/")
     note = "one run in a subprocess, interpreter start included; " + (
-        "output identical to generated/" if same else "output differs from railsim.generated/ (run make generate)")
+        "output identical to generated/" if same else "output differs from generated/ (run make generate)")
     return [Row("make generate from scratch", seconds, "s", "<", GENERATE_TARGET_S, note)]
 
 

@@ -1,0 +1,170 @@
+"""A vehicle's symbolic model from its components: T, V, D, the generalized forces and the layout."""
+
+from dataclasses import dataclass
+
+import sympy
+from sympy.physics.mechanics import dynamicsymbols
+
+from .kinematics import lateral_specific_force
+from .parameters import PARAMETERS
+
+
+@dataclass(frozen=True)
+class RideSensors:
+    """Lateral accelerometers [m/s^2] (specific force, ``model.kinematics``), functions of t.
+
+    Attributes
+    ----------
+    depth, position : sympy.Symbol
+        A carbody floor point's depth below the carbody's centre of mass and its x along the
+        car [m] (given at run time).
+    gravity : sympy.Symbol
+        g [m/s^2], ``model.kinematics.GRAVITY``.
+    floor : sympy.Expr or None
+        The carbody floor point's reading (None: the vehicle has no carbody).
+    frames : tuple of sympy.Expr
+        The reading of the frame guiding each wheelset (its bogie, or the carbody of a two-axle
+        wagon) over that wheelset, at the frame's centre of mass height, in the order of
+        ``VehicleModel.wheelsets``.
+    """
+
+    depth: sympy.Symbol
+    position: sympy.Symbol
+    gravity: sympy.Symbol
+    floor: object
+    frames: tuple
+
+
+@dataclass(frozen=True)
+class VehicleModel:
+    """The symbolic model of one vehicle, ready for Lagrange's equations.
+
+    Attributes
+    ----------
+    name : str
+        The vehicle's name (``model.vehicles``).
+    t : sympy.Symbol
+        Time [s].
+    q : tuple of sympy.Function
+        Generalized coordinates, functions of t, in the vehicle's order.
+    v : sympy.Symbol
+        Speed [m/s].
+    inputs : tuple of sympy.Symbol
+        The track deviation under each wheelset [m], then each controlled damper's force [N].
+    parameters : dict of str to sympy.Symbol
+        Every parameter of ``model.parameters.PARAMETERS`` by name.
+    kinetic_energy, potential_energy, dissipation : sympy.Expr
+        T [J], V [J] and the dissipation function D [W] (Eq. 6).
+    generalized_forces : sympy.Matrix, shape (n, 1)
+        Non-conservative forces other than D: wheel-rail (Eq. 14) and the controlled damper
+        forces, with the placeholders of ``nonlinear_terms``.
+    nonlinear_terms : dict of sympy.Symbol to sympy.Expr
+        eps_i (creep saturation) and F_fl_i (flange force) of each wheelset.
+    linear_terms : dict of sympy.Symbol to int
+        The same placeholders in the linear model: eps_i = 1, F_fl_i = 0.
+    bodies : dict of str to tuple of str
+        Body name -> its coordinate names (bodies without coordinates left out).
+    wheelsets : tuple of model.components.WheelsetOnTrack
+        Leading first.
+    dampers : tuple of model.components.ControlledDamper
+        In the order of their force inputs.
+    sensors : RideSensors
+    """
+
+    name: str
+    t: sympy.Symbol
+    q: tuple
+    v: sympy.Symbol
+    inputs: tuple
+    parameters: dict
+    kinetic_energy: sympy.Expr
+    potential_energy: sympy.Expr
+    dissipation: sympy.Expr
+    generalized_forces: sympy.Matrix
+    nonlinear_terms: dict
+    linear_terms: dict
+    bodies: dict
+    wheelsets: tuple
+    dampers: tuple
+    sensors: RideSensors
+
+
+def symbols(coordinate_names, input_names):
+    """(t, v, {name: coordinate function}, {name: parameter symbol}, {name: input symbol})."""
+    t = dynamicsymbols._t
+    v = sympy.Symbol("v", real=True)
+    q = dict(zip(coordinate_names, dynamicsymbols(coordinate_names)))
+    p = {name: sympy.Symbol(name, real=True) for name in PARAMETERS}
+    u = {name: sympy.Symbol(name, real=True) for name in input_names}
+    return t, v, q, p, u
+
+
+def ride_sensors(t, carbody, frames):
+    """The carbody floor point at (depth, position), and each wheelset's guiding frame over it.
+
+    Parameters
+    ----------
+    t : sympy.Symbol
+    carbody : model.components.Body or None
+    frames : sequence of (Body, sympy.Expr)
+        For each wheelset, the body guiding it and the wheelset's x relative to that body [m].
+    """
+    depth, position, g = sympy.symbols("depth position g", real=True)
+
+    def reading(body, x, z):
+        lateral = 0 if body.lateral is None else body.lateral
+        return lateral_specific_force(lateral, body.angle("yaw"), body.angle("roll"), x, z, t, g)
+
+    floor = None if carbody is None else reading(carbody, position, -depth)
+    return RideSensors(depth, position, g, floor, tuple(reading(body, x, 0) for body, x in frames))
+
+
+def assemble(name, t, v, q, p, u, bodies, springs, wheelsets, dampers, sensors):
+    """Sum the components into a VehicleModel.
+
+    Parameters
+    ----------
+    name : str
+    t, v, q, p, u
+        From `symbols`: ``q`` in the vehicle's coordinate order, ``u`` in its input order.
+    bodies : sequence of model.components.Body
+        Every moving body; together they hold every coordinate of ``q`` once.
+    springs : sequence of model.components.Spring
+    wheelsets : sequence of model.components.WheelsetOnTrack
+        Leading first.
+    dampers : sequence of model.components.ControlledDamper
+    sensors : RideSensors
+
+    Returns
+    -------
+    VehicleModel
+    """
+    owned = [c for body in bodies for c in body.coordinates]
+    if sorted(map(str, owned)) != sorted(map(str, q.values())):
+        raise ValueError(f"{name}: the bodies' coordinates {[str(c) for c in owned]} are not the vehicle's "
+                         f"{[str(c) for c in q.values()]}")
+    T = sum((body.kinetic_energy(t) for body in bodies), sympy.S.Zero)
+    V = D = sympy.S.Zero
+    for spring in springs:
+        dV, dD = spring.energies(t)
+        V, D = V + dV, D + dD
+    forces = dict.fromkeys(q.values(), sympy.S.Zero)
+    nonlinear, linear = {}, {}
+    for wheelset in wheelsets:
+        generalized, placeholders, values = wheelset.forces(v, p, t)
+        for coordinate, force in generalized.items():
+            forces[coordinate] += force
+        nonlinear.update(placeholders)
+        linear.update(values)
+    for damper in dampers:  # a damper force F along upper - lower does virtual work F d(upper - lower)
+        deflection = damper.upper - damper.lower
+        for coordinate in q.values():
+            forces[coordinate] += damper.force_input * deflection.diff(coordinate)
+    return VehicleModel(
+        name=name, t=t, q=tuple(q.values()), v=v, inputs=tuple(u.values()), parameters=p,
+        kinetic_energy=T, potential_energy=V, dissipation=D,
+        generalized_forces=sympy.Matrix([forces[c] for c in q.values()]),
+        nonlinear_terms=nonlinear, linear_terms=linear,
+        bodies={body.name: tuple(c.func.__name__ for c in body.coordinates) for body in bodies if body.coordinates},
+        wheelsets=tuple(wheelsets), dampers=tuple(dampers), sensors=sensors,
+    )

@@ -1,0 +1,208 @@
+"""The building blocks of a vehicle: rigid bodies, suspension elements, wheelsets on the track.
+
+Each element contributes its terms to the kinetic energy T, the potential
+energy V, the dissipation function D or the generalized forces, in the frame
+and signs of docs/model.md (x forward, y to the left, z up). A vehicle
+(``model.vehicles``) is a short list of them; ``model.assembly`` sums them.
+
+Suspension elements follow the model's convention: the stiffness and damping
+rate are those of one spring or damper, and a *pair* (two equal elements at
++-d, or one each side) contributes 2 x 1/2 k x^2 to V and 2 x 1/2 rho x'^2 to D
+(docs/model.md, "the factor 2").
+"""
+
+from dataclasses import dataclass
+
+import sympy
+
+from .kinematics import point_lateral
+from .wheel_rail import nonlinear_terms, wheelset_forces
+
+
+@dataclass(frozen=True)
+class Body:
+    """A rigid body with a chosen subset of lateral, yaw and roll coordinates.
+
+    A coordinate left out is held at 0; a body with none is a fixed frame of
+    reference. ``roll`` may also be an expression of other coordinates (a
+    wheelset's roll tied to its lateral displacement), which adds no kinetic energy.
+
+    Attributes
+    ----------
+    name : str
+        E.g. ``"carbody"``, ``"bogie 1"``, ``"wheelset 1"``.
+    lateral, yaw, roll : sympy.Function or sympy.Expr or None
+        The coordinates y [m], psi [rad], phi [rad] as functions of t.
+    mass, yaw_inertia, roll_inertia : sympy.Expr
+        [kg], [kg m^2] (0 where the coordinate is absent).
+    position : sympy.Expr
+        x of its centre of mass along the car [m].
+    """
+
+    name: str
+    lateral: object = None
+    yaw: object = None
+    roll: object = None
+    mass: object = 0
+    yaw_inertia: object = 0
+    roll_inertia: object = 0
+    position: object = 0
+
+    @property
+    def coordinates(self):
+        """The body's generalized coordinates (functions of t), lateral, yaw, roll order."""
+        return tuple(c for c in (self.lateral, self.yaw, self.roll) if _is_coordinate(c))
+
+    def point(self, x=0, z=0):
+        """Lateral displacement [m] of the point x ahead of and z above the centre of mass."""
+        return point_lateral(*(0 if c is None else c for c in (self.lateral, self.yaw, self.roll)), x, z)
+
+    def angle(self, which):
+        """The body's yaw or roll [rad] (0 if it has none)."""
+        value = getattr(self, which)
+        return 0 if value is None else value
+
+    def kinetic_energy(self, t):
+        """1/2 m y'^2 + 1/2 I_z psi'^2 + 1/2 I_x phi'^2 over its coordinates [J]."""
+        terms = ((self.lateral, self.mass), (self.yaw, self.yaw_inertia), (self.roll, self.roll_inertia))
+        return sum((m * c.diff(t) ** 2 / 2 for c, m in terms if _is_coordinate(c)), sympy.S.Zero)
+
+
+def fixed_frame(name="fixed frame"):
+    """A body that does not move: the frame of reference springs may be tied to."""
+    return Body(name)
+
+
+def _is_coordinate(value):
+    return isinstance(value, sympy.Expr) and isinstance(getattr(value, "func", None), sympy.core.function.UndefinedFunction)
+
+
+@dataclass(frozen=True)
+class Spring:
+    """Springs and dampers along one deflection: V = n/2 k x^2, D = n/2 rho x'^2.
+
+    Attributes
+    ----------
+    name : str
+    deflection : sympy.Expr
+        x [m or rad] of each element, a function of t.
+    stiffness, damping : sympy.Expr
+        k [N/m or N m/rad] and rho [N s/m or N m s/rad] of each element.
+    count : int
+        Equal elements along it: 2 for a pair (the model's factor 2), 1 for a single one.
+    """
+
+    name: str
+    deflection: object
+    stiffness: object = 0
+    damping: object = 0
+    count: int = 2
+
+    def energies(self, t):
+        """(V [J], D [W]) of the elements."""
+        n = sympy.Rational(self.count, 2)
+        return n * self.stiffness * self.deflection**2, n * self.damping * self.deflection.diff(t) ** 2
+
+
+def lateral_pair(name, upper, lower, stiffness, damping, upper_at=(0, 0), lower_at=(0, 0), count=2):
+    """Lateral springs and dampers between points of two bodies (or a body and a fixed frame).
+
+    The deflection is upper point minus lower point, each point given as (x, z) from its
+    body's centre of mass [m] (``Body.point``).
+    """
+    return Spring(name, upper.point(*upper_at) - lower.point(*lower_at), stiffness, damping, count)
+
+
+def yaw_pair(name, upper, lower, stiffness, damping, half_distance, count=2):
+    """A longitudinal pair at +-``half_distance`` [m] resisting the relative yaw:
+    deflection d (psi_upper - psi_lower)."""
+    return Spring(name, half_distance * (upper.angle("yaw") - lower.angle("yaw")), stiffness, damping, count)
+
+
+def roll_pair(name, upper, lower, stiffness, damping, half_distance, count=2):
+    """A vertical pair at +-``half_distance`` [m] resisting the relative roll:
+    deflection d (phi_upper - phi_lower)."""
+    return Spring(name, half_distance * (upper.angle("roll") - lower.angle("roll")), stiffness, damping, count)
+
+
+@dataclass(frozen=True)
+class ControlledDamper:
+    """A damper pair whose force an input carries (a semi-active law sets it at run time).
+
+    The input F [N] is the pair's force, positive when it lengthens the deflection
+    upper - lower; it does the virtual work F d(upper - lower).
+
+    Attributes
+    ----------
+    element : str
+        E.g. ``"secondary lateral damper, bogie 1"``.
+    force_input : sympy.Symbol
+    upper, lower : sympy.Expr
+        Lateral displacements of its two attachment points [m] (functions of t).
+    upper_body, lower_body : str
+    parallel_stiffness : sympy.Expr
+        Stiffness of one spring beside one damper [N/m] (the balance-logic law uses it).
+    """
+
+    element: str
+    force_input: sympy.Symbol
+    upper: object
+    lower: object
+    upper_body: str
+    lower_body: str
+    parallel_stiffness: object
+
+
+def controlled_lateral_damper(element, force_input, upper, lower, parallel_stiffness, upper_at=(0, 0),
+                              lower_at=(0, 0)):
+    """A `ControlledDamper` across a lateral pair between two bodies' points (x, z) [m]."""
+    return ControlledDamper(element, force_input, upper.point(*upper_at), lower.point(*lower_at),
+                            upper.name, lower.name, parallel_stiffness)
+
+
+@dataclass(frozen=True)
+class WheelsetOnTrack:
+    """A wheelset body running on the track: the wheel-rail forces of Eq. 14 on its lateral and yaw
+    coordinates, with the creep saturation and flange placeholders of ``model.wheel_rail``.
+
+    Attributes
+    ----------
+    body : Body
+        With lateral and yaw coordinates.
+    index : int
+        1, 2, ... from the leading wheelset: names its placeholders eps_i, F_fl_i.
+    track_input : sympy.Symbol
+        The track's lateral deviation under it, eta_i [m].
+    bogie : str
+        The bogie (or body) it is guided by, for the layout.
+    """
+
+    body: Body
+    index: int
+    track_input: sympy.Symbol
+    bogie: str
+
+    @property
+    def name(self):
+        return self.body.name
+
+    @property
+    def lateral(self):
+        return self.body.lateral
+
+    @property
+    def yaw(self):
+        return self.body.yaw
+
+    @property
+    def position(self):
+        """x along the car [m]."""
+        return self.body.position
+
+    def forces(self, v, p, t):
+        """(generalized forces {coordinate: Q}, nonlinear placeholders {symbol: expr}, linear ones)."""
+        eps, F_fl = sympy.symbols(f"eps_{self.index} F_fl_{self.index}", real=True)
+        y, psi = self.body.lateral, self.body.yaw
+        Q_y, Q_psi = wheelset_forces(y, psi, self.track_input, v, p, t, eps, F_fl)
+        eps_expr, F_fl_expr = nonlinear_terms(y, psi, self.track_input, v, p, t)
+        return {y: Q_y, psi: Q_psi}, {eps: eps_expr, F_fl: F_fl_expr}, {eps: 1, F_fl: 0}
