@@ -28,12 +28,14 @@ class RootLocus:
         The body holding most of each mode's kinetic and potential energy.
     critical : CriticalSpeed
         The linear critical speed in the speeds' range.
+    vehicle : str
     """
 
     speeds: np.ndarray
     eigenvalues: np.ndarray
     dominant_body: np.ndarray
     critical: object
+    vehicle: str = "paper"
 
     def to_xarray(self):
         """``xarray.Dataset`` with ``real`` [1/s], ``frequency`` [Hz] and ``body`` over (speed, mode)."""
@@ -52,9 +54,10 @@ class RootLocus:
         from railsim.layout import bodies
         from railsim.report.plots import root_locus_figure
 
-        index = {name: k for k, name in enumerate(bodies())}
+        index = {name: k for k, name in enumerate(bodies(self.vehicle))}
         codes = np.vectorize(index.__getitem__)(self.dominant_body)
-        return root_locus_figure(self.speeds, self.eigenvalues, codes, self.critical, title=title)
+        return root_locus_figure(self.speeds, self.eigenvalues, codes, self.critical, title=title,
+                                 vehicle=self.vehicle)
 
 
 def root_locus(params, speeds):
@@ -68,9 +71,9 @@ def root_locus(params, speeds):
     if speeds.ndim != 1 or speeds.size < 2:
         raise RailsimInputError(f"speeds: expected at least two speeds in m/s, got {speeds!r}", "speeds")
     values, dominant = eigenvalues_over(params, speeds)
-    names = np.array(list(bodies()))
+    names = np.array(list(bodies(params.vehicle)))
     critical = linear_critical_speed(params, vmin=float(speeds.min()), vmax=float(speeds.max()))
-    return RootLocus(speeds, values, names[dominant], critical)
+    return RootLocus(speeds, values, names[dominant], critical, params.vehicle)
 
 
 @dataclass

@@ -1,10 +1,12 @@
-"""The generated model's layout for Python code: names, sizes, indices, and length checks.
+"""The generated models' layouts for Python code: names, sizes, indices, and length checks.
 
-Everything comes from ``railsim.generated.paper`` (module constants) and its
-sidecar ``generated/paper.json``; nothing here knows how many coordinates,
-wheelsets or inputs the vehicle has.
+Every vehicle of ``model.vehicles`` is generated into ``railsim.generated.<module>``
+(module constants and kernels) with a sidecar ``generated/<module>.json``; everything
+here comes from them, by vehicle name (default ``"paper"``). Nothing here knows how many
+coordinates, wheelsets or inputs a vehicle has.
 """
 
+import importlib
 import json
 from functools import cache
 from importlib import resources
@@ -12,12 +14,41 @@ from importlib import resources
 import numpy as np
 
 from railsim.errors import RailsimInputError
-from railsim.generated import paper as vehicle
+
+DEFAULT_VEHICLE = "paper"
+
+
+def module_name(vehicle):
+    """The generated module's name of ``vehicle`` (``two-axle-wagon`` -> ``two_axle_wagon``)."""
+    return vehicle.replace("-", "_")
 
 
 @cache
-def sidecar():
-    """The sidecar as a dict (parameter vector order, units, coordinates, layout, hashes).
+def vehicles():
+    """The generated vehicles' names, the default first (from the sidecars in generated/)."""
+    folder = resources.files("railsim.generated")
+    names = sorted(json.loads(entry.read_text())["vehicle"] for entry in folder.iterdir()
+                   if entry.name.endswith(".json"))
+    return tuple(sorted(names, key=lambda name: name != DEFAULT_VEHICLE))
+
+
+def check_vehicle(vehicle):
+    """``vehicle`` if it is generated, else RailsimInputError naming the vehicles."""
+    if vehicle not in vehicles():
+        raise RailsimInputError(f"vehicle '{vehicle}' is not a model railsim has; expected one of "
+                                f"{', '.join(vehicles())}", "vehicle")
+    return vehicle
+
+
+@cache
+def generated(vehicle=DEFAULT_VEHICLE):
+    """The generated module of ``vehicle`` (its numba kernels and layout constants)."""
+    return importlib.import_module(f"railsim.generated.{module_name(check_vehicle(vehicle))}")
+
+
+@cache
+def sidecar(vehicle=DEFAULT_VEHICLE):
+    """The sidecar of ``vehicle`` as a dict (parameter vector order, units, coordinates, layout, hashes).
 
     Raises
     ------
@@ -25,54 +56,55 @@ def sidecar():
         If the sidecar and the generated module come from different runs of
         ``make generate``.
     """
-    info = json.loads(resources.files("railsim.generated").joinpath("paper.json").read_text())
-    if info["model_sha256"] != vehicle.MODEL_SHA256:
-        raise RuntimeError("generated/paper.json and generated/paper.py disagree: run `make generate`")
+    module = module_name(check_vehicle(vehicle))
+    info = json.loads(resources.files("railsim.generated").joinpath(f"{module}.json").read_text())
+    if info["model_sha256"] != generated(vehicle).MODEL_SHA256:
+        raise RuntimeError(f"generated/{module}.json and generated/{module}.py disagree: run `make generate`")
     return info
 
 
-def coordinates():
+def coordinates(vehicle=DEFAULT_VEHICLE):
     """The coordinate names in docs/model.md's order, tuple of length n."""
-    return tuple(sidecar()["coordinates"])
+    return tuple(sidecar(vehicle)["coordinates"])
 
 
-def states():
+def states(vehicle=DEFAULT_VEHICLE):
     """The state names, [q, q'] (``y_1``, ``y_1_d``), tuple of length 2n."""
-    return tuple(sidecar()["states"])
+    return tuple(sidecar(vehicle)["states"])
 
 
-def bodies():
+def bodies(vehicle=DEFAULT_VEHICLE):
     """Body name -> its coordinate names."""
-    return {body: tuple(names) for body, names in sidecar()["bodies"].items()}
+    return {body: tuple(names) for body, names in sidecar(vehicle)["bodies"].items()}
 
 
-def body_of_coordinate():
+def body_of_coordinate(vehicle=DEFAULT_VEHICLE):
     """Index of each coordinate -> the name of its body, as a tuple of length n."""
-    owner = {name: body for body, names in bodies().items() for name in names}
-    return tuple(owner[name] for name in coordinates())
+    owner = {name: body for body, names in bodies(vehicle).items() for name in names}
+    return tuple(owner[name] for name in coordinates(vehicle))
 
 
-def input_names():
+def input_names(vehicle=DEFAULT_VEHICLE):
     """The names of the inputs u (``eta_1``, ``F_d1``), tuple of length m."""
-    return tuple(entry["name"] for entry in sidecar()["inputs"])
+    return tuple(entry["name"] for entry in sidecar(vehicle)["inputs"])
 
 
-def inputs():
+def inputs(vehicle=DEFAULT_VEHICLE):
     """Each input's description: name, kind ("track", "damper force"), unit, and its
     wheelset (1-based) or element; tuple of dict."""
-    return tuple(dict(entry) for entry in sidecar()["inputs"])
+    return tuple(dict(entry) for entry in sidecar(vehicle)["inputs"])
 
 
-def wheelsets():
+def wheelsets(vehicle=DEFAULT_VEHICLE):
     """Each wheelset, leading first: name, bogie, state indices ``lateral`` and ``yaw``, and
     ``track_input`` (the u index of the track deviation under it); tuple of dict."""
-    return tuple(dict(entry) for entry in sidecar()["wheelsets"])
+    return tuple(dict(entry) for entry in sidecar(vehicle)["wheelsets"])
 
 
-def dampers():
+def dampers(vehicle=DEFAULT_VEHICLE):
     """Each controlled damper pair: element, input (u index of its force), upper and lower
     bodies; tuple of dict."""
-    return tuple(dict(entry) for entry in sidecar()["dampers"])
+    return tuple(dict(entry) for entry in sidecar(vehicle)["dampers"])
 
 
 def wheelset_positions(params):
@@ -82,12 +114,13 @@ def wheelset_positions(params):
     ----------
     params : ParameterSet
     """
-    out = np.empty(vehicle.N_WHEELSETS)
-    vehicle.wheelset_positions(check_length("parameter vector p", params.vector(), vehicle.N_PARAMETERS), out)
+    model = generated(params.vehicle)
+    out = np.empty(model.N_WHEELSETS)
+    model.wheelset_positions(check_parameters(params.vector(), vehicle=params.vehicle), out)
     return out
 
 
-def check_length(name, values, expected):
+def check_length(name, values, expected, vehicle=DEFAULT_VEHICLE):
     """``values`` as a float64 array of shape (expected,), or RailsimInputError naming it.
 
     Parameters
@@ -105,20 +138,20 @@ def check_length(name, values, expected):
     if array.ndim != 1 or array.shape[0] != expected:
         got = f"length {array.shape[0]}" if array.ndim == 1 else f"shape {array.shape}"
         raise RailsimInputError(f"{name} has {got}; expected length {expected} "
-                                f"(the generated model's layout, generated/paper.py)")
+                                f"(the layout of vehicle '{vehicle}', generated/{module_name(vehicle)}.py)")
     return array
 
 
-def check_state(x, name="state x"):
+def check_state(x, name="state x", vehicle=DEFAULT_VEHICLE):
     """x as an array of the model's state size N_STATES, or RailsimInputError."""
-    return check_length(name, x, vehicle.N_STATES)
+    return check_length(name, x, generated(vehicle).N_STATES, vehicle)
 
 
-def check_parameters(p, name="parameter vector p"):
+def check_parameters(p, name="parameter vector p", vehicle=DEFAULT_VEHICLE):
     """p as an array of the generated parameter vector's size N_PARAMETERS, or RailsimInputError."""
-    return check_length(name, p, vehicle.N_PARAMETERS)
+    return check_length(name, p, generated(vehicle).N_PARAMETERS, vehicle)
 
 
-def check_inputs(u, name="input vector u"):
+def check_inputs(u, name="input vector u", vehicle=DEFAULT_VEHICLE):
     """u as an array of the model's input count N_INPUTS, or RailsimInputError."""
-    return check_length(name, u, vehicle.N_INPUTS)
+    return check_length(name, u, generated(vehicle).N_INPUTS, vehicle)

@@ -19,12 +19,16 @@ import numpy as np
 from railsim.model.parameters import COORDINATE_MINIMUM, KIND_RANGES, SPEED_RANGE
 
 from railsim.errors import ParameterError, RailsimInputError
-from railsim.layout import sidecar
+from railsim.layout import DEFAULT_VEHICLE, check_vehicle, sidecar, vehicles
 from railsim.units import KMH
 
 BUILTIN_SETS = {
     "table1": "table1.toml",
     "table1-swapped-inertia": "table1_swapped_inertia.toml",
+    "paper-yaw-dampers": "paper_yaw_dampers.toml",
+    "bogie": "bogie.toml",
+    "wheelset": "wheelset.toml",
+    "two-axle-wagon": "two_axle_wagon.toml",
 }
 DEFAULT_SET = "table1"
 
@@ -43,6 +47,9 @@ class ParameterSet:
         Where each given value comes from.
     values : dict of str to float
         ``given`` completed with the defaults.
+    vehicle : str
+        The vehicle the set is for (``railsim.layout.vehicles()``); its generated model
+        decides which parameters the set must hold.
     """
 
     name: str
@@ -50,23 +57,25 @@ class ParameterSet:
     source: str
     given: dict
     sources: dict = field(default_factory=dict)
+    vehicle: str = DEFAULT_VEHICLE
     values: dict = field(init=False)
 
     def __post_init__(self):
-        object.__setattr__(self, "values", _validated(self.given, self.name))
+        check_vehicle(self.vehicle)
+        object.__setattr__(self, "values", _validated(self.given, self.name, self.vehicle))
 
     def __getitem__(self, name):
         return self.values[name]
 
     def vector(self):
         """The parameter vector of the generated code, ndarray of shape (n_p,)."""
-        return np.array([self.values[name] for name in sidecar()["parameter_vector"]], dtype=float)
+        return np.array([self.values[name] for name in sidecar(self.vehicle)["parameter_vector"]], dtype=float)
 
     def with_values(self, **overrides):
         """A new set with some values replaced (validated; defaults re-derived)."""
         given = {**self.given, **{k: _as_float(k, v) for k, v in overrides.items()}}
         sources = {**self.sources, **dict.fromkeys(overrides, "override")}
-        return ParameterSet(self.name, self.title, self.source, given, sources)
+        return ParameterSet(self.name, self.title, self.source, given, sources, self.vehicle)
 
     def unit(self, name):
         """The SI unit of a parameter, e.g. ``"N/m"``."""
@@ -106,13 +115,13 @@ def _range_problem(name, value, meta, on_mass_diagonal):
     return None
 
 
-def plausible_range(name):
+def plausible_range(name, vehicle=DEFAULT_VEHICLE):
     """The plausible range of a parameter as text, e.g. ``"[0, 1e+10] N/m"`` (``railsim params``)."""
     meta = sidecar()["parameters"][name]
     low, inclusive, high = KIND_RANGES[meta["kind"]]
     if meta["kind"] == "flag":
         return "0 or 1"
-    if name in sidecar()["mass_parameters"]:
+    if name in sidecar(vehicle)["mass_parameters"]:
         low, inclusive = COORDINATE_MINIMUM[meta["kind"]], True
     unit = "" if meta["unit"] == "1" else f" {meta['unit']}"
     return f"{'[' if inclusive else '('}{low:g}, {high:g}]{unit}"
@@ -132,10 +141,10 @@ def check_speed(speed, what="speed"):
     return float(speed)
 
 
-def _validated(given, set_name):
+def _validated(given, set_name, vehicle=DEFAULT_VEHICLE):
     """Check every given value, add the defaults; raise one ParameterError with every problem."""
     meta, defaults = sidecar()["parameters"], sidecar()["defaults"]
-    on_mass_diagonal = set(sidecar()["mass_parameters"])
+    on_mass_diagonal = set(sidecar(vehicle)["mass_parameters"])
     problems = [_unknown(name) if name not in meta else _range_problem(name, value, meta, on_mass_diagonal)
                 for name, value in given.items()]
     problems = [p for p in problems if p]
@@ -152,7 +161,7 @@ def _validated(given, set_name):
                             f"needs {', '.join(absent)}; add them or {name} to set '{set_name}'")
         else:
             values[name] = math.prod(values[f] for f in default)
-    for name in sidecar()["parameter_vector"]:
+    for name in sidecar(vehicle)["parameter_vector"]:
         if name not in given and name not in defaults:
             problems.append(f"parameter '{name}' ({meta[name]['description']}, {meta[name]['unit']}) is "
                             f"missing from set '{set_name}'; add it to the file or to the overrides ({name}=VALUE)")
@@ -214,15 +223,20 @@ def parse_parameter_table(data, origin):
     return given, sources
 
 
-def load_parameter_set(path_or_name=None, overrides=None):
+def load_parameter_set(path_or_name=None, overrides=None, vehicle=None):
     """Load a parameter set from a built-in name or a TOML file, with overrides.
+
+    A set declares its vehicle (top-level ``vehicle = "..."``; ``"paper"`` if absent).
 
     Parameters
     ----------
     path_or_name : str or Path, optional
-        ``"table1"`` (the default), ``"table1-swapped-inertia"``, or a path.
+        A built-in set (``BUILTIN_SETS``) or a path. Default: the vehicle's own set
+        (``"table1"`` for the paper's car).
     overrides : dict of str to float, optional
         Values that replace those of the file (``--set NAME=VALUE``).
+    vehicle : str, optional
+        The vehicle the set must be for; a set for another vehicle is refused.
 
     Returns
     -------
@@ -233,16 +247,29 @@ def load_parameter_set(path_or_name=None, overrides=None):
     RailsimInputError
         An unreadable or malformed file, or invalid values (every problem listed).
     """
-    key = DEFAULT_SET if path_or_name is None else str(path_or_name)
+    if vehicle is not None:
+        check_vehicle(vehicle)
+    if path_or_name is None:
+        key = DEFAULT_SET if vehicle is None else sidecar(vehicle)["parameter_sets"][0]
+    else:
+        key = str(path_or_name)
     if key in BUILTIN_SETS:
         origin = f"built-in set '{key}'"
         data = tomllib.loads(resources.files("railsim.model").joinpath("parameter_sets", BUILTIN_SETS[key]).read_text())
     else:
         origin = f"'{key}'"
         data = _read_toml(key)
+    declared = data.get("vehicle", DEFAULT_VEHICLE)
+    if not isinstance(declared, str) or declared not in vehicles():
+        raise RailsimInputError(f"{origin}: vehicle = {declared!r}; expected one of {', '.join(vehicles())}",
+                                "vehicle")
+    if vehicle is not None and declared != vehicle:
+        raise RailsimInputError(f"{origin} is a parameter set for vehicle '{declared}', not for '{vehicle}'; "
+                                f"give a set for '{vehicle}' (its own: {sidecar(vehicle)['parameter_sets'][0]})",
+                                "vehicle")
     given, sources = parse_parameter_table(data, origin)
     for name, value in (overrides or {}).items():
         given[name] = _as_float(name, value)
         sources[name] = "override"
     return ParameterSet(str(data.get("name", Path(key).stem)), str(data.get("title", "")),
-                        str(data.get("source", origin)), given, sources)
+                        str(data.get("source", origin)), given, sources, declared)

@@ -10,6 +10,10 @@ import importlib
 # Vehicle name -> its module here (also the generated module's name).
 VEHICLES = {
     "paper": "paper",
+    "paper-yaw-dampers": "paper_yaw_dampers",
+    "bogie": "bogie",
+    "wheelset": "wheelset",
+    "two-axle-wagon": "two_axle_wagon",
 }
 DEFAULT = "paper"
 

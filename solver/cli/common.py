@@ -9,6 +9,7 @@ import click
 
 from railsim.errors import NumericalError, RailsimInputError
 from railsim.model.parameters import SPEED_RANGE
+from railsim.layout import DEFAULT_VEHICLE
 from railsim.parameters import BUILTIN_SETS, load_parameter_set
 from railsim.units import KMH, kmh_to_ms
 
@@ -50,12 +51,20 @@ def _caused_by_interrupt(exc, depth=100):
 
 
 def parameter_options(command):
-    """``--params FILE`` and repeatable ``--set NAME=VALUE``, shared by every command."""
+    """``--model NAME``, ``--params FILE`` and repeatable ``--set NAME=VALUE``, shared by every command."""
     command = click.option("--set", "assignments", multiple=True, metavar="NAME=VALUE",
                            help="Override one parameter (SI units); repeatable.")(command)
-    return click.option("--params", "params_file", default=None, metavar="FILE",
-                        help=f"Parameter set: a TOML file or a built-in name ({', '.join(BUILTIN_SETS)}). "
-                             "Default: table1.")(command)
+    command = click.option("--params", "params_file", default=None, metavar="FILE",
+                           help=f"Parameter set: a TOML file or a built-in name ({', '.join(BUILTIN_SETS)}). "
+                                "Default: the model's own set (table1 for the paper's car).")(command)
+    return click.option("--model", default=None, metavar="NAME", expose_value=False, callback=_remember_model,
+                        help="Vehicle model (`railsim models` lists them). Default: the parameter set's "
+                             "vehicle, or paper.")(command)
+
+
+def _remember_model(ctx, param, value):
+    ctx.meta["railsim.model"] = value
+    return value
 
 
 _EXAMPLES = {"--set": "k_oy=1e6", "--initial": "y_1=0.005"}
@@ -80,9 +89,19 @@ def parse_assignment(text, option="--set"):
     return name, number
 
 
-def load_params(params_file, assignments):
+def load_params(params_file, assignments, any_vehicle=False):
+    """The parameter set of ``--params``, ``--set`` and ``--model``.
+
+    ``any_vehicle``: the command runs every generated vehicle; otherwise one for another
+    vehicle than the paper's car is refused (exit 2) until the command supports it.
+    """
     overrides = dict(parse_assignment(text) for text in assignments)
-    return load_parameter_set(params_file, overrides)
+    ps = load_parameter_set(params_file, overrides, click.get_current_context().meta.get("railsim.model"))
+    if not any_vehicle and ps.vehicle != DEFAULT_VEHICLE:
+        command = click.get_current_context().command_path
+        raise InputProblem(f"--model {ps.vehicle}: `{command}` runs the paper's car only so far; the linear "
+                           "analyses (params, linearize, eig, critical-speed --linear, rootlocus) run every model")
+    return ps
 
 
 def speed_ms(kmh, option="--speed"):
@@ -106,6 +125,7 @@ CLI_WORDING = (
     (r"run the linear model \(linear=True\)", "use --linear"),
     (r"^quantities ", "--quantity "),
     (r"^axis ", "--param "),
+    (r"give a set for '([\w-]+)' \(its own: ([\w-]+)\)", r"give --params \2 or another set for '\1'"),
     (r"^no axis given", "no --param given"),
     (r"with log (\w+): log spacing", r"with --log \1: log spacing"),
     (r"^log (\w+): not swept; add an axis", r"--log \1: not swept; add --param"),

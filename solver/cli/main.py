@@ -18,28 +18,49 @@ def cli():
 
 
 @cli.command()
+@click.option("--json", "as_json", is_flag=True, help="Print JSON.")
+def models(as_json):
+    """List the vehicle models: their coordinates, inputs and parameter sets."""
+    from railsim.layout import sidecar, vehicles
+
+    found = [{key: sidecar(name)[key] for key in ("vehicle", "title", "coordinates", "parameter_sets")}
+             | {"inputs": [entry["name"] for entry in sidecar(name)["inputs"]], "bodies": list(sidecar(name)["bodies"])}
+             for name in vehicles()]
+    if as_json:
+        click.echo(json.dumps(found, indent=2))
+        return
+    for entry in found:
+        click.echo(f"{entry['vehicle']}: {entry['title']}")
+        click.echo(f"  {len(entry['coordinates'])} coordinates: {', '.join(entry['coordinates'])}")
+        click.echo(f"  bodies: {', '.join(entry['bodies'])}; inputs: {', '.join(entry['inputs'])}")
+        click.echo(f"  parameter sets: {', '.join(entry['parameter_sets'])}")
+
+
+@cli.command()
 @parameter_options
 def params(params_file, assignments):
     """Print the parameter set with units and sources."""
-    ps = load_params(params_file, assignments)
+    ps = load_params(params_file, assignments, any_vehicle=True)
     from railsim.model.parameters import SPEED_RANGE
 
     from railsim.layout import sidecar
     from railsim.parameters import plausible_range
 
-    meta = sidecar()["parameters"]
+    info_of = sidecar(ps.vehicle)
+    meta = info_of["parameters"]
     click.echo(f"parameter set: {ps.name}  {ps.title}")
+    click.echo(f"vehicle: {ps.vehicle}  {info_of['title']}")
     click.echo(f"source: {ps.source}\n")
     click.echo(f"{'name':<22} {'value':>14}  {'unit':<8} {'plausible range':<16} {'where from':<40} description")
     for name, info in meta.items():
         if name not in ps.values:
             continue
-        origin = ps.sources.get(name, "default" if name in sidecar()["defaults"] else "")
-        if name in sidecar()["defaults"] and name not in ps.given:
-            rule = sidecar()["defaults"][name]
+        origin = ps.sources.get(name, "default" if name in info_of["defaults"] else "")
+        if name in info_of["defaults"] and name not in ps.given:
+            rule = info_of["defaults"][name]
             origin = f"default: {' * '.join(rule)}" if isinstance(rule, list) else "default"
         used = "" if info["index"] is not None else " [not used by the equations]"
-        click.echo(f"{name:<22} {ps.values[name]:>14.6g}  {info['unit']:<8} {plausible_range(name):<16} "
+        click.echo(f"{name:<22} {ps.values[name]:>14.6g}  {info['unit']:<8} {plausible_range(name, ps.vehicle):<16} "
                    f"{origin[:40]:<40} {info['description']}{used}")
     low, high = SPEED_RANGE
     click.echo(f"\nspeeds (--speed, --vmin, --vmax, ...): {low * KMH:g} to {high * KMH:g} km/h; "
@@ -56,7 +77,7 @@ def linearize(speed, out_file, params_file, assignments):
     from railsim.output import check_output_path, write_arrays
 
     path = check_output_path(out_file, (".npz", ".mat"))
-    ps = load_params(params_file, assignments)
+    ps = load_params(params_file, assignments, any_vehicle=True)
     system = linearize_at(ps, speed_ms(speed))
     arrays = {"M": system.mass, "C": system.damping, "K": system.stiffness, "B": system.input,
               "A": system.state, "dofs": np.array(system.dofs), "inputs": np.array(system.inputs),
@@ -74,7 +95,7 @@ def eig(speed, as_json, params_file, assignments):
     """Print the modes of the linear model at a speed, least damped first."""
     from railsim.linear.stability import modes
 
-    ps = load_params(params_file, assignments)
+    ps = load_params(params_file, assignments, any_vehicle=True)
     v = speed_ms(speed)
     found = modes(ps, v)
     if as_json:
@@ -113,7 +134,7 @@ def eig(speed, as_json, params_file, assignments):
 def critical_speed(nonlinear, method, vmin, vmax, smoothing, rates, step, tolerance, as_json,
                    params_file, assignments):
     """Print the linear (default) or nonlinear critical speed."""
-    ps = load_params(params_file, assignments)
+    ps = load_params(params_file, assignments, any_vehicle=not nonlinear)
     if nonlinear:
         from railsim.cli.hopf import report_nonlinear_critical_speed
 
@@ -151,7 +172,7 @@ def rootlocus(vmin, vmax, points, out_file, params_file, assignments):
     from railsim.linear.stability import linear_critical_speed, root_locus
 
     path = check_output_path(out_file, (".png", ".pdf", ".svg"))
-    ps = load_params(params_file, assignments)
+    ps = load_params(params_file, assignments, any_vehicle=True)
     low, high = speed_ms(vmin, "--vmin"), speed_ms(vmax, "--vmax")
     if not high > low:
         raise RailsimInputError(f"--vmin {vmin:g} --vmax {vmax:g}: expected vmax > vmin")
@@ -159,7 +180,7 @@ def rootlocus(vmin, vmax, points, out_file, params_file, assignments):
     eigenvalues, dominant = root_locus(ps, speeds)
     critical = linear_critical_speed(ps, low, high)
     fig = root_locus_figure(speeds, eigenvalues, dominant, critical,
-                            title=f"Root locus, parameter set {ps.name}")
+                            title=f"Root locus, parameter set {ps.name}", vehicle=ps.vehicle)
     save_figure(fig, path)
     summary = critical.outcome
     click.echo(f"wrote {path}: {points} speeds from {vmin:g} to {vmax:g} km/h; {summary}")

@@ -4,9 +4,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from railsim.generated import paper as vehicle
-
-from railsim.layout import check_parameters, coordinates, input_names, sidecar
+from railsim.layout import DEFAULT_VEHICLE, check_parameters, coordinates, generated, input_names, sidecar
 from railsim.parameters import check_speed  # noqa: F401  (used here and by importers)
 
 
@@ -43,16 +41,16 @@ def filled(function, shape, *args):
     return out
 
 
-def state_matrix(speed, p):
-    """The state matrix A [1/s, 1/s^2] for a parameter vector ``p``, ndarray (2n, 2n).
+def state_matrix(speed, p, vehicle=DEFAULT_VEHICLE):
+    """The state matrix A [1/s, 1/s^2] of ``vehicle`` for a parameter vector ``p``, ndarray (2n, 2n).
 
     Raises
     ------
     RailsimInputError
         If ``p`` is not of the generated parameter vector's length.
     """
-    return filled(vehicle.state_matrix, tuple(sidecar()["functions"]["state_matrix"]["out_shape"]),
-                   float(speed), check_parameters(p))
+    return filled(generated(vehicle).state_matrix, tuple(sidecar(vehicle)["functions"]["state_matrix"]["out_shape"]),
+                  float(speed), check_parameters(p, vehicle=vehicle))
 
 
 def linearize(params, speed):
@@ -63,15 +61,16 @@ def linearize(params, speed):
     LinearSystem
     """
     check_speed(speed)
-    p, v = check_parameters(params.vector()), float(speed)
-    shape = {name: tuple(f["out_shape"]) for name, f in sidecar()["functions"].items()}
+    vehicle, model = params.vehicle, generated(params.vehicle)
+    p, v = check_parameters(params.vector(), vehicle=vehicle), float(speed)
+    shape = {name: tuple(f["out_shape"]) for name, f in sidecar(vehicle)["functions"].items()}
     return LinearSystem(
         speed=v,
-        mass=filled(vehicle.mass_matrix, shape["mass_matrix"], p),
-        damping=filled(vehicle.damping_matrix, shape["damping_matrix"], v, p),
-        stiffness=filled(vehicle.stiffness_matrix, shape["stiffness_matrix"], v, p),
-        input=filled(vehicle.input_matrix, shape["input_matrix"], v, p),
-        state=filled(vehicle.state_matrix, shape["state_matrix"], v, p),
-        dofs=coordinates(),
-        inputs=input_names(),
+        mass=filled(model.mass_matrix, shape["mass_matrix"], p),
+        damping=filled(model.damping_matrix, shape["damping_matrix"], v, p),
+        stiffness=filled(model.stiffness_matrix, shape["stiffness_matrix"], v, p),
+        input=filled(model.input_matrix, shape["input_matrix"], v, p),
+        state=filled(model.state_matrix, shape["state_matrix"], v, p),
+        dofs=coordinates(vehicle),
+        inputs=input_names(vehicle),
     )

@@ -11,13 +11,11 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
-from railsim.generated import paper as vehicle
-
 from railsim.errors import RailsimInputError
 from railsim.linear.matrices import filled, state_matrix
 from railsim.parameters import check_speed
 from railsim.units import KMH
-from railsim.layout import bodies, body_of_coordinate, coordinates
+from railsim.layout import DEFAULT_VEHICLE, bodies, body_of_coordinate, coordinates, generated
 
 DOMINANT_SHARE = 0.8  # the dominant bodies hold at least this share of a mode's kinetic energy
 
@@ -59,15 +57,15 @@ class Mode:
         }
 
 
-def _mass_diagonal(p):
-    n = len(coordinates())
-    return np.diag(filled(vehicle.mass_matrix, (n, n), p)).copy()
+def _mass_diagonal(p, vehicle):
+    n = len(coordinates(vehicle))
+    return np.diag(filled(generated(vehicle).mass_matrix, (n, n), p)).copy()
 
 
-def _energy_shares(shape, mass_diagonal):
+def _energy_shares(shape, mass_diagonal, vehicle):
     energy = mass_diagonal * np.abs(shape) ** 2
-    owner = body_of_coordinate()
-    shares = {body: 0.0 for body in bodies()}
+    owner = body_of_coordinate(vehicle)
+    shares = {body: 0.0 for body in bodies(vehicle)}
     for k, body in enumerate(owner):
         shares[body] += energy[k]
     total = sum(shares.values())
@@ -85,10 +83,10 @@ def _dominant(shares):
     return tuple(chosen)
 
 
-def _mode(eigenvalue, vector, mass_diagonal):
+def _mode(eigenvalue, vector, mass_diagonal, vehicle):
     n = len(mass_diagonal)
     shape = vector[:n] / vector[:n][np.argmax(np.abs(vector[:n]))]
-    shares = _energy_shares(shape, mass_diagonal)
+    shares = _energy_shares(shape, mass_diagonal, vehicle)
     magnitude = abs(eigenvalue)
     return Mode(complex(eigenvalue), abs(eigenvalue.imag) / (2 * np.pi),
                 -eigenvalue.real / magnitude if magnitude > 0 else 0.0, shape, shares, _dominant(shares))
@@ -109,17 +107,17 @@ def modes(params, speed):
         real part, largest first.
     """
     check_speed(speed)
-    p = params.vector()
-    values, vectors = np.linalg.eig(state_matrix(speed, p))
-    mass_diagonal = _mass_diagonal(p)
+    p, vehicle = params.vector(), params.vehicle
+    values, vectors = np.linalg.eig(state_matrix(speed, p, vehicle))
+    mass_diagonal = _mass_diagonal(p, vehicle)
     keep = values.imag >= 0
-    result = [_mode(values[k], vectors[:, k], mass_diagonal) for k in np.flatnonzero(keep)]
+    result = [_mode(values[k], vectors[:, k], mass_diagonal, vehicle) for k in np.flatnonzero(keep)]
     return sorted(result, key=lambda m: -m.eigenvalue.real)
 
 
-def max_real_part(p, speed):
-    """Largest real part of the eigenvalues of A(speed) [1/s] for a parameter vector."""
-    return float(np.linalg.eigvals(state_matrix(speed, p)).real.max())
+def max_real_part(p, speed, vehicle=DEFAULT_VEHICLE):
+    """Largest real part of the eigenvalues of A(speed) [1/s] of ``vehicle`` for a parameter vector."""
+    return float(np.linalg.eigvals(state_matrix(speed, p, vehicle)).real.max())
 
 
 @dataclass(frozen=True)
@@ -205,13 +203,13 @@ def linear_critical_speed(params, vmin=5 / KMH, vmax=600 / KMH, step=10 / KMH, t
     check_speed(vmax, "vmax")
     if not vmax > vmin:
         raise RailsimInputError(f"speed range {vmin * KMH:g} to {vmax * KMH:g} km/h: expected vmax > vmin")
-    p = params.vector()
+    p, vehicle = params.vector(), params.vehicle
     grid = np.append(np.arange(vmin, vmax, step), vmax)
-    if max_real_part(p, grid[0]) >= 0:
+    if max_real_part(p, grid[0], vehicle) >= 0:
         return CriticalSpeed(False, None, vmin, vmax, modes(params, grid[0])[0], unstable_at_vmin=True)
     for low, high in zip(grid[:-1], grid[1:]):
-        if max_real_part(p, high) >= 0:
-            speed = brentq(lambda v: max_real_part(p, v), low, high, xtol=tolerance / 4)
+        if max_real_part(p, high, vehicle) >= 0:
+            speed = brentq(lambda v: max_real_part(p, v, vehicle), low, high, xtol=tolerance / 4)
             return CriticalSpeed(True, float(speed), vmin, vmax, modes(params, speed)[0])
     return CriticalSpeed(False, None, vmin, vmax)
 
@@ -234,17 +232,17 @@ def root_locus(params, speeds):
     speeds = np.asarray(speeds, dtype=float)
     for v in speeds:
         check_speed(v)
-    p = params.vector()
-    mass_diagonal = _mass_diagonal(p)
-    names = list(bodies())
-    n2 = 2 * len(coordinates())
+    p, vehicle = params.vector(), params.vehicle
+    mass_diagonal = _mass_diagonal(p, vehicle)
+    names = list(bodies(vehicle))
+    n2 = 2 * len(coordinates(vehicle))
     eigenvalues = np.empty((len(speeds), n2), dtype=complex)
     dominant = np.empty((len(speeds), n2), dtype=int)
     for s, v in enumerate(speeds):
-        values, vectors = np.linalg.eig(state_matrix(v, p))
+        values, vectors = np.linalg.eig(state_matrix(v, p, vehicle))
         eigenvalues[s] = values
         for k in range(n2):
-            shares = _energy_shares(vectors[: n2 // 2, k], mass_diagonal)
+            shares = _energy_shares(vectors[: n2 // 2, k], mass_diagonal, vehicle)
             dominant[s, k] = names.index(max(shares, key=shares.get))
     return eigenvalues, dominant
 

@@ -19,7 +19,7 @@ def subplots(nrows=1, ncols=1, figsize=None, constrained_layout=True, **kwargs):
     return fig, fig.subplots(nrows, ncols, **kwargs)
 
 
-def root_locus_figure(speeds, eigenvalues, dominant_body, critical=None, title=""):
+def root_locus_figure(speeds, eigenvalues, dominant_body, critical=None, title="", vehicle="paper"):
     """Frequency and real part of every eigenvalue against speed.
 
     Parameters
@@ -28,15 +28,17 @@ def root_locus_figure(speeds, eigenvalues, dominant_body, critical=None, title="
         [m/s].
     eigenvalues : ndarray of complex, shape (s, 2n)
     dominant_body : ndarray of int, shape (s, 2n)
-        Index into ``list(bodies())``; sets each point's colour.
+        Index into ``list(bodies(vehicle))``; sets each point's colour.
     critical : CriticalSpeed, optional
         Marked by a vertical line when found.
+    vehicle : str
+        The vehicle whose bodies the indices name.
 
     Returns
     -------
     matplotlib.figure.Figure
     """
-    kinds = [name.split()[0] for name in bodies()]  # carbody, bogie, wheelset
+    kinds = [name.split()[0] for name in bodies(vehicle)]  # carbody, bogie, wheelset
     kind_names = list(dict.fromkeys(kinds))
     kind_of = np.array([kind_names.index(k) for k in kinds])[dominant_body]
     fig, (ax_f, ax_r) = subplots(2, 1, sharex=True, figsize=(8, 7), constrained_layout=True)
