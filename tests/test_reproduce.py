@@ -24,7 +24,7 @@ def test_page_and_every_listed_file(reproduced):
     assert result.exit_code == 0, result.output
     page = (folder / "index.html").read_text()
     summary = json.loads((folder / "summary.json").read_text())
-    assert [s["ok"] for s in summary["studies"]] == [True] * 5
+    assert [s["ok"] for s in summary["studies"]] == [True] * 6
     for study in summary["studies"]:
         for name in study["figures"]:
             image = matplotlib.image.imread(folder / name)  # decodes: a valid PNG
@@ -34,8 +34,8 @@ def test_page_and_every_listed_file(reproduced):
             assert (folder / name).stat().st_size > 100
             assert f'href="{name}"' in page
     figures = [n for s in summary["studies"] for n in s["figures"]]
-    # Figs. 3-15 of the paper: the root locus, 3-5, 6-8, 9, 10-13, 14 and 15.
-    assert len(figures) == 10
+    # Figs. 3-15 of the paper (the root locus, 3-5, 6-8, 9, 10-13, 14, 15) and the yaw dampers and wagon.
+    assert len(figures) == 12
     text = re.sub(r"data:image/png;base64,[A-Za-z0-9+/=]+", "", page)  # the images' bytes may spell anything
     assert "embedded" not in text and "http" not in text  # self-contained: no network needed
     assert re.search(r"linear critical speed \[km/h\]</td><td>245.6</td><td>215.27", page)

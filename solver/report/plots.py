@@ -242,3 +242,19 @@ def save_figure(fig, path):
     fig.savefig(buffer, format=path.suffix[1:].lower(), dpi=130)
     atomic_write(path, lambda handle: handle.write(buffer.getvalue()))
     return path
+
+
+def curve_figure(x, curves, x_label, y_label, title, log_x=False):
+    """One or more curves y(x) (None for a missing point); returns a Figure."""
+    fig, ax = subplots(figsize=(7, 4.5), constrained_layout=True)
+    for k, (label, values) in enumerate(curves.items()):
+        points = [(a, b) for a, b in zip(x, values) if b is not None]
+        ax.plot(*zip(*points), "o-", color=f"C{k}", label=label)
+    if log_x:
+        ax.set_xscale("symlog", linthresh=min(a for a in x if a > 0))
+    ax.set_xlabel(x_label)
+    ax.set_ylabel(y_label)
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend()
+    return fig

@@ -241,6 +241,54 @@ def study_comfort(ps, folder, quick):
     return out
 
 
+def study_beyond(ps, folder, quick):
+    """Beyond the paper: the car's critical speed against the yaw-damper rate, and the two-axle
+    wagon's against its primary stiffness (vehicles of ``model.vehicles``, their own sets)."""
+    from railsim.linear.stability import linear_critical_speed
+    from railsim.parameters import load_parameter_set
+    from railsim.report.plots import curve_figure
+
+    out = Outcome("Beyond the paper: yaw dampers and a two-axle wagon")
+    vmax = 1000 / KMH
+
+    def critical(params):
+        result = linear_critical_speed(params, vmax=vmax)
+        return result.speed_kmh if result.found else None
+
+    yaw = load_parameter_set("paper-yaw-dampers")
+    rates = [0.0, 250.0, 500.0, 1e3, 2e3, 5e3, 1e4, 2e4, 5e4, 1e5, 2.5e5, 5e5][:: 2 if quick else 1]
+    yaw_speeds = [critical(yaw.with_values(rho_yd=r)) for r in rates]
+    write_csv(Path(folder) / "yaw_dampers.csv", ["rho_yd_Ns_per_m", "linear_critical_speed_kmh"],
+              [[r, s] for r, s in zip(rates, yaw_speeds)])
+    out.data.append("yaw_dampers.csv")
+    figure = curve_figure([r / 1e3 for r in rates], {"linear critical speed": yaw_speeds},
+                          "yaw damper rate, one damper [kN s/m]", "critical speed [km/h]",
+                          "The paper's car with yaw dampers (a pair per bogie, no series stiffness)", log_x=True)
+    out.figures.append((_save(figure, folder, "yaw_dampers.png"),
+                        f"The paper's car has no secondary yaw damping (rho_cx = 0): yaw dampers of a few kN s/m "
+                        f"already raise its linear critical speed from {yaw_speeds[0]:.1f} km/h (5 kN s/m: "
+                        f"{critical(yaw.with_values(rho_yd=5e3)):.1f} km/h); from about 10 kN s/m the bogies' "
+                        f"hunting is gone and the wheelsets' own instability, near {yaw_speeds[-1]:.0f} km/h, sets "
+                        f"the limit. Series stiffness, which lowers the gain at high rates, is not modelled yet."))
+    wagon = load_parameter_set("two-axle-wagon")
+    factors = [0.25, 0.5, 1.0, 2.0, 4.0, 8.0][:: 2 if quick else 1]
+    wagon_speeds = [critical(wagon.with_values(k_ox=f * wagon["k_ox"], k_oy=f * wagon["k_oy"])) for f in factors]
+    write_csv(Path(folder) / "two_axle_wagon.csv", ["primary_stiffness_factor", "linear_critical_speed_kmh"],
+              [[f, s] for f, s in zip(factors, wagon_speeds)])
+    out.data.append("two_axle_wagon.csv")
+    figure = curve_figure(factors, {"linear critical speed": wagon_speeds},
+                          "primary stiffness k_ox, k_oy / the set's", "critical speed [km/h]",
+                          "Two-axle wagon: critical speed against its primary suspension", log_x=True)
+    out.figures.append((_save(figure, folder, "two_axle_wagon.png"),
+                        f"The illustrative two-axle wagon (20 t body, 9 m wheelbase) on Table 1's axle boxes: its "
+                        f"linear critical speed goes from {wagon_speeds[0]:.1f} to {wagon_speeds[-1]:.1f} km/h as "
+                        f"the primary longitudinal and lateral stiffness are scaled from {factors[0]:g} to "
+                        f"{factors[-1]:g} times."))
+    out.numbers = {"yaw_damper_rates": rates, "yaw_damper_kmh": yaw_speeds,
+                   "wagon_factors": factors, "wagon_kmh": wagon_speeds}
+    return out
+
+
 def reproduce(folder, params=None, quick=False, progress=None):
     """Every study of the paper into ``folder``: index.html, summary.json, the figures and their data.
 
@@ -293,7 +341,8 @@ def run_studies(ps, folder, quick=False, progress=None):
                ("Time responses (Figs. 3-8)", lambda p, f, q: study_time_responses(p, f, q, linear_speed[0])),
                ("Nonlinear critical speed and the Hopf diagram (Fig. 9)", study_hopf),
                ("Suspension parameters and the critical speeds (Figs. 10-13)", study_sweeps),
-               ("Carbody comfort and the semi-active damper (Figs. 14-15)", study_comfort)]
+               ("Carbody comfort and the semi-active damper (Figs. 14-15)", study_comfort),
+               ("Beyond the paper: yaw dampers and a two-axle wagon", study_beyond)]
     for k, (title, study) in enumerate(studies, 1):
         if progress:
             progress(f"[{k}/{len(studies)}] {title} ...")

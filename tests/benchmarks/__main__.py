@@ -10,7 +10,7 @@ import time
 import traceback
 
 from .core import ROOT, BenchmarkError, format_table, record, write_json
-from .critical_speed import bench_critical_speed
+from .critical_speed import bench_critical_speed, bench_vehicles_critical_speed
 from .hopf import bench_hopf
 from .rhs_cost import bench_rhs_cost
 from .simulation import bench_simulation
@@ -21,6 +21,7 @@ from .startup import bench_first_rhs, bench_generate, bench_startup
 BENCHMARKS = [
     bench_rhs_cost,
     bench_critical_speed,
+    bench_vehicles_critical_speed,
     bench_simulation,
     bench_hopf,
     bench_sweep,

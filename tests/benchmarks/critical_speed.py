@@ -2,6 +2,8 @@
 
 import statistics
 
+from railsim.units import KMH
+
 from .core import Row, best_of, progress
 
 REPEATS = 15
@@ -25,3 +27,22 @@ def bench_critical_speed():
         Row("linear critical speed, median", median, "ms", "<", TARGET_MS, note),
         Row("linear critical speed, best", best, "ms", "<", TARGET_MS, note),
     ]
+
+
+def bench_vehicles_critical_speed():
+    """One linear critical speed of every generated vehicle on its own parameter set, after warm-up."""
+    from railsim.layout import vehicles
+    from railsim.linear.stability import linear_critical_speed
+    from railsim.parameters import load_parameter_set
+
+    rows = []
+    for name in vehicles():
+        ps = load_parameter_set(vehicle=name)
+        search = lambda: linear_critical_speed(ps, vmax=1000 / KMH)  # noqa: E731
+        result = search()
+        median = statistics.median(1e3 * s for s in best_of(search, REPEATS))
+        found = f"{result.speed_kmh:.2f} km/h" if result.found else "none below 1000 km/h"
+        progress(f"{name}: {found}, median {median:.2f} ms")
+        rows.append(Row(f"linear critical speed, {name}, median", median, "ms", "<", TARGET_MS,
+                        f"{REPEATS} runs after warm-up, set {ps.name}, 5 to 1000 km/h: {found}"))
+    return rows
