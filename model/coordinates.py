@@ -1,4 +1,5 @@
-"""The 17 generalized coordinates in docs/model.md's order, and the bodies they belong to."""
+"""The paper's car: its 17 generalized coordinates in docs/model.md's order, its inputs and signs
+(``model.vehicles.paper`` assembles it; the bodies come with the assembly)."""
 
 COORDINATES = (
     "y_c", "psi_c", "phi_c",
@@ -6,16 +7,6 @@ COORDINATES = (
     "y_b2", "psi_b2", "phi_b2",
     "y_1", "psi_1", "y_2", "psi_2", "y_3", "psi_3", "y_4", "psi_4",
 )
-
-BODIES = {
-    "carbody": ("y_c", "psi_c", "phi_c"),
-    "bogie 1": ("y_b1", "psi_b1", "phi_b1"),
-    "bogie 2": ("y_b2", "psi_b2", "phi_b2"),
-    "wheelset 1": ("y_1", "psi_1"),
-    "wheelset 2": ("y_2", "psi_2"),
-    "wheelset 3": ("y_3", "psi_3"),
-    "wheelset 4": ("y_4", "psi_4"),
-}
 
 # Inputs of the generated code, in order: the track's lateral deviation under
 # each wheelset [m] and the secondary lateral damper force of each bogie [N]

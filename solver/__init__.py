@@ -6,10 +6,13 @@ and Ghita; its Lagrange equations are derived symbolically (``railsim.model``,
 model is documented in the repository's ``docs/model.md``. SI units
 throughout: speeds in m/s (``kmh_to_ms`` converts), lengths in m, forces in N.
 
-Parameters
-    ``load_parameter_set(path_or_name=None, overrides=None)`` -> ParameterSet
-    (Table 1 by default); ``params.with_values(k_oy=2e6)`` a modified copy;
-    ``params["k_oy"]``, ``params.unit("k_oy")``; ``BUILTIN_SETS``.
+Vehicles and parameters
+    ``vehicles()``: the generated models (paper, paper-yaw-dampers, bogie, wheelset,
+    two-axle-wagon); ``load_parameter_set(path_or_name=None, overrides=None, vehicle=None)``
+    -> ParameterSet (Table 1 by default; ``vehicle=`` a model's own set), which carries its
+    vehicle; ``params.with_values(k_oy=2e6)`` a modified copy; ``params["k_oy"]``,
+    ``params.unit("k_oy")``; ``BUILTIN_SETS``. The linear analyses run every vehicle; the
+    time-domain ones the paper's car so far.
 Linear model
     ``linearize(params, speed)`` -> LinearSystem (``.mass``, ``.damping``, ``.stiffness``,
     ``.input``, ``.state``: M, C, K, B of M q'' + C q' + K q = B u, and A);
@@ -56,7 +59,7 @@ _API = {
     "parameter_sweep": "railsim.api", "SweepResult": "railsim.api",
     "comfort": "railsim.api", "ComfortResult": "railsim.api",
     "reproduce": "railsim.report.reproduce",
-    "coordinates": "railsim.layout",
+    "coordinates": "railsim.layout", "vehicles": "railsim.layout",
     "KMH": "railsim.units", "kmh_to_ms": "railsim.units", "ms_to_kmh": "railsim.units",
     "RailsimError": "railsim.errors", "RailsimInputError": "railsim.errors", "ParameterError": "railsim.errors",
     "RailsimOutputError": "railsim.errors", "NumericalError": "railsim.errors", "SimulationFailed": "railsim.errors",

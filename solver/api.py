@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from railsim.errors import RailsimInputError
+from railsim.layout import check_time_domain
 
 
 @dataclass
@@ -146,6 +147,7 @@ def parameter_sweep(params, grid, quantities=("linear",), method="path", log=(),
     SweepResult
         Failed points are kept with their reasons (`SweepResult.failed`).
     """
+    check_time_domain(params, "parameter_sweep")
     from railsim.sweep.grid import Grid
     from railsim.sweep.run import SweepSpec, check_scheduler, make_runner, run_sweep, sweep_meta
     from railsim.sweep.store import Store
@@ -243,6 +245,7 @@ def comfort(params, dampers=("passive",), speed=50.0, duration=30.0, track=None,
     -------
     ComfortResult
     """
+    check_time_domain(params, "comfort")
     from railsim.checks import positive
     from railsim.inputs.dampers import DamperLaw
     from railsim.inputs.track import make_track

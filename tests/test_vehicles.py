@@ -153,3 +153,16 @@ def test_cli_refuses_a_mismatched_set_and_commands_not_yet_multi_vehicle(run_cli
     assert "--params bogie" in mismatch.stderr
     unsupported = run_cli("simulate", "--model", "wheelset", "--speed", "100", "--duration", "1")
     assert unsupported.exit_code == 2 and "paper's car only so far" in unsupported.stderr
+
+
+@pytest.mark.parametrize("call", [
+    lambda ps: railsim.simulate(ps, railsim.SimulationOptions(speed=30.0, duration=0.1)),
+    lambda ps: railsim.hopf_diagram(ps),
+    lambda ps: railsim.nonlinear_critical_speed(ps),
+    lambda ps: railsim.parameter_sweep(ps, {"k_wy": [1e6, 2e6]}),
+])
+def test_time_domain_refuses_other_vehicles_before_any_work(call):
+    """Until the time-domain kernels run every vehicle, another vehicle's set is refused by name,
+    never integrated with the paper's kernels."""
+    with pytest.raises(railsim.RailsimInputError, match="paper's car only so far, not vehicle 'wheelset'"):
+        call(railsim.load_parameter_set("wheelset"))

@@ -19,7 +19,7 @@ import numpy as np
 from railsim.cycles.continuation import ContinuationOptions
 from railsim.errors import NumericalError, RailsimInputError
 from railsim.cycles.hopf import LINEAR_CEILING, SEED_ABOVE_HOPF, N, cycle_branch, hopf_diagram, hopf_points, path_parameters
-from railsim.layout import sidecar
+from railsim.layout import check_time_domain, sidecar
 from railsim.cycles.nonlinear import RunFailed, brute_force, check_ramp_size, hunting_run, ramp, step_down
 from railsim.time.simulate import check_adhesion
 from railsim.linear.stability import linear_critical_speed
@@ -112,6 +112,7 @@ def nonlinear_critical_speed(params, method="path", vmin=None, vmax=None, smooth
     NotFound
         No stable cycle on the branches, or the hunting never died out.
     """
+    check_time_domain(params, "nonlinear_critical_speed")
     if method not in METHODS:
         raise RailsimInputError(f"method '{method}': expected one of {', '.join(METHODS)}")
     check_adhesion(params)

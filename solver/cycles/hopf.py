@@ -19,7 +19,7 @@ from railsim.errors import NumericalError, RailsimInputError
 from railsim.time.integrate import STATUS_TEXT, SUCCESS
 from railsim.linear.matrices import check_speed, state_matrix
 from railsim.generated.paper import N_COORDINATES
-from railsim.layout import sidecar
+from railsim.layout import check_time_domain, sidecar
 from railsim.cycles.nonlinear import HuntingNotFound, HuntingRun, end_state, settle
 from railsim.cycles.shooting import WHEELSET_Y, check_flow_arguments, flow
 from railsim.time.simulate import SimulationOptions, check_adhesion, simulate
@@ -376,6 +376,7 @@ def hopf_diagram(params, vmin=None, vmax=None, smoothing=1e-4, max_points=150, s
     NoBifurcation
         If no complex pair crosses into the right half plane in the range.
     """
+    check_time_domain(params, "hopf_diagram")
     start_time = time.perf_counter()
     params = path_parameters(params, smoothing)
     check_adhesion(params)

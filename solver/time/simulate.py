@@ -16,7 +16,7 @@ from railsim.checks import number, positive, problem
 from railsim.errors import RailsimInputError
 from railsim.time.integrate import NOT_FINITE, OUT_OF_RANGE, STATUS_TEXT, SUCCESS, check_run_arguments, integrate
 from railsim.linear.matrices import state_matrix
-from railsim.layout import coordinates, sidecar, wheelset_positions
+from railsim.layout import check_time_domain, coordinates, sidecar, wheelset_positions
 from railsim.time.results import SimulationResult
 from railsim.inputs.track import FlatTrack
 
@@ -506,6 +506,7 @@ def simulate(params, options, track=None, progress=None, damper=None):
     KeyboardInterrupt
         On Ctrl-C (SIGINT), at the end of the chunk of simulated time it came in.
     """
+    check_time_domain(params, "simulate")
     if track is None:
         track = FlatTrack()
     check_runnable(params, options)
