@@ -11,8 +11,8 @@ Vehicles and parameters
     two-axle-wagon); ``load_parameter_set(path_or_name=None, overrides=None, vehicle=None)``
     -> ParameterSet (Table 1 by default; ``vehicle=`` a model's own set), which carries its
     vehicle; ``params.with_values(k_oy=2e6)`` a modified copy; ``params["k_oy"]``,
-    ``params.unit("k_oy")``; ``BUILTIN_SETS``. The linear analyses run every vehicle; the
-    time-domain ones the paper's car so far.
+    ``params.unit("k_oy")``; ``BUILTIN_SETS``. The linear analyses and ``simulate`` run every
+    vehicle; the nonlinear critical speed, Hopf diagram, sweep and comfort the paper's car so far.
 Linear model
     ``linearize(params, speed)`` -> LinearSystem (``.mass``, ``.damping``, ``.stiffness``,
     ``.input``, ``.state``: M, C, K, B of M q'' + C q' + K q = B u, and A);

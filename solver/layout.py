@@ -160,10 +160,10 @@ def check_inputs(u, name="input vector u", vehicle=DEFAULT_VEHICLE):
 def check_time_domain(params, what):
     """Refuse, before any work, a parameter set of a vehicle the time-domain kernels do not run yet.
 
-    The time integrator, the shooting flow and everything built on them (``what``: the function
-    asked for) are compiled for the paper's car so far; the linear analyses run every vehicle.
+    The searches built on the time loop and the shooting flow (``what``: the function asked for)
+    are written for the paper's car so far; the linear analyses and ``simulate`` run every vehicle.
     """
     if params.vehicle != DEFAULT_VEHICLE:
         raise RailsimInputError(f"{what} runs the paper's car only so far, not vehicle '{params.vehicle}'; the "
-                                "linear analyses (linearize, modes, linear_critical_speed, root_locus) run every "
-                                "vehicle", "vehicle")
+                                "linear analyses (linearize, modes, linear_critical_speed, root_locus) and "
+                                "simulate run every vehicle", "vehicle")

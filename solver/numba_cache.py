@@ -94,7 +94,10 @@ class _RailsimLocator(caching._SourceFileBackedLocatorMixin, caching._CacheLocat
     def __init__(self, py_func, py_file):
         self._py_file = py_file
         self._lineno = py_func.__code__.co_firstlineno
-        self._cache_path = str(_state["folder"] / Path(py_file).resolve().parent.name)
+        # One folder per vehicle: each vehicle's instance of a kernel module (railsim.kernels)
+        # inlines its own generated model into code of the same file and name.
+        vehicle = py_func.__globals__.get("__railsim_vehicle__", "paper")
+        self._cache_path = str(_state["folder"] / vehicle / Path(py_file).resolve().parent.name)
 
     def get_cache_path(self):
         return self._cache_path

@@ -137,7 +137,7 @@ def test_wrong_lengths_are_refused(table1, p):
 
 def test_simulate_refuses_a_wrong_initial_state(table1, monkeypatch):
     options = SimulationOptions(speed=50.0, duration=0.01)
-    monkeypatch.setattr(SimulationOptions, "initial_state", lambda self: np.zeros(vehicle.N_STATES + 1))
+    monkeypatch.setattr(SimulationOptions, "initial_state", lambda self, vehicle_name="paper": np.zeros(vehicle.N_STATES + 1))
     with pytest.raises(RailsimInputError, match=rf"initial state x0 has length {vehicle.N_STATES + 1}"):
         simulate(table1, options)
 

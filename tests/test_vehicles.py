@@ -151,12 +151,21 @@ def test_cli_refuses_a_mismatched_set_and_commands_not_yet_multi_vehicle(run_cli
     mismatch = run_cli("critical-speed", "--linear", "--model", "bogie", "--params", "table1")
     assert mismatch.exit_code == 2 and "for vehicle 'paper', not for 'bogie'" in mismatch.stderr
     assert "--params bogie" in mismatch.stderr
-    unsupported = run_cli("simulate", "--model", "wheelset", "--speed", "100", "--duration", "1")
+    unsupported = run_cli("hopf", "--model", "wheelset", "--out", "never-written")
     assert unsupported.exit_code == 2 and "paper's car only so far" in unsupported.stderr
 
 
+def test_cli_simulates_another_vehicle(run_cli, tmp_path):
+    """`railsim simulate --model bogie`: the bogie's own bodies in the figure, no carbody in the summary."""
+    result = run_cli("simulate", "--model", "bogie", "--speed", "100", "--duration", "1", "--initial", "y_1=0.003",
+                     "--plot", tmp_path / "bogie.png", "--out", tmp_path / "bogie.csv")
+    assert result.exit_code == 0, result.output
+    assert "max |y_1| = 3.000 mm" in result.stdout and "carbody" not in result.stdout
+    header = [line for line in (tmp_path / "bogie.csv").read_text().splitlines() if not line.startswith("#")][0]
+    assert header.split(",")[2:9] == ["y_b1", "psi_b1", "phi_b1", "y_1", "psi_1", "y_2", "psi_2"]
+
+
 @pytest.mark.parametrize("call", [
-    lambda ps: railsim.simulate(ps, railsim.SimulationOptions(speed=30.0, duration=0.1)),
     lambda ps: railsim.hopf_diagram(ps),
     lambda ps: railsim.nonlinear_critical_speed(ps),
     lambda ps: railsim.parameter_sweep(ps, {"k_wy": [1e6, 2e6]}),
@@ -166,3 +175,37 @@ def test_time_domain_refuses_other_vehicles_before_any_work(call):
     never integrated with the paper's kernels."""
     with pytest.raises(railsim.RailsimInputError, match="paper's car only so far, not vehicle 'wheelset'"):
         call(railsim.load_parameter_set("wheelset"))
+
+
+@pytest.mark.parametrize("name", ["wheelset", "bogie", "two-axle-wagon", "paper-yaw-dampers"])
+def test_simulate_runs_each_vehicle_on_its_own_equations(name):
+    """The linear model's run from y_1 = 3 mm equals exp(A t) x0 with the vehicle's own state
+    matrix: the time loop compiled for that vehicle integrates its equations, not the paper's."""
+    from scipy.linalg import expm
+
+    params = railsim.load_parameter_set(vehicle=name)
+    options = railsim.SimulationOptions(speed=30.0, duration=1.0, linear=True, initial={"y_1": 0.003},
+                                        rtol=1e-10, atol=1e-13)
+    run = railsim.simulate(params, options)
+    assert run.success, run.message
+    assert run.q.shape[1] == len(railsim.coordinates(name))
+    x0 = options.initial_state(name)
+    expected = expm(linearize(params, 30.0).state * 1.0) @ x0
+    np.testing.assert_allclose(np.concatenate([run.q[-1], run.qd[-1]]), expected, rtol=0, atol=1e-8)
+
+
+def test_each_vehicle_compiles_into_its_own_cache_folder(tmp_path):
+    """One process runs the paper's car and the wheelset: each vehicle's time loop is cached in its
+    own folder, so neither can load the other's machine code."""
+    import subprocess
+    import sys
+
+    code = ("import railsim\n"
+            "for name in ('paper', 'wheelset'):\n"
+            "    ps = railsim.load_parameter_set(vehicle=name)\n"
+            "    railsim.simulate(ps, railsim.SimulationOptions(speed=30.0, duration=0.05))\n")
+    env = {"NUMBA_CACHE_DIR": str(tmp_path), "PATH": "/usr/bin:/bin"}
+    subprocess.run([sys.executable, "-c", code], env=env, check=True, capture_output=True, timeout=600)
+    (digest,) = (tmp_path / "railsim").iterdir()
+    for name in ("paper", "wheelset"):
+        assert any((digest / name / "time").glob("integrate.integrate-*.nbi")), name

@@ -99,8 +99,8 @@ def load_params(params_file, assignments, any_vehicle=False):
     ps = load_parameter_set(params_file, overrides, click.get_current_context().meta.get("railsim.model"))
     if not any_vehicle and ps.vehicle != DEFAULT_VEHICLE:
         command = click.get_current_context().command_path
-        raise InputProblem(f"--model {ps.vehicle}: `{command}` runs the paper's car only so far; the linear "
-                           "analyses (params, linearize, eig, critical-speed --linear, rootlocus) run every model")
+        raise InputProblem(f"--model {ps.vehicle}: `{command}` runs the paper's car only so far; params, "
+                           "linearize, eig, critical-speed --linear, rootlocus and simulate run every model")
     return ps
 
 

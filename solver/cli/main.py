@@ -9,6 +9,7 @@ import numpy as np
 from railsim.cli.common import (NoResult, RailsimGroup, SimulationFailed, build_track, load_params, parameter_options,
                                 parse_assignment, speed_ms, track_options)
 from railsim.errors import RailsimInputError
+from railsim.layout import coordinates
 from railsim.units import KMH
 
 
@@ -236,7 +237,7 @@ def simulate(speed, final_speed, duration, track, linear, method, rtol, atol, sa
                                     "separated by commas, e.g. 200,215,230") from None
         for kmh in compare:
             speed_ms(kmh, "--compare-speeds")
-    ps = load_params(params_file, assignments)
+    ps = load_params(params_file, assignments, any_vehicle=True)
     v0 = speed_ms(speed)
     v1 = v0 if final_speed is None else speed_ms(final_speed, "--final-speed")
     if not (np.isfinite(duration) and duration > 0):
@@ -278,8 +279,9 @@ def simulate(speed, final_speed, duration, track, linear, method, rtol, atol, sa
                f"{model} model, {method}, {result.n_steps} steps")
     if result.fixed_step:
         click.echo(f"rk4: {result.fixed_step['description']}")
-    click.echo(f"wheelset 1 lateral: max |y_1| = {1e3 * np.abs(y1).max():.3f} mm; "
-               f"carbody lateral acceleration RMS = {np.sqrt(np.mean(result['y_c_dd'] ** 2)):.4f} m/s^2")
+    carbody = (f"; carbody lateral acceleration RMS = {np.sqrt(np.mean(result['y_c_dd'] ** 2)):.4f} m/s^2"
+               if "y_c" in coordinates(ps.vehicle) else "")
+    click.echo(f"wheelset 1 lateral: max |y_1| = {1e3 * np.abs(y1).max():.3f} mm{carbody}")
     if result.error_check:
         click.echo(f"error estimate: {_error_line(result.error_check)}")
     for kmh, other in zip(compare, runs):

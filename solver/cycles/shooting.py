@@ -20,12 +20,14 @@ import numba
 import numpy as np
 
 import railsim.numba_cache  # noqa: F401  (before the kernels: caches them by source digest)
-from railsim.generated import paper as vehicle
+from railsim.kernels import vehicle_name, vehicle_of
 
 from railsim.layout import check_parameters, check_state
 from railsim.time.integrate import (A, NOT_FINITE, OUT_OF_RANGE, STEP_TOO_SMALL, SUCCESS, TOO_MANY_STEPS,
                                     error_norm, step_after_acceptance, step_after_rejection)
 
+VEHICLE = vehicle_name(globals())
+vehicle = vehicle_of(globals())  # the generated model this instance runs for (railsim.kernels)
 N = vehicle.N_COORDINATES
 WHEELSET_Y = vehicle.WHEELSET_LATERAL  # state index of each wheelset's lateral displacement
 
@@ -38,7 +40,7 @@ def check_flow_arguments(x0, p):
     RailsimInputError
         Naming the argument of the wrong length, its length and the expected one.
     """
-    return check_state(x0, "initial state x0"), check_parameters(p)
+    return check_state(x0, "initial state x0", VEHICLE), check_parameters(p, vehicle=VEHICLE)
 
 
 @numba.njit(cache=True)

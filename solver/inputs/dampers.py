@@ -34,7 +34,9 @@ import numpy as np
 
 import railsim.numba_cache  # noqa: F401  (before the kernels: caches them by source digest)
 from railsim.errors import RailsimInputError
-from railsim.generated import paper as vehicle
+from railsim.kernels import vehicle_of
+
+vehicle = vehicle_of(globals())  # the generated model this instance runs for (railsim.kernels)
 
 NO_LAW = -1  # the model's own passive damper (rho_cy in D); no input force
 LAWS = {"passive": 0, "balance-logic": 1, "skyhook": 2, "skyhook-continuous": 3, "groundhook": 4}

@@ -77,16 +77,17 @@ def response_figure(result, title=""):
     -------
     matplotlib.figure.Figure
     """
-    fig, axes = subplots(3, 1, sharex=True, figsize=(9, 9), constrained_layout=True)
-    panels = [
-        ("lateral displacement [mm]", 1e3, ["y_c", "y_b1", "y_b2", "y_1", "y_2", "y_3", "y_4"]),
-        ("yaw [mrad]", 1e3, ["psi_c", "psi_b1", "psi_b2", "psi_1", "psi_2", "psi_3", "psi_4"]),
-        ("roll [mrad]", 1e3, ["phi_c", "phi_b1", "phi_b2"]),
-    ]
-    labels = ["carbody", "bogie 1", "bogie 2", "wheelset 1", "wheelset 2", "wheelset 3", "wheelset 4"]
-    for ax, (label, scale, names) in zip(axes, panels):
-        for k, name in enumerate(names):
-            ax.plot(result.time, scale * result[name], lw=1.0 if k else 1.6, color=f"C{k}", label=labels[k])
+    owned = bodies(result.params.vehicle)  # body -> its coordinates, e.g. ("y_b1", "psi_b1", "phi_b1")
+    panels = [(label, [(k, body, name) for k, (body, names) in enumerate(owned.items())
+                       for name in names if name.split("_")[0] == kind])
+              for label, kind in (("lateral displacement [mm]", "y"), ("yaw [mrad]", "psi"), ("roll [mrad]", "phi"))]
+    panels = [panel for panel in panels if panel[1]]  # a vehicle without roll has no roll panel
+    fig, axes = subplots(len(panels), 1, sharex=True, figsize=(9, 3 * len(panels)), constrained_layout=True,
+                         squeeze=False)
+    axes = axes[:, 0]
+    for ax, (label, lines) in zip(axes, panels):
+        for k, body, name in lines:
+            ax.plot(result.time, 1e3 * result[name], lw=1.0 if k else 1.6, color=f"C{k}", label=body)
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
     axes[0].legend(ncol=4, fontsize=8, loc="upper right")

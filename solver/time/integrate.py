@@ -30,11 +30,13 @@ import numba
 import numpy as np
 
 import railsim.numba_cache  # noqa: F401  (before the kernels: caches them by source digest)
-from railsim.generated import paper as vehicle
-
-from railsim.inputs.dampers import damper_inputs, sample_rates
 from railsim.inputs.track import track_deviation
+from railsim.kernels import sibling, vehicle_name, vehicle_of
 from railsim.layout import check_length, check_parameters, check_state
+
+VEHICLE = vehicle_name(globals())
+vehicle = vehicle_of(globals())  # the generated model this instance runs for (railsim.kernels)
+damper_inputs, sample_rates = sibling("dampers", globals()).damper_inputs, sibling("dampers", globals()).sample_rates
 
 SUCCESS, NOT_FINITE, OUT_OF_RANGE, STEP_TOO_SMALL, TOO_MANY_STEPS = 0, 1, 2, 3, 4
 STATUS_TEXT = {
@@ -82,8 +84,8 @@ def check_run_arguments(x0, p, offsets):
     RailsimInputError
         Naming the argument of the wrong length, its length and the expected one.
     """
-    return (check_state(x0, "initial state x0"), check_parameters(p),
-            check_length("track offsets", offsets, vehicle.N_WHEELSETS))
+    return (check_state(x0, "initial state x0", VEHICLE), check_parameters(p, vehicle=VEHICLE),
+            check_length("track offsets", offsets, vehicle.N_WHEELSETS, VEHICLE))
 
 
 @numba.njit(cache=True)

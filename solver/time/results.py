@@ -76,7 +76,7 @@ class SimulationResult:
 
     def __getitem__(self, name):
         """A signal by name: ``"y_1"``, ``"y_1_d"`` (velocity), ``"y_1_dd"`` (acceleration), ``"eta_1"``."""
-        names = coordinates()
+        names = coordinates(self.params.vehicle)
         for suffix, array in (("_dd", self.qdd), ("_d", self.qd), ("", self.q)):
             base = name[: -len(suffix)] if suffix and name.endswith(suffix) else name
             if (suffix == "" or name.endswith(suffix)) and base in names:
@@ -88,9 +88,9 @@ class SimulationResult:
 
     def columns(self):
         """Column names and the (k, c) table used by every export."""
-        names = coordinates()
+        names = coordinates(self.params.vehicle)
         header = (["time", "speed"] + list(names) + [f"{n}_d" for n in names] + [f"{n}_dd" for n in names]
-                  + [f"eta_{i}" for i in range(1, 5)])
+                  + [f"eta_{i}" for i in range(1, self.track.shape[1] + 1)])
         table = np.column_stack([self.time, self.speed, self.q, self.qd, self.qdd, self.track])
         return header, table
 
@@ -133,8 +133,9 @@ class SimulationResult:
         import xarray as xr
 
         variables = {}
-        for names, array, rate in ((coordinates(), self.q, ""), (coordinates(), self.qd, "_d"),
-                                   (coordinates(), self.qdd, "_dd")):
+        names = coordinates(self.params.vehicle)
+        for names, array, rate in ((names, self.q, ""), (names, self.qd, "_d"),
+                                   (names, self.qdd, "_dd")):
             for k, name in enumerate(names):
                 unit = _coordinate_unit(name) + {"": "", "_d": "/s", "_dd": "/s^2"}[rate]
                 what = {"": "", "_d": "velocity of ", "_dd": "acceleration of "}[rate]

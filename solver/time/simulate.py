@@ -8,15 +8,15 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from railsim.generated import paper as vehicle
 
 from railsim.inputs.dampers import no_law
 from railsim.units import KMH
 from railsim.checks import number, positive, problem
 from railsim.errors import RailsimInputError
-from railsim.time.integrate import NOT_FINITE, OUT_OF_RANGE, STATUS_TEXT, SUCCESS, check_run_arguments, integrate
+from railsim.kernels import kernels
+from railsim.time.integrate import NOT_FINITE, OUT_OF_RANGE, STATUS_TEXT, SUCCESS
 from railsim.linear.matrices import state_matrix
-from railsim.layout import check_time_domain, coordinates, sidecar, wheelset_positions
+from railsim.layout import DEFAULT_VEHICLE, coordinates, generated, sidecar, wheelset_positions
 from railsim.time.results import SimulationResult
 from railsim.inputs.track import FlatTrack
 
@@ -25,7 +25,13 @@ CHUNK_SECONDS = 0.5  # simulated time between progress reports [s]
 RK4_SAFETY = 0.5  # rk4's step is at most this fraction of its stability limit (for accuracy as well)
 RK4_SPEEDS = 5  # speeds of a ramp at which the stability limit is evaluated
 RK4_MAX_STEPS = 1e9  # more fixed steps than this in one run are refused (hours of computing)
-SAMPLE_BYTES = 8 * (1 + 2 * vehicle.N_STATES + vehicle.N_INPUTS)  # one output sample as recorded: time, state, x', inputs [B]
+def sample_bytes(vehicle=DEFAULT_VEHICLE):
+    """One output sample as recorded: time, state, x', inputs [B]."""
+    model = generated(vehicle)
+    return 8 * (1 + 2 * model.N_STATES + model.N_INPUTS)
+
+
+SAMPLE_BYTES = sample_bytes()  # the paper's car
 MEMORY_SHARE = 0.5  # a run may use at most this share of the memory available
 ERROR_CHECK_FACTOR = 10.0  # the companion run of ``check_error``: tolerances this much tighter
 ERROR_SHARE = 1e-3  # a result is established if its error estimate is within this share of each signal
@@ -119,11 +125,16 @@ class SimulationOptions:
         count = int(round(self.duration * self.sample_rate))
         return np.linspace(0.0, count / self.sample_rate, count + 1)
 
-    def initial_state(self):
-        """x0, ndarray of shape (n_states,)."""
-        x0 = np.zeros(len(sidecar()["states"]))
+    def initial_state(self, vehicle=DEFAULT_VEHICLE):
+        """x0 of ``vehicle``, ndarray of shape (n_states,); RailsimInputError for a name it lacks."""
+        states = sidecar(vehicle)["states"]
+        unknown = [name for name in self.initial if name not in states]
+        if unknown:
+            raise RailsimInputError(f"initial values for {', '.join(unknown)}: vehicle '{vehicle}' has no such "
+                                    f"coordinate; its coordinates are {', '.join(coordinates(vehicle))}", "initial")
+        x0 = np.zeros(len(states))
         for name, value in self.initial.items():
-            x0[sidecar()["states"].index(name)] = value
+            x0[states.index(name)] = value
         return x0
 
 
@@ -178,10 +189,10 @@ def _size(n_bytes):
     return f"{n_bytes / 1e3:.3g} kB"
 
 
-def result_bytes_per_sample(copies=1):
+def result_bytes_per_sample(copies=1, vehicle=DEFAULT_VEHICLE):
     """Peak memory per output sample of ``copies`` results [B]: each one's recorded chunks and
     their concatenation (the result), with the chunks freed after each run."""
-    return SAMPLE_BYTES * (copies + 1)
+    return sample_bytes(vehicle) * (copies + 1)
 
 
 @contextmanager
@@ -277,7 +288,7 @@ def check_error(params, options, result, track=None, damper=None):
             return ErrorCheck(established=True, companion=f"none: rtol {options.rtol:g} is at the floor")
         companion, how = replace(options, rtol=rtol, atol=atol), f"rtol {rtol:.3g}, atol {atol:.3g}"
     other = simulate(params, companion, track, damper=damper)
-    names = coordinates()
+    names = coordinates(params.vehicle)
     if not other.success:
         return ErrorCheck(established=False, companion=how, coordinate=other.message, error=math.inf,
                           scale=0.0, time=other.t_end)
@@ -358,7 +369,7 @@ def rk4_stability_radius(eigenvalues):
     return radius
 
 
-def fastest_modes(p, options):
+def fastest_modes(p, options, vehicle=DEFAULT_VEHICLE):
     """Eigenvalues of the linearised vehicle over the run's speeds [1/s], ndarray (m,) complex.
 
     The state matrix A(v) at ``RK4_SPEEDS`` speeds from the start to the end speed; for the
@@ -368,15 +379,16 @@ def fastest_modes(p, options):
     """
     end = options.speed + options.acceleration * options.duration
     values = []
-    n2 = vehicle.N_STATES
+    model = generated(vehicle)
+    n2 = model.N_STATES
     contact = np.zeros(n2)
-    delta = p[sidecar()["parameters"]["delta_fl"]["index"]]
-    contact[vehicle.WHEELSET_LATERAL] = delta + 1e-3
+    delta = p[sidecar(vehicle)["parameters"]["delta_fl"]["index"]]
+    contact[model.WHEELSET_LATERAL] = delta + 1e-3
     jac = np.empty((n2, n2))
     for v in np.linspace(options.speed, end, RK4_SPEEDS):
-        values.append(np.linalg.eigvals(state_matrix(v, p)))
+        values.append(np.linalg.eigvals(state_matrix(v, p, vehicle)))
         if not options.linear:
-            vehicle.jacobian(0.0, contact, float(v), p, np.zeros(vehicle.N_INPUTS), jac)
+            model.jacobian(0.0, contact, float(v), p, np.zeros(model.N_INPUTS), jac)
             values.append(np.linalg.eigvals(jac))
     return np.concatenate(values)
 
@@ -421,10 +433,10 @@ class FixedStep:
         return f"{self.substeps} steps of {self.step:.3g} s per sample ({why})"
 
 
-def fixed_step(p, options):
+def fixed_step(p, options, vehicle=DEFAULT_VEHICLE):
     """The rk4 substeps: at least ``options.substeps``, and enough for a step of at most
     ``RK4_SAFETY`` x the stability limit of the fastest mode over the run (``fastest_modes``)."""
-    eigenvalues = fastest_modes(p, options)
+    eigenvalues = fastest_modes(p, options, vehicle)
     limits = rk4_stability_radius(eigenvalues) / np.abs(eigenvalues)
     k = int(np.argmin(limits))
     stable = float(limits[k])
@@ -443,7 +455,7 @@ def flange_corners(params, options):
     return np.array([params["delta_fl"]])
 
 
-def _run_chunks(options, p, track, offsets, law, substeps, corners, progress, interrupted):
+def _run_chunks(options, p, track, offsets, law, substeps, corners, progress, interrupted, vehicle=DEFAULT_VEHICLE):
     """``integrate`` over the output times, ``CHUNK_SECONDS`` of simulated time at a call.
 
     Returns the recorded pieces (a list of [times, states, derivatives, inputs]), the step
@@ -452,14 +464,15 @@ def _run_chunks(options, p, track, offsets, law, substeps, corners, progress, in
     """
     t_out = options.output_times()
     per_chunk = max(1, int(round(CHUNK_SECONDS * options.sample_rate)))
-    x, p, offsets = check_run_arguments(options.initial_state(), p, offsets)
+    loop = kernels(vehicle).integrate
+    x, p, offsets = loop.check_run_arguments(options.initial_state(vehicle), p, offsets)
     pieces, stats = [], np.zeros(3, dtype=np.int64)
     status, t_end = SUCCESS, 0.0
     for start in range(0, len(t_out) - 1, per_chunk):
         if interrupted():
             raise KeyboardInterrupt
         times = t_out[start: start + per_chunk + 1]
-        status, count, *arrays, n_steps, n_rejected, n_fev, t_end = integrate(
+        status, count, *arrays, n_steps, n_rejected, n_fev, t_end = loop.integrate(
             METHODS[options.method], times, x, options.linear, p, options.speed, options.acceleration,
             track.kind, track.coeffs, track.samples, offsets, *law, options.rtol, options.atol,
             substeps, options.max_wheelset_displacement, 10_000_000, corners)
@@ -506,37 +519,40 @@ def simulate(params, options, track=None, progress=None, damper=None):
     KeyboardInterrupt
         On Ctrl-C (SIGINT), at the end of the chunk of simulated time it came in.
     """
-    check_time_domain(params, "simulate")
+    vehicle, model = params.vehicle, generated(params.vehicle)
     if track is None:
         track = FlatTrack()
     check_runnable(params, options)
-    check_memory(options.sample_count(), result_bytes_per_sample())
+    check_memory(options.sample_count(), result_bytes_per_sample(vehicle=vehicle))
     track.check_run_length(options.distance())
     if damper is None:
         law = no_law()
         p = params.vector()
     else:
+        if model.N_DAMPERS == 0:
+            raise RailsimInputError(f"damper law '{damper.name}': vehicle '{vehicle}' has no controlled dampers; "
+                                    "run it with its own suspension (no damper law)", "damper")
         law = damper.arrays(params)
         p = damper.model_parameters(params).vector()
     offsets = np.asarray(track.offsets(wheelset_positions(params)), dtype=float)
     corners = flange_corners(params, options)
     with deferred_interrupt() as interrupted:
-        fixed = fixed_step(p, options) if options.method == "rk4" else None
+        fixed = fixed_step(p, options, vehicle) if options.method == "rk4" else None
         if fixed and fixed.substeps * options.sample_count() > RK4_MAX_STEPS:
             raise RailsimInputError(f"rk4 would need {fixed.substeps * options.sample_count():.3g} steps of "
                                     f"{fixed.step:.3g} s to stay stable ({fixed.describe()}); use dopri5, "
                                     "which chooses its own steps")
         substeps = fixed.substeps if fixed else options.substeps
         pieces, stats, status, t_end = _run_chunks(options, p, track, offsets, law, substeps, corners,
-                                                   progress, interrupted)
+                                                   progress, interrupted, vehicle)
     times, states, rates, inputs = (np.concatenate(parts) for parts in zip(*pieces))
     message = STATUS_TEXT[status]
     if status != SUCCESS:
         message += f" at t = {t_end:.4f} s"
-    n = vehicle.N_COORDINATES
+    n = model.N_COORDINATES
     return SimulationResult(
-        time=times, q=states[:, :n], qd=states[:, n:], qdd=rates[:, n:], track=inputs[:, vehicle.TRACK_INPUTS],
-        damper_force=inputs[:, vehicle.DAMPER_INPUTS], damper="model" if damper is None else damper.name,
+        time=times, q=states[:, :n], qd=states[:, n:], qdd=rates[:, n:], track=inputs[:, model.TRACK_INPUTS],
+        damper_force=inputs[:, model.DAMPER_INPUTS], damper="model" if damper is None else damper.name,
         speed=options.speed + options.acceleration * times, status=int(status), message=message,
         t_end=float(t_end if status != SUCCESS else times[-1]), params=params,
         options=asdict(options), track_description=track.describe(),
