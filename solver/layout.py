@@ -26,10 +26,9 @@ def module_name(vehicle):
 @cache
 def vehicles():
     """The generated vehicles' names, the default first (from the sidecars in generated/)."""
-    folder = resources.files("railsim.generated")
-    names = sorted(json.loads(entry.read_text())["vehicle"] for entry in folder.iterdir()
-                   if entry.name.endswith(".json"))
-    return tuple(sorted(names, key=lambda name: name != DEFAULT_VEHICLE))
+    names = (json.loads(entry.read_text())["vehicle"] for entry in resources.files("railsim.generated").iterdir()
+             if entry.name.endswith(".json"))
+    return tuple(sorted(names, key=lambda name: (name != DEFAULT_VEHICLE, name)))
 
 
 def check_vehicle(vehicle):
