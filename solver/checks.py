@@ -38,15 +38,6 @@ def positive(value, name, unit="", where=None, kind="a number"):
     return value
 
 
-def nonnegative(value, name, unit="", where=None, kind="a number"):
-    """``value`` as a finite float >= 0."""
-    value = number(value, name, unit, where)
-    if value < 0:
-        raise RailsimInputError(f"{_prefix(where)}{name} = {value:g}{_unit(unit)}; expected {kind} >= 0{_unit(unit)}",
-                                name)
-    return value
-
-
 def _unit(unit):
     return f" {unit}" if unit else ""
 

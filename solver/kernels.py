@@ -15,6 +15,7 @@ import sys
 from types import SimpleNamespace
 
 from railsim.layout import DEFAULT_VEHICLE, check_vehicle, generated
+from railsim.numba_cache import VEHICLE_KEY
 
 # (The track kernels do not depend on the vehicle: every instance shares railsim.inputs.track.)
 KERNEL_MODULES = {
@@ -22,7 +23,6 @@ KERNEL_MODULES = {
     "integrate": "railsim.time.integrate",
     "shooting": "railsim.cycles.shooting",
 }
-VEHICLE_KEY = "__railsim_vehicle__"  # in a kernel module's globals: the vehicle it was executed for
 
 
 def vehicle_name(module_globals):

@@ -67,11 +67,6 @@ def coordinates(vehicle=DEFAULT_VEHICLE):
     return tuple(sidecar(vehicle)["coordinates"])
 
 
-def states(vehicle=DEFAULT_VEHICLE):
-    """The state names, [q, q'] (``y_1``, ``y_1_d``), tuple of length 2n."""
-    return tuple(sidecar(vehicle)["states"])
-
-
 def bodies(vehicle=DEFAULT_VEHICLE):
     """Body name -> its coordinate names."""
     return {body: tuple(names) for body, names in sidecar(vehicle)["bodies"].items()}
@@ -88,22 +83,10 @@ def input_names(vehicle=DEFAULT_VEHICLE):
     return tuple(entry["name"] for entry in sidecar(vehicle)["inputs"])
 
 
-def inputs(vehicle=DEFAULT_VEHICLE):
-    """Each input's description: name, kind ("track", "damper force"), unit, and its
-    wheelset (1-based) or element; tuple of dict."""
-    return tuple(dict(entry) for entry in sidecar(vehicle)["inputs"])
-
-
 def wheelsets(vehicle=DEFAULT_VEHICLE):
     """Each wheelset, leading first: name, bogie, state indices ``lateral`` and ``yaw``, and
     ``track_input`` (the u index of the track deviation under it); tuple of dict."""
     return tuple(dict(entry) for entry in sidecar(vehicle)["wheelsets"])
-
-
-def dampers(vehicle=DEFAULT_VEHICLE):
-    """Each controlled damper pair: element, input (u index of its force), upper and lower
-    bodies; tuple of dict."""
-    return tuple(dict(entry) for entry in sidecar(vehicle)["dampers"])
 
 
 def wheelset_positions(params):
@@ -149,11 +132,6 @@ def check_state(x, name="state x", vehicle=DEFAULT_VEHICLE):
 def check_parameters(p, name="parameter vector p", vehicle=DEFAULT_VEHICLE):
     """p as an array of the generated parameter vector's size N_PARAMETERS, or RailsimInputError."""
     return check_length(name, p, generated(vehicle).N_PARAMETERS, vehicle)
-
-
-def check_inputs(u, name="input vector u", vehicle=DEFAULT_VEHICLE):
-    """u as an array of the model's input count N_INPUTS, or RailsimInputError."""
-    return check_length(name, u, generated(vehicle).N_INPUTS, vehicle)
 
 
 def check_time_domain(params, what):

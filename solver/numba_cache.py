@@ -40,6 +40,7 @@ def _package_folders():
 PACKAGES = _package_folders()
 
 _state = {"folder": None, "configured": False}
+VEHICLE_KEY = "__railsim_vehicle__"  # in a kernel module instance's globals: its vehicle (railsim.kernels)
 
 
 KERNEL = re.compile(rb"^\s*@numba\.n?jit\b", re.MULTILINE)  # a line that defines a kernel
@@ -96,7 +97,7 @@ class _RailsimLocator(caching._SourceFileBackedLocatorMixin, caching._CacheLocat
         self._lineno = py_func.__code__.co_firstlineno
         # One folder per vehicle: each vehicle's instance of a kernel module (railsim.kernels)
         # inlines its own generated model into code of the same file and name.
-        vehicle = py_func.__globals__.get("__railsim_vehicle__", "paper")
+        vehicle = py_func.__globals__.get(VEHICLE_KEY, "paper")
         self._cache_path = str(_state["folder"] / vehicle / Path(py_file).resolve().parent.name)
 
     def get_cache_path(self):

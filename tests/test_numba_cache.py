@@ -9,10 +9,10 @@ import os
 import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
-from pathlib import Path
 
 from tests.tree import ROOT, copy_installed_layout
 

@@ -7,7 +7,7 @@ import click
 from railsim.cli.common import NoResult, load_params, parameter_options, speed_ms, status, status_done
 from railsim.cycles.critical import DEFAULT_RATE, DEFAULT_SMOOTHING, NotFound, nonlinear_critical_speed, smoothing_study
 from railsim.errors import RailsimInputError
-from railsim.output import csv_text
+from railsim.output import write_csv
 from railsim.units import KMH
 
 
@@ -84,10 +84,6 @@ def report_nonlinear_critical_speed(ps, method, vmin, vmax, smoothing, rates, st
             click.echo(f"  extrapolated to zero rate (v0 - c a^(2/3)): "
                        f"{details['zero_rate_extrapolation_kmh']:.2f} km/h")
     click.echo(f"computed in {result.compute_seconds:.2f} s")
-
-
-def _csv_text(rows):
-    return csv_text(list(rows[0]), rows)
 
 
 def _out_folder(out_dir):
@@ -172,13 +168,14 @@ def hopf(vmin, vmax, out_dir, smoothing, brute, rates, study, max_points, params
     summary["parameter_set"] = ps.name
     figure = hopf_figure(diagram, ps["delta_fl"], ramps, title=f"Hopf diagram, parameter set {ps.name}")
     folder.mkdir(exist_ok=True)
-    atomic_write(folder / "hopf.csv", lambda h: h.write(_csv_text(diagram.rows()).encode()))
+    rows = diagram.rows()
+    write_csv(folder / "hopf.csv", list(rows[0]), rows)
     atomic_write(folder / "hopf.json", lambda h: h.write((json.dumps(summary, indent=2) + "\n").encode()))
     save_figure(figure, folder / "hopf.png")
     if studied:
         rows = [{"width_m": r["width_m"], "nonlinear_critical_speed_kmh": r["nonlinear_critical_speed_kmh"]}
                 for r in studied]
-        atomic_write(folder / "smoothing.csv", lambda h: h.write(_csv_text(rows).encode()))
+        write_csv(folder / "smoothing.csv", list(rows[0]), rows)
     click.echo(f"wrote {folder}/hopf.csv, hopf.json, hopf.png{', smoothing.csv' if studied else ''}")
     click.echo(f"linear critical speed {diagram.linear_critical_speed * KMH:.2f} km/h; nonlinear (path, "
                f"smoothing {diagram.smoothing * 1e3:g} mm): "

@@ -36,7 +36,8 @@ from railsim.layout import check_length, check_parameters, check_state
 
 VEHICLE = vehicle_name(globals())
 vehicle = vehicle_of(globals())  # the generated model this instance runs for (railsim.kernels)
-damper_inputs, sample_rates = sibling("dampers", globals()).damper_inputs, sibling("dampers", globals()).sample_rates
+_dampers = sibling("dampers", globals())
+damper_inputs, sample_rates = _dampers.damper_inputs, _dampers.sample_rates
 
 SUCCESS, NOT_FINITE, OUT_OF_RANGE, STEP_TOO_SMALL, TOO_MANY_STEPS = 0, 1, 2, 3, 4
 STATUS_TEXT = {
