@@ -148,7 +148,7 @@ def parameter_sweep(params, grid, quantities=("linear",), method="path", log=(),
         Failed points are kept with their reasons (`SweepResult.failed`).
     """
     check_time_domain(params, "parameter_sweep")
-    from railsim.sweep.grid import Grid
+    from railsim.sweep.grid import make_grid
     from railsim.sweep.run import SweepSpec, check_scheduler, make_runner, run_sweep, sweep_meta
     from railsim.sweep.store import Store
 
@@ -160,11 +160,7 @@ def parameter_sweep(params, grid, quantities=("linear",), method="path", log=(),
         if values.size == 0 or not np.all(np.isfinite(values)):
             raise RailsimInputError(f"grid['{name}']: expected finite values, got {grid[name]!r}", "grid")
         axes[name] = tuple(float(v) for v in values)
-    unknown = [name for name in log if name not in axes]
-    if unknown:
-        raise RailsimInputError(f"log {', '.join(unknown)}: not swept; expected names of the grid", "log")
-    spec = SweepSpec(params, Grid(tuple(axes), tuple(axes.values()), tuple(log)), tuple(quantities), method)
-    params.with_values(**{name: values[0] for name, values in axes.items()})  # unknown names refused now
+    spec = SweepSpec(params, make_grid(axes, log, params), tuple(quantities), method)
     check_scheduler(scheduler, workers if scheduler not in (None, "local") else None)
     meta = sweep_meta(spec)
     with tempfile.TemporaryDirectory(prefix="railsim-sweep-") as scratch:

@@ -51,6 +51,7 @@ def test_root_locus_brackets_the_linear_critical_speed(table1_set):
     (lambda ps: railsim.linear_critical_speed(ps, vmin=-3.0), "vmin = -3 m/s; expected a speed from"),
     (lambda ps: railsim.modes(ps, float("nan")), "speed = nan m/s; expected a speed from"),
     (lambda ps: railsim.parameter_sweep(ps, {"nosuch": [1.0, 2.0]}), "nosuch"),
+    (lambda ps: railsim.parameter_sweep(ps, {"m_o": [1410.0, -5.0]}), "m_o = -5 kg"),  # every value, upfront
     (lambda ps: railsim.parameter_sweep(ps, {"k_oy": [1e6, float("nan")]}), "grid['k_oy']: expected finite values"),
     (lambda ps: railsim.parameter_sweep(ps, [1.0]), "grid: expected a dict"),
     (lambda ps: railsim.parameter_sweep(ps, {"k_oy": [1e6, 2e6]}, log=("k_cy",)), "log k_cy: not swept"),

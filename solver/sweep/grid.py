@@ -114,17 +114,35 @@ def parse_grid(specs, log_names=(), base=None):
     """
     if not specs:
         raise RailsimInputError(f"no axis given; expected at least one, {FORMS}")
-    log_names = tuple(dict.fromkeys(log_names))
     axes = [parse_axis(spec, log=spec.partition("=")[0].strip() in log_names) for spec in specs]
     names = [name for name, _ in axes]
     repeated = sorted({n for n in names if names.count(n) > 1})
     if repeated:
         raise RailsimInputError(f"axis {', '.join(repeated)} given more than once; give each parameter once")
+    return make_grid(dict(axes), log_names, base)
+
+
+def make_grid(axes, log_names=(), base=None):
+    """The grid of ``axes`` (name -> values, increasing), checked.
+
+    Parameters
+    ----------
+    axes : dict of str to tuple of float
+    log_names : sequence of str
+        The names spaced logarithmically; each must be an axis.
+    base : ParameterSet, optional
+        Checks every name and every value against the model's rules.
+
+    Returns
+    -------
+    Grid
+    """
+    log_names = tuple(dict.fromkeys(log_names))
     for name in log_names:
-        if name not in names:
+        if name not in axes:
             raise RailsimInputError(f"log {name}: not swept; add an axis {name}=START:STOP:COUNT")
     if base is not None:
-        for name, values in axes:
+        for name, values in axes.items():
             for value in values:
                 base.with_values(**{name: value})  # unknown names and out-of-range values raise here
-    return Grid(tuple(names), tuple(v for _, v in axes), log_names)
+    return Grid(tuple(axes), tuple(axes.values()), log_names)
