@@ -114,8 +114,8 @@ class SweepResult:
         return [row for row in self.rows if row.get("problems")]
 
 
-def parameter_sweep(params, grid, quantities=("linear",), method="path", log=(), workers=None, scheduler=None, store=None,
-          restart=False, progress=None):
+def parameter_sweep(params, grid, quantities=("linear",), method="path", log=(), workers=None, scheduler=None,
+                    store=None, restart=False, progress=None):
     """Compute ``quantities`` at every point of a full-factorial grid around ``params``.
 
     Parameters

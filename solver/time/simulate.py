@@ -102,12 +102,8 @@ class SimulationOptions:
             problems.append(f"method '{self.method}': expected one of {', '.join(METHODS)}")
         if not (isinstance(self.substeps, int) and self.substeps >= 1):
             problems.append(f"substeps = {self.substeps!r}: expected an integer >= 1")
-        states = sidecar()["states"]
-        for name, value in self.initial.items():
-            if name not in states:
-                problems.append(f"initial value for '{name}': expected a coordinate or velocity name "
-                                f"such as y_1 or y_1_d")
-            elif not math.isfinite(value):
+        for name, value in self.initial.items():  # the names are the vehicle's: `initial_state` checks them
+            if not math.isfinite(value):
                 problems.append(f"initial value {name} = {value}: expected a finite number")
         if problems:
             raise RailsimInputError("; ".join(problems))
@@ -455,7 +451,7 @@ def flange_corners(params, options):
     return np.array([params["delta_fl"]])
 
 
-def _run_chunks(options, p, track, offsets, law, substeps, corners, progress, interrupted, vehicle=DEFAULT_VEHICLE):
+def _run_chunks(options, x0, p, track, offsets, law, substeps, corners, progress, interrupted, vehicle=DEFAULT_VEHICLE):
     """``integrate`` over the output times, ``CHUNK_SECONDS`` of simulated time at a call.
 
     Returns the recorded pieces (a list of [times, states, derivatives, inputs]), the step
@@ -465,7 +461,7 @@ def _run_chunks(options, p, track, offsets, law, substeps, corners, progress, in
     t_out = options.output_times()
     per_chunk = max(1, int(round(CHUNK_SECONDS * options.sample_rate)))
     loop = kernels(vehicle).integrate
-    x, p, offsets = loop.check_run_arguments(options.initial_state(vehicle), p, offsets)
+    x, p, offsets = loop.check_run_arguments(x0, p, offsets)
     pieces, stats = [], np.zeros(3, dtype=np.int64)
     status, t_end = SUCCESS, 0.0
     for start in range(0, len(t_out) - 1, per_chunk):
@@ -523,6 +519,7 @@ def simulate(params, options, track=None, progress=None, damper=None):
     if track is None:
         track = FlatTrack()
     check_runnable(params, options)
+    x0 = options.initial_state(vehicle)
     check_memory(options.sample_count(), result_bytes_per_sample(vehicle=vehicle))
     track.check_run_length(options.distance())
     if damper is None:
@@ -543,7 +540,7 @@ def simulate(params, options, track=None, progress=None, damper=None):
                                     f"{fixed.step:.3g} s to stay stable ({fixed.describe()}); use dopri5, "
                                     "which chooses its own steps")
         substeps = fixed.substeps if fixed else options.substeps
-        pieces, stats, status, t_end = _run_chunks(options, p, track, offsets, law, substeps, corners,
+        pieces, stats, status, t_end = _run_chunks(options, x0, p, track, offsets, law, substeps, corners,
                                                    progress, interrupted, vehicle)
     times, states, rates, inputs = (np.concatenate(parts) for parts in zip(*pieces))
     message = STATUS_TEXT[status]
