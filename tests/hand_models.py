@@ -33,7 +33,7 @@ str to float; keys with a default may be left out:
 
 Note: the project's Eq. 14 always carries the gyroscopic yaw term -c_g y'
 (there is no switch for it; ``gyro_lateral`` only switches the Q_y partner).
-With ``TABLE1`` (I_oy = 980 kg m^2) it is on here too; set ``I_oy = 0`` for
+With Table 1's I_oy = 980 kg m^2 it is on here too; set ``I_oy = 0`` for
 the gyro-free textbook model.
 """
 
@@ -41,18 +41,6 @@ import math
 
 import numpy as np
 import sympy
-
-# docs/model.md "Table 1 as a parameter set" [SI], one value per element, half distances,
-# written out here by hand (tests/test_table1.py checks the same numbers against the TOML).
-TABLE1 = dict(
-    m_c=30760.0, m_b=2300.0, m_o=1410.0, I_cx=53596.0, I_cz=1661732.0, I_bx=2240.0,
-    I_bz=2965.0, I_oy=980.0, I_ox=100.0, I_oz=100.0,
-    k_cx=133e3, k_cy=133e3, k_cz=473e3, k_ox=256e3, k_oy=885e3, k_oz=904e3,
-    rho_cx=0.0, rho_cy=25e3, rho_cz=18e3, rho_ox=0.0, rho_oy=0.0, rho_oz=3.67e3,
-    l=8.6, d_s=1.0, d_o=1.0, e=0.7175, a=1.28, h_cc=1.24, h_ob=0.01, h_cb=0.06, r0=0.46,
-    Q=51250.0, chi=190.0, chi_s=0.83, lam=0.14, v_max=50.0,
-    mu=0.3, delta_fl=9.1e-3, k_fl=1.46e7,
-)
 
 # A textbook free wheelset (the brief's "typical data"), for the Klingel check.
 TYPICAL_WHEELSET = dict(m_o=1400.0, I_oz=700.0, e=0.75, r0=0.46, lam=0.14, Q=51250.0, chi=120.0,

@@ -10,9 +10,9 @@ import pytest
 import sympy
 
 from tests import hand_models as hm
-from tests.test_table1 import TABLE1_MODEL_MD
+from tests.test_table1 import TABLE1_MODEL_MD as TABLE1
 
-RESTRAINED = hm.restrained_wheelset_parameters(hm.TABLE1)   # k_wy = 2 k_oy, k_wpsi = 2 k_ox d_o^2
+RESTRAINED = hm.restrained_wheelset_parameters(TABLE1)   # k_wy = 2 k_oy, k_wpsi = 2 k_ox d_o^2
 
 
 def eq14(p, y, psi, yd, psid, v):
@@ -29,15 +29,10 @@ def eq14(p, y, psi, yd, psid, v):
     return np.array([Q_y, Q_psi])
 
 
-ALL_TERMS = dict(hm.TABLE1, f12=0.83 * 51250, f22=0.83 * 51250, gyro_lateral=1.0)
+ALL_TERMS = dict(TABLE1, f12=0.83 * 51250, f22=0.83 * 51250, gyro_lateral=1.0)
 
 
-def test_table1_copy_is_the_projects():
-    """hand_models.TABLE1 is docs/model.md's Table 1 (which test_table1 checks against the TOML)."""
-    assert hm.TABLE1 == TABLE1_MODEL_MD
-
-
-@pytest.mark.parametrize("p", [hm.TABLE1, ALL_TERMS], ids=["table1", "f12-f22-gyro"])
+@pytest.mark.parametrize("p", [TABLE1, ALL_TERMS], ids=["table1", "f12-f22-gyro"])
 def test_wheelset_matrices_are_eq14_plus_springs(p):
     """-C q' - K q equals Eq. 14 minus the spring and damper forces, for random states.
 
@@ -55,7 +50,7 @@ def test_wheelset_matrices_are_eq14_plus_springs(p):
             np.testing.assert_allclose(-C @ xd - K @ x, expected, rtol=1e-12, atol=1e-9)
 
 
-@pytest.mark.parametrize("p", [hm.TABLE1, ALL_TERMS], ids=["table1", "f12-f22-gyro"])
+@pytest.mark.parametrize("p", [TABLE1, ALL_TERMS], ids=["table1", "f12-f22-gyro"])
 def test_rigid_bogie_is_virtual_work_of_two_wheelsets(p):
     """The bogie's forces are those of the two wheelsets at y + s_i a psi by virtual work.
 
@@ -85,7 +80,7 @@ WHEELSET_CASES = {
     "table1-no-gyro": dict(RESTRAINED, I_oy=0.0),
     "table1-k_wy-2e6": dict(RESTRAINED, k_wy=2e6),
     "dampers-f12-f22": dict(hm.restrained_wheelset_parameters(
-        dict(hm.TABLE1, rho_oy=5e3, rho_ox=2e3, f12=0.83 * 51250, f22=0.83 * 51250)), I_oy=0.0),
+        dict(TABLE1, rho_oy=5e3, rho_ox=2e3, f12=0.83 * 51250, f22=0.83 * 51250)), I_oy=0.0),
     "typical": dict(hm.TYPICAL_WHEELSET, k_wy=2e6, k_wpsi=5.12e5),
 }
 
@@ -106,9 +101,9 @@ def test_wheelset_routh_matches_eigenvalues(p):
 
 
 BOGIE_CASES = {
-    "table1": hm.TABLE1,
-    "table1-no-gyro": dict(hm.TABLE1, I_oy=0.0),
-    "dampers-f12-f22": dict(hm.TABLE1, rho_cx=2e3, f12=0.83 * 51250, f22=0.83 * 51250),
+    "table1": TABLE1,
+    "table1-no-gyro": dict(TABLE1, I_oy=0.0),
+    "dampers-f12-f22": dict(TABLE1, rho_cx=2e3, f12=0.83 * 51250, f22=0.83 * 51250),
 }
 
 
@@ -140,7 +135,7 @@ def test_closed_form_without_dampers_spin_and_gyro():
     assert hm.wheelset_critical_speed_routh(p) == pytest.approx(v_c, rel=1e-10)
 
 
-@pytest.mark.parametrize("p", [hm.TYPICAL_WHEELSET, dict(hm.TABLE1, k_wy=0.0, k_wpsi=0.0, I_oy=0.0)],
+@pytest.mark.parametrize("p", [hm.TYPICAL_WHEELSET, dict(TABLE1, k_wy=0.0, k_wpsi=0.0, I_oy=0.0)],
                          ids=["typical", "table1"])
 def test_kinematic_wavelength_at_low_speed(p):
     """Free wheelset at 1 m/s: the oscillatory pair has the pure-rolling wavelength.
@@ -161,7 +156,7 @@ def test_kinematic_wavelength_at_low_speed(p):
         2 * math.pi * math.sqrt(0.46 * 0.75 / 0.14))
 
 
-@pytest.mark.parametrize("p", [hm.TYPICAL_WHEELSET, dict(hm.TABLE1, k_wy=0.0, k_wpsi=0.0, I_oy=0.0)],
+@pytest.mark.parametrize("p", [hm.TYPICAL_WHEELSET, dict(TABLE1, k_wy=0.0, k_wpsi=0.0, I_oy=0.0)],
                          ids=["typical", "table1"])
 def test_free_wheelset_unstable_at_every_speed(p):
     """No springs, no dampers, no gyroscopic term: unstable at every v > 0 (v_c = 0).
@@ -193,7 +188,7 @@ def test_free_wheelset_with_the_projects_gyroscopic_yaw_term():
 
     v_c is still 0 (unstable as v -> 0+); the band is a property of the project's literal
     I_oy, recorded so that a generated free ``wheelset`` is not mistaken for wrong."""
-    p = dict(hm.TABLE1, k_wy=0.0, k_wpsi=0.0)
+    p = dict(TABLE1, k_wy=0.0, k_wpsi=0.0)
     assert hm.wheelset_critical_speed_routh(p) == 0.0
     for x in (1.0, 2.0, 170.0, 300.0):
         assert hm.max_real_part(*hm.wheelset_matrices(p, x)) > 0
@@ -204,7 +199,7 @@ def test_free_wheelset_with_the_projects_gyroscopic_yaw_term():
 def test_rigid_bogie_critical_speed_rises_with_yaw_stiffness():
     """Table 1 rigid bogie: finite positive v_c, rising with the secondary yaw stiffness
     2 k_cx d_s^2 (Wickens: yaw restraint holds back the kinematic mode)."""
-    speeds = [hm.rigid_bogie_critical_speed(dict(hm.TABLE1, k_cx=f * hm.TABLE1["k_cx"]))
+    speeds = [hm.rigid_bogie_critical_speed(dict(TABLE1, k_cx=f * TABLE1["k_cx"]))
               for f in (0.0, 0.5, 1.0, 2.0, 4.0, 16.0)]
     assert 10 < speeds[2] < 100                                   # Table 1 itself, m/s
     assert all(b > a for a, b in zip(speeds, speeds[1:]))
