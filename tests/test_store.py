@@ -245,3 +245,34 @@ os.kill(os.getpid(), signal.SIGKILL)
     with Store.open(path, make_meta()) as store:
         assert store.done_keys() == {"p7"}
         assert store.rows()[0]["params"] == make_row(7)["params"]
+
+
+def test_a_reader_looks_again_when_the_writers_wal_vanishes(tmp_path, monkeypatch):
+    """A writer that closes its last connection deletes -wal and -shm; a reader caught between its
+    checks of them (FileNotFoundError on one) looks again and reads the whole store."""
+    path = tmp_path / "s.sqlite"
+    with Store.open(path, make_meta()) as store:
+        store.add(make_row(0))
+    connect, calls = railsim.sweep.store._uri_connect, []
+
+    def vanishing_once(*args):
+        calls.append(args)
+        if len(calls) == 1:
+            raise FileNotFoundError(2, "No such file or directory")
+        return connect(*args)
+
+    monkeypatch.setattr(railsim.sweep.store, "_uri_connect", vanishing_once)
+    connection = railsim.sweep.store._reader(path)
+    assert connection.execute("SELECT COUNT(*) FROM points").fetchone()[0] == 1 and len(calls) == 2
+    connection.close()
+    path.unlink()  # the store itself gone: no second look helps
+    calls.clear()
+
+    def gone(*args):
+        calls.append(args)
+        raise FileNotFoundError(2, "No such file or directory")
+
+    monkeypatch.setattr(railsim.sweep.store, "_uri_connect", gone)
+    with pytest.raises(RailsimInputError, match="cannot read it"):
+        railsim.sweep.store._reader(path)
+    assert len(calls) == 1

@@ -496,6 +496,9 @@ def _uri_connect(path, query):
                            timeout=_TIMEOUT)
 
 
+WAL_VANISHED_RETRIES = 3  # times a reader looks again when a writer's -wal vanished under it
+
+
 def _reader(path):
     """A read-only connection to the store at ``path`` that creates no file next to it.
 
@@ -509,18 +512,24 @@ def _reader(path):
         If the file cannot be opened.
     """
     wal, shm = Path(f"{path}-wal"), Path(f"{path}-shm")
-    try:
-        if not wal.exists() or wal.stat().st_size == 0:
-            # The file is the whole store. (A -wal file with no frames holds nothing.)
-            return _uri_connect(path, "mode=ro&immutable=1")
-        if shm.exists() and _writable(shm) and _writable(wal):
-            # A sweep may be writing: share its WAL index, as its own connections do.
-            return _uri_connect(path, "mode=ro")
-        return _snapshot(path)
-    except sqlite3.Error as exc:
-        raise RailsimInputError(f"sweep store '{path}': cannot open it ({exc})") from None
-    except OSError as exc:
-        raise RailsimInputError(f"sweep store '{path}': cannot read it ({exc.strerror})") from None
+    for attempt in range(WAL_VANISHED_RETRIES + 1):
+        try:
+            if not wal.exists() or wal.stat().st_size == 0:
+                # The file is the whole store. (A -wal file with no frames holds nothing.)
+                return _uri_connect(path, "mode=ro&immutable=1")
+            if shm.exists() and _writable(shm) and _writable(wal):
+                # A sweep may be writing: share its WAL index, as its own connections do.
+                return _uri_connect(path, "mode=ro")
+            return _snapshot(path)
+        except sqlite3.Error as exc:
+            raise RailsimInputError(f"sweep store '{path}': cannot open it ({exc})") from None
+        except FileNotFoundError as exc:
+            # The -wal and -shm files go when their last writer closes (its WAL checkpointed into
+            # the store): seen between the checks above, the store is then whole; look again.
+            if not path.exists() or attempt == WAL_VANISHED_RETRIES:
+                raise RailsimInputError(f"sweep store '{path}': cannot read it ({exc.strerror})") from None
+        except OSError as exc:
+            raise RailsimInputError(f"sweep store '{path}': cannot read it ({exc.strerror})") from None
 
 
 def _writable(file):
