@@ -22,7 +22,12 @@ generate: install
 test: install
 	$(PY) -m pytest -q
 
-bench: install
+# The benchmarks' peer solvers (the bench extra), installed for make bench only.
+$(VENV)/.bench-installed: $(VENV)/.installed pyproject.toml
+	$(PY) -m pip install --quiet -e '.[test,bench]'
+	touch $@
+
+bench: install $(VENV)/.bench-installed
 	$(PY) -m tests.benchmarks
 
 # The main job: Table 1's linear critical speed and root locus, the time responses

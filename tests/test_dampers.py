@@ -28,7 +28,7 @@ def _secondary(result, params):
     """dy_j, dy_j' of both bogies at every sample, shape (k, 2) each."""
     p = params.vector()
     x = np.column_stack([result.q, result.qd])
-    values = np.array([damper_states(row, p)[:, :2] for row in x])
+    values = np.array([damper_states(row, p, np.empty((2, 4)))[:, :2] for row in x])
     return values[:, :, 0], values[:, :, 1]
 
 

@@ -55,11 +55,13 @@ def test_monodromy_matches_finite_differences_of_the_flow(smoothed, on_cycle):
         h = 1e-6 * max(1e-3, abs(x0[j]))  # relative step ~1e-6 of each state's size
         e = np.zeros_like(x0)
         e[j] = h
-        fd[:, j] = (_end(x0 + e, period, v, p)[0] - _end(x0 - e, period, v, p)[0]) / (2 * h)
+        fd[:, j] = (_end(x0 + e, period, v, p, rtol=1e-13)[0] - _end(x0 - e, period, v, p, rtol=1e-13)[0]) / (2 * h)
     dv = 1e-4
-    fd_v = (_end(x0, period, v + dv, p)[0] - _end(x0, period, v - dv, p)[0]) / (2 * dv)
-    # Central differences err by h^2 f''' plus the integration error (rtol 1e-11) over h:
-    # 1e-4 of the largest entry covers both; a wrong Jacobian column would be off by O(1).
+    fd_v = (_end(x0, period, v + dv, p, rtol=1e-13)[0] - _end(x0, period, v - dv, p, rtol=1e-13)[0]) / (2 * dv)
+    # Central differences err by h^2 f''' plus their runs' integration error over h, which the
+    # adaptive steps make noisy (it grows as h shrinks): the differences run at rtol 1e-13, two
+    # decades below the variational flow's 1e-11. 1e-4 of the largest entry covers both; a wrong
+    # Jacobian column would be off by O(1).
     assert np.max(np.abs(monodromy - fd)) < 1e-4 * np.max(np.abs(monodromy))
     assert np.max(np.abs(sensitivity - fd_v)) < 1e-4 * np.max(np.abs(sensitivity))
 

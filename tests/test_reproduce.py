@@ -24,7 +24,7 @@ def test_page_and_every_listed_file(reproduced):
     assert result.exit_code == 0, result.output
     page = (folder / "index.html").read_text()
     summary = json.loads((folder / "summary.json").read_text())
-    assert [s["ok"] for s in summary["studies"]] == [True] * 7
+    assert [s["ok"] for s in summary["studies"]] == [True] * 8
     for study in summary["studies"]:
         for name in study["figures"]:
             image = matplotlib.image.imread(folder / name)  # decodes: a valid PNG
@@ -35,8 +35,8 @@ def test_page_and_every_listed_file(reproduced):
             assert f'href="{name}"' in page
     figures = [n for s in summary["studies"] for n in s["figures"]]
     # Figs. 3-15 of the paper (the root locus, 3-5, 6-8, 9, 10-13, 14, 15), the yaw dampers, the wagon
-    # and the real profiles.
-    assert len(figures) == 13
+    # and the real profiles (linear against the gauge, and the Hopf diagram on them).
+    assert len(figures) == 14
     text = re.sub(r"data:image/png;base64,[A-Za-z0-9+/=]+", "", page)  # the images' bytes may spell anything
     assert "embedded" not in text and "http" not in text  # self-contained: no network needed
     assert re.search(r"linear critical speed \[km/h\]</td><td>245.6</td><td>215.27", page)

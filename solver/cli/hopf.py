@@ -141,9 +141,9 @@ def hopf(vmin, vmax, out_dir, smoothing, brute, rates, study, max_points, params
         diagram = hopf_diagram(ps, low, high, smoothing, max_points,
                                progress=lambda label, o: status(f"path, {label}: {o.speed * KMH:.3f} km/h, "
                                                                 f"{o.amplitude * 1e3:.2f} mm"))
-        start = diagram.hunting_start
+        start = diagram.seed_speed
         if brute:
-            diagram.brute = brute_force(ps, start, progress=lambda run: status(
+            diagram.brute = brute_force(ps, start, initial=diagram.hunting, progress=lambda run: status(
                 f"brute force: {run.speed * KMH:.3f} km/h, {run.amplitude * 1e3:.2f} mm"))
         ramps = []
         for rate in rates:
@@ -166,7 +166,7 @@ def hopf(vmin, vmax, out_dir, smoothing, brute, rates, study, max_points, params
     summary["ramps"] = [{"rate": r.rate, "collapse_speed_kmh": r.speed_kmh} for r in ramps]
     summary["smoothing_study"] = studied
     summary["parameter_set"] = ps.name
-    figure = hopf_figure(diagram, ps["delta_fl"], ramps, title=f"Hopf diagram, parameter set {ps.name}")
+    figure = hopf_figure(diagram, None if ps.contact is not None else ps["delta_fl"], ramps, title=f"Hopf diagram, parameter set {ps.name}")
     folder.mkdir(exist_ok=True)
     rows = diagram.rows()
     write_csv(folder / "hopf.csv", list(rows[0]), rows)

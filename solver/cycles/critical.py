@@ -133,13 +133,14 @@ def nonlinear_critical_speed(params, method="path", vmin=None, vmax=None, smooth
         details["confirmation"] = confirmation
     elif method == "brute":
         start = start_speed(params, vmax)
-        result = _numerical(brute_force, params, start, step=step, tolerance=tolerance,
+        floor = None if vmax is not None or not linear.found else linear.speed - SEED_ABOVE_HOPF
+        result = _numerical(brute_force, params, start, step=step, tolerance=tolerance, floor=floor, say=say,
                             progress=lambda run: say(f"{run.speed * KMH:.3f} km/h: "
                                                      f"{'hunting' if run.hunting else 'dying out'}, "
                                                      f"{run.amplitude * 1e3:.2f} mm"))
         if result.speed is None:
             raise NotFound(f"the hunting did not die out down to {result.bracket[0] * KMH:.1f} km/h")
-        details = {"start_speed_kmh": start * KMH, "bracket_kmh": [b * KMH for b in result.bracket],
+        details = {"start_speed_kmh": result.runs[0].speed * KMH, "bracket_kmh": [b * KMH for b in result.bracket],
                    "runs": len(result.runs), "flange_smoothing_m": params["flange_smoothing"]}
         speed = result.speed
     else:

@@ -21,7 +21,8 @@ from railsim.time.integrate import STATUS_TEXT, SUCCESS
 from railsim.linear.matrices import check_speed, state_matrix
 from railsim.kernels import kernels
 from railsim.layout import DEFAULT_VEHICLE, generated, sidecar
-from railsim.cycles.nonlinear import HuntingNotFound, HuntingRun, end_state, last_amplitudes, result_state, settle
+from railsim.cycles.nonlinear import (HuntingNotFound, HuntingRun, end_state, last_amplitudes, result_state,
+                                      settle_at_or_below)
 from railsim.time.simulate import SimulationOptions, check_adhesion, simulate
 from railsim.linear.stability import linear_critical_speed
 from railsim.units import KMH
@@ -295,6 +296,12 @@ class HopfDiagram:
         return min(self.speed_range[1], max(self.hopf_speeds) + SEED_ABOVE_HOPF)
 
     @property
+    def seed_speed(self):
+        """Where the hunting cycle was found (``hunting.speed``; lower than ``hunting_start`` where the
+        cycle there leaves the model's range), else ``hunting_start`` [m/s]."""
+        return self.hunting.speed if self.hunting is not None else self.hunting_start
+
+    @property
     def nonlinear_critical_speed(self):
         """The lowest speed of a stable limit cycle on any branch [m/s], or None."""
         speeds = [b.branch.lowest_stable_speed() for b in self.branches]
@@ -426,7 +433,7 @@ def hopf_diagram(params, vmin=None, vmax=None, smoothing=1e-4, max_points=150, s
                                     _labelled(progress, label))
         diagram.branches.append(DiagramBranch(label, speed, branch))
     if seed:
-        diagram.hunting = settled_hunting(params, diagram.hunting_start)
+        diagram.hunting = settled_hunting(params, diagram.hunting_start, critical.speed - SEED_ABOVE_HOPF)
         if diagram.hunting is not None and follow_seed:
             cycle_options = replace(options, max_points=cycle_points or max_points)
             diagram.branches.append(cycle_branch(params, diagram.hunting, cycle_options, "cycle",
@@ -439,16 +446,17 @@ def _labelled(progress, label):
     return None if progress is None else (lambda orbit: progress(label, orbit))
 
 
-def settled_hunting(params, speed):
-    """The hunting cycle a simulation settles on at ``speed`` [m/s] (``nonlinear.settle``), or None.
+def settled_hunting(params, speed, floor=None):
+    """The hunting cycle a simulation settles on at ``speed`` [m/s], or as far below it as
+    ``nonlinear.settle_at_or_below`` goes (down to ``floor``), or None.
 
     Returns
     -------
     HuntingRun or None
-        None if the vehicle does not hunt there.
+        None if the vehicle does not hunt there; its ``speed`` is where it settled.
     """
     try:
-        settled, amplitudes = settle(params, speed)
+        speed, settled, amplitudes = settle_at_or_below(params, speed, floor)
     except HuntingNotFound:
         return None
     return HuntingRun(speed, amplitudes, True, end_state(settled))

@@ -28,6 +28,7 @@ from railsim.time.simulate import SimulationOptions, simulate
 from railsim.units import KMH
 
 START_OFFSET = 5e-3  # lateral offset of every wheelset for the settling run [m]
+FALLBACK_STEP = 10 / KMH  # a settling run that leaves the model's range is tried this much slower [m/s]
 HUNTING_FLOOR = 1e-3  # a run whose amplitude picks up again to this or more still hunts [m]
 RAMP_MEMORY_LIMIT = 1 << 30  # [bytes]
 SIMULATED_PER_SECOND = 150.0  # simulated seconds per second of computing, about (for the message)
@@ -50,13 +51,20 @@ def ramp_bytes_per_sample(vehicle=DEFAULT_VEHICLE):
     return 8 * (2 * (1 + 2 * model.N_STATES + model.N_INPUTS) + 4)
 
 
-
 class HuntingNotFound(NumericalError):
     """No hunting at the start speed: the search cannot begin."""
 
 
 class RunFailed(NumericalError):
-    """A run of a time-domain search failed (diverged, or the integration collapsed)."""
+    """A run of a time-domain search failed (diverged, or the integration collapsed).
+
+    ``out_of_range`` is True when a wheelset left the model's range (the hunting cycle there is
+    beyond what the model describes, e.g. flange climbing on contact tables).
+    """
+
+    def __init__(self, message, out_of_range=False):
+        super().__init__(message)
+        self.out_of_range = out_of_range
 
 
 @dataclass(frozen=True)
@@ -149,7 +157,7 @@ def _run(params, speed, duration, initial, acceleration=0.0, sample_rate=200.0):
     if not result.success:
         why = ("the hunting cycle leaves the model's range: lower the start speed" if result.status == OUT_OF_RANGE
                else "a numerical failure of the time integration")
-        raise RunFailed(f"the run at {speed * KMH:.2f} km/h {result.message}; {why}")
+        raise RunFailed(f"the run at {speed * KMH:.2f} km/h {result.message}; {why}", result.status == OUT_OF_RANGE)
     return result
 
 
@@ -187,8 +195,30 @@ def settle(params, speed, chunk=5.0, longest=60.0, window=1.0, threshold=1e-3, s
     return result, amplitudes
 
 
+def settle_at_or_below(params, speed, floor=None, say=None):
+    """``settle`` at ``speed`` [m/s]; where the run there leaves the model's range, FALLBACK_STEP
+    slower, and so on down to ``floor`` [m/s] (None: no retry).
+
+    Returns
+    -------
+    speed : float
+        Where it settled [m/s].
+    result, amplitudes
+        As ``settle``.
+    """
+    while True:
+        try:
+            return (speed, *settle(params, speed))
+        except RunFailed as failure:
+            if floor is None or not failure.out_of_range or speed - FALLBACK_STEP < floor:
+                raise
+            if say:
+                say(f"{failure}: settling {FALLBACK_STEP * KMH:g} km/h slower")
+            speed -= FALLBACK_STEP
+
+
 def brute_force(params, start, step=1.0 / KMH, tolerance=0.1 / KMH, duration=30.0, window=1.0,
-                hold_fraction=0.9, lowest=None, progress=None, initial=None):
+                hold_fraction=0.9, lowest=None, progress=None, initial=None, floor=None, say=None):
     """Step the speed down from ``start`` until the hunting dies out, then bisect.
 
     Parameters
@@ -210,6 +240,10 @@ def brute_force(params, start, step=1.0 / KMH, tolerance=0.1 / KMH, duration=30.
     initial : HuntingRun, optional
         A hunting state at ``start`` to begin from, instead of settling on
         the cycle from an offset of every wheelset.
+    floor, say
+        Where the settling run at ``start`` leaves the model's range, settle slower down to
+        ``floor`` [m/s], telling ``say(text)`` (``settle_at_or_below``); the first run's speed
+        is then below ``start``.
 
     Returns
     -------
@@ -218,7 +252,7 @@ def brute_force(params, start, step=1.0 / KMH, tolerance=0.1 / KMH, duration=30.
     _check_positive(step=step, tolerance=tolerance, duration=duration, window=window)
     lowest = start / 2 if lowest is None else lowest
     if initial is None:
-        settled, amplitudes = settle(params, start)
+        start, settled, amplitudes = settle_at_or_below(params, start, floor, say)
         runs = [HuntingRun(start, amplitudes, True, end_state(settled))]
     else:
         runs = [HuntingRun(start, initial.amplitudes, True, initial.state)]

@@ -24,7 +24,7 @@ from railsim.kernels import vehicle_name, vehicle_of
 
 from railsim.layout import check_parameters, check_state
 from railsim.time.integrate import (A, NOT_FINITE, OUT_OF_RANGE, STEP_TOO_SMALL, SUCCESS, TOO_MANY_STEPS, YAW_LIMIT,
-                                    error_norm, step_after_acceptance, step_after_rejection)
+                                    error_norm, stage_state)
 
 VEHICLE = vehicle_name(globals())
 vehicle = vehicle_of(globals())  # the generated model this instance runs for (railsim.kernels)
@@ -57,6 +57,14 @@ def _variational_rate(x, Y, v, p, u, J, fv, out):
     np.dot(J[N:], Y, out[N:])
     for i in range(out.shape[0]):
         out[i, -1] += fv[i]
+
+
+@numba.njit(cache=True)
+def _next_step(step, err):
+    """The step [s] after one of ``step`` with error norm ``err``: the elementary controller
+    0.9 err^(-1/5), within [1/5, 5] times the step. Unlike the time runs' PI controller it has no
+    memory, so that x(T) is as smooth a function of x0 as the steps allow (Newton, the monodromy)."""
+    return step * min(5.0, max(0.2, 0.9 * err ** -0.2)) if err > 0.0 else 5.0 * step
 
 
 @numba.njit(cache=True)
@@ -134,23 +142,19 @@ def flow(x0, period, v, p, rtol, atol, variational, y_limit, max_steps):
             status = STEP_TOO_SMALL
             break
         for s in range(1, 7):
-            stage[:] = x
-            for r in range(s):
-                if A[s, r] != 0.0:
-                    stage += step * A[s, r] * K[r]
+            stage_state(x, K, A[s], s, step, stage)
             vehicle.rhs(0.0, stage, v, p, u, K[s])
-        err = error_norm(K, x, stage, step, rtol, atol)
+        err = error_norm(K, x, stage, step, rtol, atol, fv)
         if err > 1.0:
-            h = step_after_rejection(step, err)
+            h = _next_step(step, err)
             continue
         if variational:
             # The stages again, for Phi and s, at the stage states of the accepted step.
             for s in range(1, 7):
-                stage[:] = x
+                stage_state(x, K, A[s], s, step, stage)
                 stage_Y[:, :] = Y
                 for r in range(s):
                     if A[s, r] != 0.0:
-                        stage += step * A[s, r] * K[r]
                         _add_scaled(stage_Y, step * A[s, r], KY[r])
                 _variational_rate(stage, stage_Y, v, p, u, J, fv, KY[s])
             Y[:, :] = stage_Y
@@ -176,5 +180,6 @@ def flow(x0, period, v, p, rtol, atol, variational, y_limit, max_steps):
                 bad = True
         if bad:
             break
-        h = step_after_acceptance(h, step, err, last)
+        if not (last and step < h):  # a last step cut short says nothing of the step size
+            h = _next_step(step, err)
     return status, x, K[0].copy(), Y[:, :n2].copy(), Y[:, n2].copy(), amplitudes, n_steps

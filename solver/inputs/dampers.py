@@ -114,35 +114,41 @@ def damper_rate(kind, dy, dy_rate, v_c, v_b, k_cy, law):
 
 
 @numba.njit(cache=True)
-def damper_states(x, p):
-    """(dy_j, dy_j', v_c, v_b) of every controlled damper pair at state x, ndarray (n_dampers, N_COLUMNS)
-    [m, m/s] (the generated ``damper_state``)."""
-    state = np.empty((vehicle.N_DAMPERS, N_COLUMNS))
-    vehicle.damper_state(x, p, state)
-    return state
+def damper_states(x, p, out):
+    """Fill ``out`` (n_dampers, N_COLUMNS) with (dy_j, dy_j', v_c, v_b) of every controlled damper
+    pair at state x [m, m/s] (the generated ``damper_state``); returns ``out``."""
+    vehicle.damper_state(x, p, out)
+    return out
+
+
+def work_array():
+    """The scratch array of ``damper_inputs`` and ``sample_rates``, shape (n_dampers, N_COLUMNS + 1)."""
+    return np.zeros((vehicle.N_DAMPERS, N_COLUMNS + 1))
 
 
 @numba.njit(cache=True)
-def sample_rates(kind, law, p, x, rates):
+def sample_rates(kind, law, p, x, rates, work):
     """The controller's sample: fill rates (n_dampers,) with each pair's damper rate [N s/m] at state x.
 
-    ``p`` is the run's generated parameter vector (its damper geometry and the parallel springs)."""
+    ``p`` is the run's generated parameter vector (its damper geometry and the parallel springs);
+    ``work`` is scratch (``work_array``)."""
     if kind < 0:
         return
-    state = damper_states(x, p)
-    stiffness = np.empty(vehicle.N_DAMPERS)
+    state = damper_states(x, p, work[:, :N_COLUMNS])
+    stiffness = work[:, N_COLUMNS]
     vehicle.damper_parallel_stiffness(p, stiffness)
     for j in range(vehicle.N_DAMPERS):
         rates[j] = damper_rate(kind, state[j, DY], state[j, DY_RATE], state[j, V_UPPER], state[j, V_LOWER],
                                stiffness[j], law)
 
 
-@numba.njit(cache=True)
-def damper_inputs(kind, rates, p, x, u):
-    """Fill u's damper inputs with the pair forces -2 c_j dy_j' [N] at the held rates; nothing for NO_LAW."""
+@numba.njit(cache=True, inline="always")
+def damper_inputs(kind, rates, p, x, u, work):
+    """Fill u's damper inputs with the pair forces -2 c_j dy_j' [N] at the held rates; nothing for NO_LAW.
+    ``work`` is scratch (``work_array``): nothing is allocated."""
     if kind < 0:
         return
-    state = damper_states(x, p)
+    state = damper_states(x, p, work[:, :N_COLUMNS])
     for j in range(vehicle.N_DAMPERS):
         u[vehicle.DAMPER_INPUTS[j]] = -2.0 * rates[j] * state[j, DY_RATE]
 

@@ -91,7 +91,7 @@ def _sampled(x0, dx, samples, X):
                   + (3.0 * y1 - y0 - 3.0 * y2 + y3) * t * t * t)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def track_deviation(kind, coeffs, samples, X):
     """The track's lateral deviation eta [m] at one position X [m].
 

@@ -121,7 +121,7 @@ def wheelset_figure(results, title=""):
     return fig
 
 
-def hopf_figure(diagram, flange_clearance=None, ramps=(), title=""):
+def hopf_figure(diagram, flange_clearance=None, ramps=(), title="", nonlinear_critical_speed=None):
     """Limit-cycle amplitude against speed in the style of the paper's Fig. 9.
 
     Stable cycles solid, unstable dashed, one colour per branch; folds as
@@ -136,6 +136,9 @@ def hopf_figure(diagram, flange_clearance=None, ramps=(), title=""):
         delta_fl [m], drawn as a horizontal line.
     ramps : sequence of TimeDomainResult
         Ramp runs (envelope against speed).
+    nonlinear_critical_speed : float, optional
+        [m/s] drawn as the nonlinear critical speed (the path's answer confirmed in the time
+        domain, ``critical.established_speed``) instead of the diagram's lowest stable orbit.
 
     Returns
     -------
@@ -170,9 +173,9 @@ def hopf_figure(diagram, flange_clearance=None, ramps=(), title=""):
                 label=f"ramp {run.rate:g} m/s$^2$")
     ax.axvline(diagram.linear_critical_speed * KMH, color="0.3", ls=":",
                label=f"linear critical speed {diagram.linear_critical_speed * KMH:.1f} km/h")
-    if diagram.nonlinear_critical_speed is not None:
-        ax.axvline(diagram.nonlinear_critical_speed * KMH, color="C3", ls="-.",
-                   label=f"nonlinear critical speed {diagram.nonlinear_critical_speed * KMH:.1f} km/h")
+    nonlinear = nonlinear_critical_speed or diagram.nonlinear_critical_speed
+    if nonlinear is not None:
+        ax.axvline(nonlinear * KMH, color="C3", ls="-.", label=f"nonlinear critical speed {nonlinear * KMH:.1f} km/h")
     if flange_clearance is not None:
         ax.axhline(flange_clearance * 1e3, color="0.6", lw=0.8, label="flange clearance")
     speeds = [o.speed for b in diagram.branches for o in b.branch.orbits]

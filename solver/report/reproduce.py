@@ -137,8 +137,8 @@ def study_hopf(ps, folder, quick):
     out = Outcome("Nonlinear critical speed and the Hopf diagram (Fig. 9)")
     path = nonlinear_critical_speed(ps, "path")
     diagram = hopf_diagram(ps, max_points=40 if quick else 150, seed=True)
-    start = diagram.hunting_start
-    diagram.brute = brute_force(ps, start, step=(2.0 if quick else 1.0) / KMH, tolerance=(0.5 if quick else 0.1) / KMH)
+    start = diagram.seed_speed
+    diagram.brute = brute_force(ps, start, initial=diagram.hunting, step=(2.0 if quick else 1.0) / KMH, tolerance=(0.5 if quick else 0.1) / KMH)
     ramps = [ramp(ps, start, rate) for rate in ((0.1,) if quick else (0.1, 0.02))]
     out.figures.append((_save(hopf_figure(diagram, ps["delta_fl"], ramps, title="Hopf diagram"), folder, "fig9_hopf.png"),
                         f"Limit-cycle amplitude against speed (Fig. 9): the cycles born at the Hopf points are "
@@ -338,6 +338,68 @@ def study_contact(ps, folder, quick):
     return out
 
 
+def study_contact_hunting(ps, folder, quick):
+    """Beyond the paper: the car's limit cycles on S1002/UIC60 1:40 (1435/1360 mm), the nonlinear
+    critical speed by path-following (confirmed in the time domain) and by brute force."""
+    from railsim.contact.conicity import equivalent_conicity
+    from railsim.contact.geometry import contact_geometry
+    from railsim.contact.tables import from_geometry
+    from railsim.cycles.critical import CYCLE_POINTS, established_speed
+    from railsim.cycles.hopf import SEED_ABOVE_HOPF, HopfDiagram, hopf_diagram, settled_hunting
+    from railsim.cycles.nonlinear import brute_force
+    from railsim.linear.stability import linear_critical_speed
+    from railsim.report.plots import hopf_figure
+
+    out = Outcome("Beyond the paper: hunting on real wheel and rail profiles")
+    geometry = contact_geometry()
+    tables = ps.with_contact(from_geometry(geometry, wheel_load=ps["Q"]))
+    if quick:  # brute force alone: path-following (the shooting kernels of the table form) takes minutes
+        linear = linear_critical_speed(tables).speed
+        diagram = HopfDiagram(tables["flange_smoothing"], (0.5 * linear, 1.15 * linear), linear, [linear], [],
+                              vehicle=tables.vehicle)
+        diagram.hunting = settled_hunting(tables, diagram.hunting_start, linear - SEED_ABOVE_HOPF)
+        path, confirmation = None, {}
+    else:
+        diagram = hopf_diagram(tables, max_points=60, seed=True, stop_at_fold=True, cycle_points=CYCLE_POINTS,
+                               follow_seed=False)
+        path, confirmation = established_speed(tables, diagram, lambda text: None)
+    diagram.brute = brute_force(tables, diagram.seed_speed, initial=diagram.hunting, step=(4.0 if quick else 2.0) / KMH,
+                                tolerance=(1.0 if quick else 0.2) / KMH)
+    hunting = [run for run in diagram.brute.runs if run.hunting]
+    drops = [a.amplitude - b.amplitude for a, b in zip(hunting, hunting[1:])]
+    k = int(np.argmax(drops)) if drops else 0
+    completed = confirmation.get("completed_by_brute_force")
+    if path is None:
+        how = " (the quick run leaves out path-following, and the branches of cycles with it)"
+    elif completed:
+        how = (f" and {path * KMH:.2f} km/h by path-following, completed by brute force from the cycle still "
+               f"hunting at {completed['from_kmh']:.1f} km/h")
+    else:
+        how = f" and {path * KMH:.2f} km/h by path-following (its fold, confirmed by runs either side)"
+    small = equivalent_conicity(geometry.y, geometry.delta_r, [1e-3, 3e-3], "integration", geometry.e0, geometry.radius)
+    sentence = (f"On the real profiles the car's centred running loses stability at "
+                f"{diagram.linear_critical_speed * KMH:.2f} km/h; from the cycle it settles on at "
+                f"{diagram.seed_speed * KMH:.1f} km/h the hunting holds down to {diagram.brute.speed_kmh:.2f} km/h "
+                f"by brute force (dots){how}, far below the cones of the Fig. 9 study.")
+    if len(hunting) > 1:
+        sentence += (f" The hunting amplitude falls from {hunting[k].amplitude * 1e3:.1f} to "
+                     f"{hunting[k + 1].amplitude * 1e3:.1f} mm between {hunting[k].speed * KMH:.0f} and "
+                     f"{hunting[k + 1].speed * KMH:.0f} km/h: below, the car hunts on a small cycle about the jumps "
+                     f"of the contact point near the centre, where the equivalent conicity is "
+                     f"{small.conicity[0]:.2f} at 1 mm against {small.conicity[1]:.2f} at 3 mm.")
+    figure = hopf_figure(diagram, title="Hopf diagram on S1002 / UIC60 1:40 (contact tables)",
+                         nonlinear_critical_speed=path if path is not None else diagram.brute.speed)
+    out.figures.append((_save(figure, folder, "real_profiles_hopf.png"), sentence))
+    rows = diagram.rows()
+    write_csv(Path(folder, "real_profiles_hopf.csv"), list(rows[0]), rows)
+    out.data.append("real_profiles_hopf.csv")
+    out.numbers = {"linear_critical_speed_kmh": diagram.linear_critical_speed * KMH,
+                   "nonlinear_critical_speed_kmh": None if path is None else path * KMH,
+                   "brute_force_kmh": diagram.brute.speed_kmh,
+                   "seed_speed_kmh": diagram.seed_speed * KMH}
+    return out
+
+
 def reproduce(folder, params=None, quick=False, progress=None):
     """Every study of the paper into ``folder``: index.html, summary.json, the figures and their data.
 
@@ -392,7 +454,8 @@ def run_studies(ps, folder, quick=False, progress=None):
                ("Suspension parameters and the critical speeds (Figs. 10-13)", study_sweeps),
                ("Carbody comfort and the semi-active damper (Figs. 14-15)", study_comfort),
                ("Beyond the paper: yaw dampers and a two-axle wagon", study_beyond),
-               ("Beyond the paper: the car on real wheel and rail profiles", study_contact)]
+               ("Beyond the paper: the car on real wheel and rail profiles", study_contact),
+               ("Beyond the paper: hunting on real wheel and rail profiles", study_contact_hunting)]
     for k, (title, study) in enumerate(studies, 1):
         if progress:
             progress(f"[{k}/{len(studies)}] {title} ...")

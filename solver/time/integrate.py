@@ -1,27 +1,39 @@
 """Time integration inside numba on the generated right-hand side.
 
-Two methods share one vector field (the vehicle at speed v(t) = v0 + accel t
+Three methods share one vector field (the vehicle at speed v(t) = v0 + accel t
 over a track, the generated nonlinear or linear right-hand side):
 
-- ``dopri5``: Dormand-Prince 5(4), local extrapolation, error control on
-  rtol/atol per state, steps ending exactly on every output time and on every
-  crossing of a flange corner (below);
+- ``dopri5``: Dormand-Prince 5(4) with local extrapolation (FSAL, 6 new stages
+  a step) and its continuous extension of order 4 (Hairer, Norsett, Wanner,
+  Solving ODEs I, II.6, "dense output");
+- ``dop853``: Dormand-Prince 8(5,3) (the same book, II.10; the coefficients of
+  ``scipy.integrate``'s DOP853), 12 stages a step, its 7th-order dense output at
+  3 more stages on the steps that hold an output time;
 - ``rk4``: the classical fixed-step Runge-Kutta method, ``substeps`` steps
   per output interval (``railsim.time.simulate`` chooses them inside RK4's stability
   region).
 
+The adaptive methods control the error per state (rtol |x| + atol) with the PI
+step-size controller of Hairer and Wanner (Gustafsson's), step freely across
+the output times and record the states there from the continuous extension,
+their derivatives from its derivative (exact rates at the step ends), and the
+inputs at the interpolated state: no right-hand side call is spent on output.
+With a controlled-damper law the controller samples the state at the output
+times and holds the dampers' rates between them, so the vector field changes
+there: the steps then end on every output time.
+
 The exact flange dead band has a corner at |y_i - eta_i| = delta_fl: the force
 is continuous, its derivative jumps by k_fl. A step over the corner loses the
 method's order (its error grows like the step squared times the jump), and
-the embedded estimate does not see it reliably. dopri5 therefore locates each
-crossing of the switching functions g_i = |y_i - eta_i| - c (c each of
-``corners``) and ends a step there (secant on g, to within ``EVENT_SLIVER``
+the embedded estimate does not see it reliably. The adaptive methods therefore
+locate each crossing of the switching functions g_i = |y_i - eta_i| - c (c each
+of ``corners``) and end a step there (secant on g, to within ``EVENT_SLIVER``
 of either end of the step), so that every step integrates a smooth field.
 
 A run stops early with a status when the state is no longer finite, when a
 wheelset leaves the physical range (more than ``y_limit`` off the track's
 centre line, |y_i - eta_i|, or yawed more than ``YAW_LIMIT``), or when the
-step size collapses.
+step size collapses. Nothing is allocated inside the step loop.
 
 Every size and index (state, inputs, wheelsets, dampers) is the generated
 model's (``railsim.generated.paper``).
@@ -29,6 +41,7 @@ model's (``railsim.generated.paper``).
 
 import numba
 import numpy as np
+from scipy.integrate._ivp import dop853_coefficients as _dop853
 
 import railsim.numba_cache  # noqa: F401  (before the kernels: caches them by source digest)
 from railsim.inputs.track import track_deviation
@@ -39,6 +52,7 @@ VEHICLE = vehicle_name(globals())
 vehicle = vehicle_of(globals())  # the generated model this instance runs for (railsim.kernels)
 _dampers = sibling("dampers", globals())
 damper_inputs, sample_rates = _dampers.damper_inputs, _dampers.sample_rates
+WORK_COLUMNS = _dampers.N_COLUMNS + 1  # the dampers' scratch array (``dampers.work_array``)
 
 SUCCESS, NOT_FINITE, OUT_OF_RANGE, STEP_TOO_SMALL, TOO_MANY_STEPS = 0, 1, 2, 3, 4
 # [rad]: the model's kinematics are linear in the yaw (sin psi = psi, creepages in psi); a wheelset
@@ -51,24 +65,42 @@ STATUS_TEXT = {
     STEP_TOO_SMALL: "failed: the step size fell below the floor",
     TOO_MANY_STEPS: "failed: too many steps",
 }
+DOPRI5, RK4, DOP853 = 0, 1, 2  # method codes (``railsim.time.simulate.METHODS``)
 
 # Dormand-Prince 5(4) tableau (Dormand & Prince 1980; Hairer, Norsett, Wanner, Table II.5.2).
 C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0])
 A = np.array([
-    [0, 0, 0, 0, 0, 0],
-    [1 / 5, 0, 0, 0, 0, 0],
-    [3 / 40, 9 / 40, 0, 0, 0, 0],
-    [44 / 45, -56 / 15, 32 / 9, 0, 0, 0],
-    [19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729, 0, 0],
-    [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656, 0],
-    [35 / 384, 0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84],
+    [0, 0, 0, 0, 0, 0, 0],
+    [1 / 5, 0, 0, 0, 0, 0, 0],
+    [3 / 40, 9 / 40, 0, 0, 0, 0, 0],
+    [44 / 45, -56 / 15, 32 / 9, 0, 0, 0, 0],
+    [19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729, 0, 0, 0],
+    [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656, 0, 0],
+    [35 / 384, 0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84, 0],
 ])
-B = A[6].copy()
 # b - b*, the embedded error estimate (7 stages, FSAL).
 E = np.array([71 / 57600, 0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40])
+# The continuous extension's fifth coefficient row (Hairer, Norsett, Wanner, II.6, for DOPRI5).
+D5 = np.array([-12715105075 / 11282082432, 0, 87487479700 / 32700410799, -10690763975 / 1880347072,
+               701980252875 / 199316789632, -1453857185 / 822651844, 69997945 / 29380423])
+
+# Dormand-Prince 8(5,3): stages 0..11, the FSAL stage 12 at the new state, 13..15 for the dense output.
+S853 = _dop853.N_STAGES
+A853 = np.ascontiguousarray(_dop853.A[:_dop853.N_STAGES_EXTENDED, :_dop853.N_STAGES_EXTENDED])
+C853 = np.ascontiguousarray(_dop853.C[:_dop853.N_STAGES_EXTENDED])
+B853 = np.ascontiguousarray(_dop853.B)
+E3_853, E5_853 = np.ascontiguousarray(_dop853.E3), np.ascontiguousarray(_dop853.E5)
+D853 = np.ascontiguousarray(_dop853.D)
+N_DENSE = _dop853.INTERPOLATOR_POWER  # rows of the dense-output polynomial (dopri5 uses 4 of them)
+N_K = _dop853.N_STAGES_EXTENDED  # stage rows kept
 
 EVENT_SLIVER = 1e-4  # a step may run this fraction of itself past a flange corner (its error ~ sliver^2)
-MAX_SHRINK, MAX_GROW, SAFETY = 0.2, 5.0, 0.9  # dopri5's step-size controller
+# PI step-size controller (Hairer & Wanner's DOPRI5 and DOP853 codes): next step = step / fac with
+# fac = err^ALPHA / err_previous^BETA / SAFETY, bounded to [1 / MAX_GROW, 1 / MAX_SHRINK].
+SAFETY = 0.9
+CONTROLLER = {DOPRI5: (0.2 - 0.04 * 0.75, 0.04, 0.2, 10.0), DOP853: (1 / 8, 0.0, 0.333, 6.0)}  # ALPHA, BETA, MAX_SHRINK, MAX_GROW
+ALPHA5, BETA5, SHRINK5, GROW5 = CONTROLLER[DOPRI5]
+ALPHA8, BETA8, SHRINK8, GROW8 = CONTROLLER[DOP853]
 
 
 def check_run_arguments(x0, p, offsets):
@@ -94,57 +126,97 @@ def check_run_arguments(x0, p, offsets):
 
 
 @numba.njit(cache=True)
-def step_after_rejection(step, err):
-    """dopri5's next try [s] after a step of ``step`` [s] rejected with error norm ``err`` > 1."""
-    return step * max(MAX_SHRINK, SAFETY * err ** -0.2)
+def next_step(step, err, err_previous, rejected, method):
+    """The PI controller: the step [s] to try after one of ``step`` [s] with error norm ``err``.
 
-
-@numba.njit(cache=True)
-def step_after_acceptance(h, step, err, last):
-    """dopri5's step size [s] after an accepted step of ``step`` [s] with error norm ``err``.
-
-    ``h`` is the step size before it; a ``last`` step shortened to end on a target time
-    says nothing of the step size and keeps ``h``.
+    ``err_previous`` is the norm of the last accepted step; after a rejection (``rejected``:
+    this step, or the one before an accepted one) the step does not grow.
     """
-    grow = MAX_GROW if err == 0.0 else min(MAX_GROW, SAFETY * err ** -0.2)
-    if not last or step >= h:
+    if method == DOP853:
+        alpha, beta, shrink, grow = ALPHA8, BETA8, SHRINK8, GROW8
+    else:
+        alpha, beta, shrink, grow = ALPHA5, BETA5, SHRINK5, GROW5
+    if not err > 0.0:
         return step * grow
-    return h
+    fac = err ** alpha / err_previous ** beta / SAFETY
+    fac = min(1.0 / shrink, max(1.0 / grow, fac))
+    if err > 1.0:  # rejected: shrink on the error alone
+        return step / min(1.0 / shrink, err ** alpha / SAFETY)
+    new = step / fac
+    return min(new, step) if rejected else new
 
 
-@numba.njit(cache=True)
-def vector_field(t, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, rates, u, out):
-    """x' of the vehicle at time t [s]; fills ``u`` (n_inputs,) with the inputs used.
-
-    The speed is v0 + accel t [m/s], the leading wheelset at s = v0 t + accel t^2 / 2 [m];
-    the track input under wheelset i is eta(s + offsets[i]). The damper inputs are the
-    semi-active dampers' forces at their held ``rates`` (``railsim.inputs.dampers``); with
-    NO_LAW they stay as given (0: the passive damper is in D).
-    """
-    v = v0 + accel * t
+@numba.njit(cache=True, inline="always")
+def vehicle_inputs(t, x, p, v0, accel, kind, coeffs, samples, offsets, law_kind, rates, work, u):
+    """Fill ``u`` (n_inputs,) with the inputs at time t [s] and state x: the track under each
+    wheelset, eta(s + offsets[i]) at s = v0 t + accel t^2 / 2 [m], and the semi-active dampers'
+    forces at their held ``rates`` (``railsim.inputs.dampers``; with NO_LAW they stay 0)."""
     s = v0 * t + 0.5 * accel * t * t
     for i in range(vehicle.N_WHEELSETS):
         u[vehicle.TRACK_INPUTS[i]] = track_deviation(kind, coeffs, samples, s + offsets[i])
-    damper_inputs(law_kind, rates, p, x, u)
+    damper_inputs(law_kind, rates, p, x, u, work)
+
+
+@numba.njit(cache=True, inline="always")
+def vector_field(t, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, rates, work, u, out):
+    """x' of the vehicle at time t [s] at speed v0 + accel t [m/s]; fills ``u`` (n_inputs,) with the
+    inputs used (``vehicle_inputs``); ``work`` is the dampers' scratch (``dampers.work_array``)."""
+    vehicle_inputs(t, x, p, v0, accel, kind, coeffs, samples, offsets, law_kind, rates, work, u)
     if linear:
-        vehicle.rhs_linear(t, x, v, p, u, out)
+        vehicle.rhs_linear(t, x, v0 + accel * t, p, u, out)
     else:
-        vehicle.rhs(t, x, v, p, u, out)
+        vehicle.rhs(t, x, v0 + accel * t, p, u, out)
+
+
+@numba.njit(cache=True, error_model="numpy", fastmath={"contract"})
+def stage_state(x, K, a, stages, step, out):
+    """out = x + step * sum_r a[r] K[r] over the first ``stages`` rows, in place (rows with a[r] = 0
+    skipped; the inner loop runs along a row, so it vectorizes)."""
+    for i in range(x.size):
+        acc = 0.0
+        for r in range(stages):
+            acc += a[r] * K[r, i]
+        out[i] = x[i] + step * acc
 
 
 @numba.njit(cache=True)
-def error_norm(K, x, x_new, step, rtol, atol):
+def error_norm(K, x, x_new, step, rtol, atol, scratch):
     """RMS over the states of dopri5's error estimate step * sum(E K) scaled by atol + rtol |x|;
-    a step is accepted at <= 1 (1e10 if not finite)."""
+    a step is accepted at <= 1 (1e10 if not finite). ``scratch`` (n_states,) is overwritten."""
     n2 = x.size
+    scratch[:] = 0.0
+    for r in range(7):
+        if E[r] != 0.0:
+            row = K[r]
+            for i in range(n2):
+                scratch[i] += E[r] * row[i]
     err = 0.0
     for i in range(n2):
-        e = 0.0
-        for r in range(7):
-            e += E[r] * K[r, i]
         scale = atol + rtol * max(abs(x[i]), abs(x_new[i]))
-        err += (step * e / scale) ** 2
+        err += (step * scratch[i] / scale) ** 2
     err = np.sqrt(err / n2)
+    return err if np.isfinite(err) else 1e10
+
+
+@numba.njit(cache=True)
+def error_norm_853(K, x, x_new, step, rtol, atol):
+    """DOP853's error norm: its 5th-order estimate, corrected by the 3rd-order one (Hairer's
+    err5^2 / sqrt(err5^2 + 0.01 err3^2)), RMS over the states scaled as ``error_norm``."""
+    n2 = x.size
+    e5 = 0.0
+    e3 = 0.0
+    for i in range(n2):
+        a5 = 0.0
+        a3 = 0.0
+        for r in range(S853 + 1):
+            a5 += E5_853[r] * K[r, i]
+            a3 += E3_853[r] * K[r, i]
+        scale = atol + rtol * max(abs(x[i]), abs(x_new[i]))
+        e5 += (a5 / scale) ** 2
+        e3 += (a3 / scale) ** 2
+    if e5 == 0.0 and e3 == 0.0:
+        return 0.0
+    err = abs(step) * e5 / np.sqrt((e5 + 0.01 * e3) * n2)
     return err if np.isfinite(err) else 1e10
 
 
@@ -185,24 +257,64 @@ def _crossing(g_old, g_new):
 
 
 @numba.njit(cache=True)
-def _record(k, t, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, held, u, f,
-            times, states, derivatives, inputs):
-    vector_field(t, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, held, u, f)
-    times[k] = t
-    states[k] = x
-    derivatives[k] = f
-    inputs[k] = u
+def dense_coefficients(method, x, x_new, K, step, F):
+    """The continuous extension of the step x -> x_new of ``step`` [s]: fill the rows of F
+    (N_DENSE, n_states) used by ``dense_value``; returns their count. dop853's 3 extra stages
+    must be in K[13:16] already (``_extra_stages``)."""
+    n2 = x.size
+    if method == DOP853:
+        for i in range(n2):
+            delta = x_new[i] - x[i]
+            F[0, i] = delta
+            F[1, i] = step * K[0, i] - delta
+            F[2, i] = 2.0 * delta - step * (K[S853, i] + K[0, i])
+            for row in range(N_DENSE - 3):
+                acc = 0.0
+                for r in range(N_K):
+                    acc += D853[row, r] * K[r, i]
+                F[3 + row, i] = step * acc
+        return N_DENSE
+    for i in range(n2):
+        delta = x_new[i] - x[i]
+        slope = step * K[0, i] - delta
+        F[0, i] = delta
+        F[1, i] = slope
+        F[2, i] = delta - step * K[6, i] - slope
+        acc = 0.0
+        for r in range(7):
+            acc += D5[r] * K[r, i]
+        F[3, i] = step * acc
+    return 4
+
+
+@numba.njit(cache=True)
+def dense_value(F, rows, x, theta, step, value, rate):
+    """The continuous extension at theta in [0, 1] of a step from x of ``step`` [s] (F from
+    ``dense_coefficients``): fill ``value`` (the state) and ``rate`` (its time derivative)."""
+    for i in range(x.size):
+        y = 0.0
+        dy = 0.0
+        for k in range(rows - 1, -1, -1):  # Horner, from the innermost factor out
+            y += F[k, i]
+            if k % 2 == 0:
+                dy = dy * theta + y
+                y *= theta
+            else:
+                dy = dy * (1.0 - theta) - y
+                y *= 1.0 - theta
+        value[i] = x[i] + y
+        rate[i] = dy / step
 
 
 @numba.njit(cache=True)
 def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, offsets,
-              law_kind, law, rtol, atol, substeps, y_limit, max_steps, corners):
+              law_kind, law, rtol, atol, substeps, y_limit, max_steps, corners, h0):
     """Integrate from t_out[0] and record the state at every output time.
 
     Parameters
     ----------
     method : int
-        0 for dopri5, 1 for rk4.
+        DOPRI5, RK4 or DOP853.
     t_out : ndarray, shape (k,)
         Output times [s], increasing; the first is the start.
     x0 : ndarray, shape (n_states,)
@@ -217,7 +329,7 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
         The controlled dampers' law (``railsim.inputs.dampers``; NO_LAW for the model's own);
         its controller samples the state at every output time and holds the dampers' rates.
     rtol, atol : float
-        Tolerances of dopri5 (per state component).
+        Tolerances of the adaptive methods (per state component).
     substeps : int
         rk4 steps per output interval.
     y_limit : float
@@ -225,7 +337,9 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
     max_steps : int
     corners : ndarray, shape (c,)
         Clearances [m] at which the flange force has a corner (delta_fl for the exact dead
-        band); dopri5 ends a step on each crossing. Empty: none (the linear model).
+        band); the adaptive methods end a step on each crossing. Empty: none.
+    h0 : float
+        First step to try [s] (the last call's ``h``, to go on from it); 0: min(interval, 1 ms).
 
     Returns
     -------
@@ -236,17 +350,21 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
     n_steps, n_rejected, n_fev : int
     t_fail : float
         Time of the last accepted state (the end on success).
+    h : float
+        The step the controller would try next [s].
     """
     k_out = t_out.size
     n2 = x0.size
-    times = np.zeros(k_out)
+    times = t_out.copy()
     states = np.zeros((k_out, n2))
     derivatives = np.zeros((k_out, n2))
     inputs = np.zeros((k_out, vehicle.N_INPUTS))
     u = np.zeros(vehicle.N_INPUTS)
+    work = np.zeros((vehicle.N_DAMPERS, WORK_COLUMNS))
     held = np.zeros(vehicle.N_DAMPERS)  # the dampers' rates, sampled at each output time and held
-    sample_rates(law_kind, law, p, x0, held)
-    K = np.zeros((7, n2))
+    sample_rates(law_kind, law, p, x0, held, work)
+    K = np.zeros((N_K, n2))
+    F = np.zeros((N_DENSE, n2))
     x = x0.copy()
     x_new = np.empty(n2)
     stage = np.empty(n2)
@@ -255,89 +373,138 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
     n_steps = n_rejected = n_fev = 0
     g_old = np.empty(vehicle.N_WHEELSETS * corners.size)
     g_new = np.empty(vehicle.N_WHEELSETS * corners.size)
-    forced = 0.0  # > 0: the next step's length, ending on a flange corner [s]
-    _record(0, t, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, held, u, f,
-            times, states, derivatives, inputs)
-    status = _check(x, u, y_limit)  # u: the track under the wheelsets at t
+    vector_field(t, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, held, work, u, K[0])
     n_fev += 1
-    if status != SUCCESS:
-        return status, 1, times, states, derivatives, inputs, n_steps, n_rejected, n_fev, t
-    K[0] = f
-    _switching(x, u, corners, g_old)
-    h = min(t_out[1] - t_out[0], 1e-3) if k_out > 1 else 0.0
-    for j in range(1, k_out):
-        target = t_out[j]
-        if method == 1:
-            h_fixed = (target - t) / substeps
+    states[0] = x
+    derivatives[0] = K[0]
+    inputs[0] = u
+    status = _check(x, u, y_limit)  # u: the track under the wheelsets at t
+    h = h0 if h0 > 0.0 else (min(t_out[1] - t_out[0], 1e-3) if k_out > 1 else 0.0)
+    if status != SUCCESS or k_out < 2:
+        return status, 1, times, states, derivatives, inputs, n_steps, n_rejected, n_fev, t, h
+    if method == RK4:
+        for j in range(1, k_out):
+            h_fixed = (t_out[j] - t) / substeps
             for _ in range(substeps):
-                vector_field(t, x, linear, p, v0, accel, kind, coeffs, samples, offsets,
-                             law_kind, held, u, K[0])
-                stage[:] = x + 0.5 * h_fixed * K[0]
+                vector_field(t, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, held, work,
+                             u, K[0])
+                for i in range(n2):
+                    stage[i] = x[i] + 0.5 * h_fixed * K[0, i]
                 vector_field(t + 0.5 * h_fixed, stage, linear, p, v0, accel, kind, coeffs, samples, offsets,
-                             law_kind, held, u, K[1])
-                stage[:] = x + 0.5 * h_fixed * K[1]
+                             law_kind, held, work, u, K[1])
+                for i in range(n2):
+                    stage[i] = x[i] + 0.5 * h_fixed * K[1, i]
                 vector_field(t + 0.5 * h_fixed, stage, linear, p, v0, accel, kind, coeffs, samples, offsets,
-                             law_kind, held, u, K[2])
-                stage[:] = x + h_fixed * K[2]
+                             law_kind, held, work, u, K[2])
+                for i in range(n2):
+                    stage[i] = x[i] + h_fixed * K[2, i]
                 vector_field(t + h_fixed, stage, linear, p, v0, accel, kind, coeffs, samples, offsets,
-                             law_kind, held, u, K[3])
-                x += h_fixed / 6.0 * (K[0] + 2.0 * K[1] + 2.0 * K[2] + K[3])
+                             law_kind, held, work, u, K[3])
+                for i in range(n2):
+                    x[i] += h_fixed / 6.0 * (K[0, i] + 2.0 * K[1, i] + 2.0 * K[2, i] + K[3, i])
                 t += h_fixed
                 n_steps += 1
                 n_fev += 4
                 status = _check(x, u, y_limit)
                 if status != SUCCESS:
-                    return status, j, times, states, derivatives, inputs, n_steps, n_rejected, n_fev, t
-            t = target
+                    return status, j, times, states, derivatives, inputs, n_steps, n_rejected, n_fev, t, h
+            t = t_out[j]
+            sample_rates(law_kind, law, p, x, held, work)
+            vector_field(t, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, held, work, u, f)
+            n_fev += 1
+            states[j] = x
+            derivatives[j] = f
+            inputs[j] = u
+        return SUCCESS, k_out, times, states, derivatives, inputs, n_steps, n_rejected, n_fev, t, h
+
+    sampled = law_kind >= 0  # the vector field changes at every output time: steps end there
+    stages = S853 if method == DOP853 else 6
+    last_row = S853 if method == DOP853 else 6  # the stage at the new state (FSAL)
+    err_previous = 1e-4
+    rejected = False
+    forced = 0.0  # > 0: the next step's length, ending on a flange corner [s]
+    _switching(x, u, corners, g_old)
+    j = 1
+    t_end = t_out[k_out - 1]
+    while j < k_out:
+        if n_steps + n_rejected >= max_steps:
+            return TOO_MANY_STEPS, j, times, states, derivatives, inputs, n_steps, n_rejected, n_fev, t, h
+        target = t_out[j] if sampled else t_end
+        size = forced if forced > 0.0 else h
+        last = size >= (target - t) * (1 - 1e-6)  # no sliver of a step left before target
+        step = target - t if last else size
+        if step < 1e-14 * max(1.0, abs(t)):
+            return STEP_TOO_SMALL, j, times, states, derivatives, inputs, n_steps, n_rejected, n_fev, t, h
+        if method == DOP853:
+            for s in range(1, S853):
+                stage_state(x, K, A853[s], s, step, stage)
+                vector_field(t + C853[s] * step, stage, linear, p, v0, accel, kind, coeffs, samples, offsets,
+                             law_kind, held, work, u, K[s])
+            stage_state(x, K, B853, S853, step, x_new)
+            vector_field(t + step, x_new, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, held,
+                         work, u, K[S853])
+            n_fev += S853
+            err = error_norm_853(K, x, x_new, step, rtol, atol)
         else:
-            while t < target:
-                if n_steps + n_rejected >= max_steps:
-                    return TOO_MANY_STEPS, j, times, states, derivatives, inputs, n_steps, n_rejected, n_fev, t
-                size = forced if forced > 0.0 else h
-                last = size >= (target - t) * (1 - 1e-6)  # no sliver of a step left before target
-                step = target - t if last else size
-                if step < 1e-14 * max(1.0, abs(t)):
-                    return STEP_TOO_SMALL, j, times, states, derivatives, inputs, n_steps, n_rejected, n_fev, t
-                for s in range(1, 7):
-                    stage[:] = x
-                    for r in range(s):
-                        if A[s, r] != 0.0:
-                            stage += step * A[s, r] * K[r]
-                    vector_field(t + C[s] * step, stage, linear, p, v0, accel, kind, coeffs, samples,
-                                 offsets, law_kind, held, u, K[s])
-                x_new[:] = stage  # stage 7 is evaluated at the 5th-order solution (FSAL)
-                n_fev += 6
-                err = error_norm(K, x, x_new, step, rtol, atol)
-                if err <= 1.0 and corners.size > 0:
-                    _switching(x_new, u, corners, g_new)  # u holds the track under the wheelsets at t + step
-                    theta = _crossing(g_old, g_new)
-                    if EVENT_SLIVER < theta < 1.0 - EVENT_SLIVER:
-                        # a flange corner inside the step (not within a sliver of either end): retry
-                        # it ending just past the corner
-                        forced = step * (theta + 0.5 * EVENT_SLIVER)
-                        n_rejected += 1  # counted as a rejected step
-                        continue
-                if err <= 1.0:
-                    t = target if last else t + step
-                    x[:] = x_new
-                    K[0] = K[6]
-                    g_old[:] = g_new
-                    n_steps += 1
-                    status = _check(x, u, y_limit)
-                    if status != SUCCESS:
-                        return status, j, times, states, derivatives, inputs, n_steps, n_rejected, n_fev, t
-                    if forced == 0.0:  # a step shortened onto a corner says nothing of the step size
-                        h = step_after_acceptance(h, step, err, last)
-                    forced = 0.0
-                else:
-                    n_rejected += 1
-                    h = step_after_rejection(step, err)
-                    forced = 0.0
-        if law_kind >= 0:  # the controller's sample: new rates, and x' with them for the next step
-            sample_rates(law_kind, law, p, x, held)
-        _record(j, t, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, held, u, f,
-                times, states, derivatives, inputs)
-        n_fev += 1
-        if law_kind >= 0:
+            for s in range(1, 7):
+                stage_state(x, K, A[s], s, step, stage)
+                vector_field(t + C[s] * step, stage, linear, p, v0, accel, kind, coeffs, samples, offsets,
+                             law_kind, held, work, u, K[s])
+            x_new[:] = stage  # stage 7 is evaluated at the 5th-order solution (FSAL)
+            n_fev += 6
+            err = error_norm(K, x, x_new, step, rtol, atol, f)
+        if err <= 1.0 and corners.size > 0:
+            _switching(x_new, u, corners, g_new)  # u holds the track under the wheelsets at t + step
+            theta = _crossing(g_old, g_new)
+            if EVENT_SLIVER < theta < 1.0 - EVENT_SLIVER:
+                # a flange corner inside the step (not within a sliver of either end): retry
+                # it ending just past the corner
+                forced = step * (theta + 0.5 * EVENT_SLIVER)
+                n_rejected += 1  # counted as a rejected step
+                continue
+        if err > 1.0:
+            n_rejected += 1
+            h = next_step(step, err, err_previous, True, method)
+            rejected = True
+            forced = 0.0
+            continue
+        t_new = target if last else t + step
+        status = _check(x_new, u, y_limit)  # u: the inputs at t + step (the last stage's)
+        if not sampled:
+            rows = 0
+            while j < k_out and t_out[j] <= t_new:
+                if rows == 0:
+                    if method == DOP853:
+                        for s in range(S853 + 1, N_K):  # the dense output's extra stages
+                            stage_state(x, K, A853[s], s, step, stage)
+                            vector_field(t + C853[s] * step, stage, linear, p, v0, accel, kind, coeffs, samples,
+                                         offsets, law_kind, held, work, u, K[s])
+                        n_fev += N_K - S853 - 1
+                    rows = dense_coefficients(method, x, x_new, K, step, F)
+                theta = min(1.0, (t_out[j] - t) / step)
+                dense_value(F, rows, x, theta, step, states[j], derivatives[j])
+                vehicle_inputs(t_out[j], states[j], p, v0, accel, kind, coeffs, samples, offsets, law_kind,
+                               held, work, inputs[j])
+                j += 1
+        t = t_new
+        x[:] = x_new
+        K[0] = K[last_row]
+        g_old[:] = g_new
+        n_steps += 1
+        if status != SUCCESS:
+            return status, j, times, states, derivatives, inputs, n_steps, n_rejected, n_fev, t, h
+        if forced == 0.0 and not (last and step < h):  # a step cut short says nothing of the step size
+            h = next_step(step, err, err_previous, rejected, method)
+            err_previous = max(err, 1e-4)
+        rejected = False
+        forced = 0.0
+        if sampled and last:  # the controller's sample: new rates, and x' with them for the next step
+            sample_rates(law_kind, law, p, x, held, work)
+            vector_field(t, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, held, work, u, f)
+            n_fev += 1
+            states[j] = x
+            derivatives[j] = f
+            inputs[j] = u
             K[0] = f
-    return SUCCESS, k_out, times, states, derivatives, inputs, n_steps, n_rejected, n_fev, t
+            j += 1
+    return SUCCESS, k_out, times, states, derivatives, inputs, n_steps, n_rejected, n_fev, t, h

@@ -20,7 +20,7 @@ from railsim.layout import DEFAULT_VEHICLE, coordinates, generated, sidecar, whe
 from railsim.time.results import SimulationResult
 from railsim.inputs.track import FlatTrack
 
-METHODS = {"dopri5": 0, "rk4": 1}
+METHODS = {"dopri5": 0, "rk4": 1, "dop853": 2}
 CHUNK_SECONDS = 0.5  # simulated time between progress reports [s]
 RK4_SAFETY = 0.5  # rk4's step is at most this fraction of its stability limit (for accuracy as well)
 RK4_SPEEDS = 5  # speeds of a ramp at which the stability limit is evaluated
@@ -54,9 +54,9 @@ class SimulationOptions:
     linear : bool
         The linear model (eps = 1, no flange) instead of the nonlinear one.
     method : str
-        ``"dopri5"`` (adaptive) or ``"rk4"`` (fixed step).
+        ``"dopri5"`` or ``"dop853"`` (adaptive, ``railsim.time.integrate``) or ``"rk4"`` (fixed step).
     rtol, atol : float
-        dopri5 tolerances.
+        Tolerances of the adaptive methods.
     sample_rate : float
         Output samples per second [Hz].
     substeps : int
@@ -464,15 +464,15 @@ def _run_chunks(options, x0, p, track, offsets, law, substeps, corners, progress
     loop = kernels(vehicle).integrate
     x, p, offsets = loop.check_run_arguments(x0, p, offsets)
     pieces, stats = [], np.zeros(3, dtype=np.int64)
-    status, t_end = SUCCESS, 0.0
+    status, t_end, h = SUCCESS, 0.0, 0.0
     for start in range(0, len(t_out) - 1, per_chunk):
         if interrupted():
             raise KeyboardInterrupt
         times = t_out[start: start + per_chunk + 1]
-        status, count, *arrays, n_steps, n_rejected, n_fev, t_end = loop.integrate(
+        status, count, *arrays, n_steps, n_rejected, n_fev, t_end, h = loop.integrate(
             METHODS[options.method], times, x, options.linear, p, options.speed, options.acceleration,
             track.kind, track.coeffs, track.samples, offsets, *law, options.rtol, options.atol,
-            substeps, options.max_wheelset_displacement, 10_000_000, corners)
+            substeps, options.max_wheelset_displacement, 10_000_000, corners, h)
         stats += (n_steps, n_rejected, n_fev)
         first = 0 if start == 0 else 1  # a later chunk's first sample repeats the last one's end
         pieces.append([a[first:count] for a in arrays])

@@ -1,8 +1,10 @@
 """``python -m tests.benchmarks`` (``make bench``): run every benchmark, print one table.
 
-The table is also written to ``out/bench.json``. Exit status 0 when every
-benchmark ran, whether or not its target was met (a missed target is printed
-as MISSED); 1 when a benchmark itself failed.
+The table is also written to ``out/bench.json`` (its rows, and under ``ratios`` the
+peer benchmark's ratios by name, ``peers.FIGURES``); the peer benchmark draws
+``out/work_precision.png``. Exit status 0 when every benchmark ran, whether or
+not its target was met (a missed target is printed as MISSED); 1 when a
+benchmark itself failed.
 """
 
 import sys
@@ -12,6 +14,7 @@ import traceback
 from .core import ROOT, BenchmarkError, format_table, record, write_json
 from .critical_speed import bench_critical_speed, bench_vehicles_critical_speed
 from .hopf import bench_hopf
+from .peers import FIGURES as PEER_FIGURES, bench_peers
 from .rhs_cost import bench_rhs_cost, bench_rhs_on_contact_tables
 from .simulation import bench_simulation
 from .sweep import bench_sweep
@@ -24,6 +27,7 @@ BENCHMARKS = [
     bench_critical_speed,
     bench_vehicles_critical_speed,
     bench_simulation,
+    bench_peers,
     bench_hopf,
     bench_sweep,
     bench_generate,
@@ -63,7 +67,11 @@ def main():
         print("\nall targets met" + (" (of the benchmarks that ran)" if failures else ""))
     for failure in failures:
         print(f"FAILED benchmark {failure['benchmark']}: {failure['error'].splitlines()[0]}")
-    write_json(JSON_PATH, record(rows, failures))
+    document = record(rows, failures)
+    # The peer benchmark's ratios (issue 15) by name at the top level; null if they were not measured.
+    measured = {row.figure: row.value for row in rows}
+    document["ratios"] = {name: measured.get(name) for name in PEER_FIGURES}
+    write_json(JSON_PATH, document)
     print(f"wrote {JSON_PATH.relative_to(ROOT)}")
     return 1 if failures else 0
 

@@ -1,0 +1,197 @@
+"""The two cases of the peer benchmark (issue 15) and the vector field every peer solver gets.
+
+Each case is the paper's car (Table 1), nonlinear model, 10 s with output at
+200 Hz; the field is the generated ``railsim.generated.paper.rhs`` with the
+track input under wheelset i, eta(v t + offsets[i]), computed by railsim's own
+``track_deviation`` (the same input railsim's integrator computes in
+``vector_field``); the damper inputs stay 0 (the passive car). The functions
+below wrap that one field for each peer's calling convention: numba for CyRK,
+Python-callable njit functions for scipy and SUNDIALS.
+"""
+
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+from numba import carray
+
+import railsim.generated.paper as model
+from railsim.inputs.track import track_deviation
+
+N = model.N_STATES
+DURATION = 10.0        # [s]
+SAMPLE_RATE = 200.0    # [Hz]: 2001 output samples
+Y1 = list(model.STATES).index("y_1")   # the accuracy measure: the leading wheelset's lateral displacement
+ARG_HEAD = 4           # CyRK's C++ solver takes doubles only: [v, kind, eta0, L, offsets..., p...]
+
+
+@dataclass(frozen=True)
+class Case:
+    """One benchmark run: the car, its speed, track and initial state.
+
+    Attributes
+    ----------
+    name : str
+    params : ParameterSet
+    options : SimulationOptions
+        Speed, duration, sample rate, initial state and the nonlinear model.
+    track : track object of ``railsim.inputs.track``
+    offsets : ndarray, shape (n_wheelsets,)
+        The track's offsets of the wheelsets [m].
+    description : str
+    """
+
+    name: str
+    params: object
+    options: object
+    track: object
+    offsets: np.ndarray
+    description: str
+
+    @property
+    def speed(self):
+        return self.options.speed
+
+    def t_out(self):
+        """Output times [s], ndarray (2001,)."""
+        return self.options.output_times()
+
+    def x0(self):
+        return self.options.initial_state()
+
+    def p(self):
+        return self.params.vector()
+
+    def field_args(self):
+        """The arguments of ``field`` after (t, x): (v, kind, coeffs, samples, offsets, p)."""
+        return (float(self.speed), int(self.track.kind), self.track.coeffs, self.track.samples, self.offsets,
+                self.p())
+
+    def packed_args(self):
+        """``field_args`` as one float64 array for CyRK's C++ solver (tracks without samples only)."""
+        if self.track.samples.size:
+            raise ValueError("packed_args: a sampled track does not fit CyRK's double-only arguments")
+        coeffs = np.zeros(2)
+        coeffs[:self.track.coeffs.size] = self.track.coeffs
+        return np.concatenate([[self.speed, self.track.kind], coeffs, self.offsets, self.p()])
+
+
+def cases():
+    """The two cases of issue 15, by name: ``periodic`` and ``hunting``."""
+    from railsim.inputs.track import FlatTrack, PeriodicTrack
+    from railsim.layout import wheelset_positions
+    from railsim.parameters import load_parameter_set
+    from railsim.time.simulate import SimulationOptions
+
+    ps = load_parameter_set()
+    runs = {
+        "periodic": (200.0, PeriodicTrack(amplitude=0.003, wavelength=20.0), 0.003,
+                     "200 km/h, periodic track 3 mm / 20 m, y_1(0) = 3 mm"),
+        "hunting": (230.0, FlatTrack(), 0.005,
+                    "230 km/h (above the 215 km/h linear critical speed), straight perfect track, y_1(0) = 5 mm"),
+    }
+    out = {}
+    for name, (kmh, track, y1, description) in runs.items():
+        options = SimulationOptions(speed=kmh / 3.6, duration=DURATION, sample_rate=SAMPLE_RATE,
+                                    initial={"y_1": y1})
+        offsets = np.asarray(track.offsets(wheelset_positions(ps)), dtype=float)
+        out[name] = Case(name, ps, options, track, offsets, description)
+    return out
+
+
+@numba.njit
+def _inputs(t, v, kind, coeffs, samples, offsets, u):
+    for i in range(model.N_WHEELSETS):
+        u[model.TRACK_INPUTS[i]] = track_deviation(kind, coeffs, samples, v * t + offsets[i])
+
+
+@numba.njit
+def field(t, x, v, kind, coeffs, samples, offsets, p, u, out):
+    """x' of the nonlinear model into ``out``; ``u`` (n_inputs,) receives the track inputs
+    (its damper entries stay as given: 0)."""
+    _inputs(t, v, kind, coeffs, samples, offsets, u)
+    model.rhs(t, x, v, p, u, out)
+
+
+@numba.njit
+def field_jacobian(t, x, v, kind, coeffs, samples, offsets, p, u, J):
+    """d(x')/dx of the nonlinear model into ``J`` (n, n)."""
+    _inputs(t, v, kind, coeffs, samples, offsets, u)
+    model.jacobian(t, x, v, p, u, J)
+
+
+@numba.njit
+def field_new(t, x, v, kind, coeffs, samples, offsets, p):
+    """x' as a new array: ``fun(t, y, *args)`` of scipy's ``solve_ivp``."""
+    out = np.empty(N)
+    field(t, x, v, kind, coeffs, samples, offsets, p, np.zeros(model.N_INPUTS), out)
+    return out
+
+
+@numba.njit
+def jacobian_new(t, x, v, kind, coeffs, samples, offsets, p):
+    """d(x')/dx as a new array: ``jac(t, y, *args)`` of scipy's ``solve_ivp``."""
+    J = np.empty((N, N))
+    field_jacobian(t, x, v, kind, coeffs, samples, offsets, p, np.zeros(model.N_INPUTS), J)
+    return J
+
+
+@numba.njit
+def field_counted(t, x, v, kind, coeffs, samples, offsets, p, u, count):
+    """x' as a new array for CyRK's ``nbsolve_ivp`` (``diffeq(t, y, *args)``); counts its calls in
+    ``count[0]`` (nbsolve_ivp does not report them)."""
+    count[0] += 1
+    out = np.empty(N)
+    field(t, x, v, kind, coeffs, samples, offsets, p, u, out)
+    return out
+
+
+_NO_SAMPLES = np.zeros(0)
+_N_ARGS = ARG_HEAD + model.N_WHEELSETS + model.N_PARAMETERS
+
+
+def _field_cfunc(dy, t, y, args):
+    """x' for CyRK's C++ solver: ``void(double* dy, double t, double* y, double* args)``, the
+    arguments packed by ``Case.packed_args``."""
+    a = carray(args, (_N_ARGS,))
+    u = np.zeros(model.N_INPUTS)
+    field(t, carray(y, (N,)), a[0], int(a[1]), a[2:4], _NO_SAMPLES, a[ARG_HEAD:ARG_HEAD + model.N_WHEELSETS],
+          a[ARG_HEAD + model.N_WHEELSETS:], u, carray(dy, (N,)))
+
+
+_address = []
+
+
+def field_address():
+    """Address of ``_field_cfunc`` compiled as CyRK's C callback (compiled on first use)."""
+    if not _address:
+        from CyRK import nb_diffeq_addr
+        _address.append(nb_diffeq_addr(_field_cfunc))
+    return _address[0]
+
+
+def python_field(case):
+    """(rhsfn(t, y, yp), jacfn(t, y, yp, J)) for SUNDIALS through scikit-sundae: Python functions
+    calling the njit field in place."""
+    args = case.field_args()
+    u = np.zeros(model.N_INPUTS)
+
+    def rhsfn(t, y, yp):
+        field(t, y, *args, u, yp)
+
+    def jacfn(t, y, yp, J):
+        field_jacobian(t, y, *args, u, J)
+
+    return rhsfn, jacfn
+
+
+@numba.njit
+def rhs_loop(states, inputs, v, p, out, calls):
+    """``calls`` generated-rhs calls cycling over ``states`` and their ``inputs``: one call's cost."""
+    acc = 0.0
+    m = states.shape[0]
+    for k in range(calls):
+        s = k % m
+        model.rhs(0.0, states[s], v, p, inputs[s], out)
+        acc += out[17 + k % 17]   # depends on every call: nothing is optimised away
+    return acc
