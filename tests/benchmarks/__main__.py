@@ -1,6 +1,6 @@
 """``python -m tests.benchmarks`` (``make bench``): run every benchmark, print one table.
 
-The table is also written to ``out/bench.json`` (its rows, and under ``ratios`` the
+The table is also written to ``out/bench.json`` (its rows, and at the top level the
 peer benchmark's ratios by name, ``peers.FIGURES``); the peer benchmark draws
 ``out/work_precision.png``. Exit status 0 when every benchmark ran, whether or
 not its target was met (a missed target is printed as MISSED); 1 when a
@@ -68,9 +68,9 @@ def main():
     for failure in failures:
         print(f"FAILED benchmark {failure['benchmark']}: {failure['error'].splitlines()[0]}")
     document = record(rows, failures)
-    # The peer benchmark's ratios (issue 15) by name at the top level; null if they were not measured.
+    # The peer benchmark's ratios by name at the top level; null if they were not measured.
     measured = {row.figure: row.value for row in rows}
-    document["ratios"] = {name: measured.get(name) for name in PEER_FIGURES}
+    document.update({name: measured.get(name) for name in PEER_FIGURES})
     write_json(JSON_PATH, document)
     print(f"wrote {JSON_PATH.relative_to(ROOT)}")
     return 1 if failures else 0
