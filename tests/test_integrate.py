@@ -59,14 +59,13 @@ def _state_names():
     return sidecar()["states"]
 
 
-@pytest.mark.parametrize("method", ["dopri5", "dop853"])
 @pytest.mark.parametrize("rtol", [1e-6, 1e-8])
-def test_adaptive_error_follows_tolerance(table1, rtol, method):
+def test_dopri5_error_follows_tolerance(table1, rtol):
     """Free response of the linear model against expm(A t) x0: the global error stays
     within 100 x rtol of the response's size (about 1600 steps accumulate local errors
-    each held to rtol), the output samples read off each method's continuous extension."""
+    each held to rtol), the output samples read off dopri5's continuous extension."""
     options = SimulationOptions(speed=150 / KMH, duration=2.0, linear=True, rtol=rtol, atol=rtol * 1e-3,
-                                initial={"y_1": 0.004}, method=method)
+                                initial={"y_1": 0.004})
     result = simulate(table1, options)
     exact = exact_free_response(table1, options)
     error = np.abs(states(result) - exact).max()

@@ -206,11 +206,10 @@ def rootlocus(vmin, vmax, points, out_file, params_file, assignments):
 @click.option("--duration", type=float, required=True, help="Simulated time [s].")
 @track_options
 @click.option("--linear", is_flag=True, help="The linear model (no creep saturation, no flange).")
-@click.option("--method", type=click.Choice(["dopri5", "dop853", "rk4"]), default="dopri5", show_default=True,
-              help="dopri5: Dormand-Prince 5(4), adaptive; dop853: Dormand-Prince 8(5,3), adaptive, for tight "
-                   "tolerances; rk4: fixed steps inside its stability region.")
-@click.option("--rtol", type=float, default=1e-6, show_default=True, help="Relative tolerance (dopri5, dop853).")
-@click.option("--atol", type=float, default=1e-9, show_default=True, help="Absolute tolerance (dopri5, dop853).")
+@click.option("--method", type=click.Choice(["dopri5", "rk4"]), default="dopri5", show_default=True,
+              help="dopri5: adaptive steps; rk4: fixed steps inside its stability region.")
+@click.option("--rtol", type=float, default=1e-6, show_default=True, help="dopri5 relative tolerance.")
+@click.option("--atol", type=float, default=1e-9, show_default=True, help="dopri5 absolute tolerance.")
 @click.option("--sample-rate", type=float, default=200.0, show_default=True, help="Output samples per second [Hz].")
 @click.option("--initial", "initial", multiple=True, metavar="NAME=VALUE",
               help="Initial coordinate or velocity, e.g. y_1=0.005 [m]; repeatable.")

@@ -1,21 +1,18 @@
 """Time integration inside numba on the generated right-hand side.
 
-Three methods share one vector field (the vehicle at speed v(t) = v0 + accel t
+Two methods share one vector field (the vehicle at speed v(t) = v0 + accel t
 over a track, the generated nonlinear or linear right-hand side):
 
 - ``dopri5``: Dormand-Prince 5(4) with local extrapolation (FSAL, 6 new stages
   a step) and its continuous extension of order 4 (Hairer, Norsett, Wanner,
   Solving ODEs I, II.6, "dense output");
-- ``dop853``: Dormand-Prince 8(5,3) (the same book, II.10; the coefficients of
-  ``scipy.integrate``'s DOP853), 12 stages a step, its 7th-order dense output at
-  3 more stages on the steps that hold an output time;
 - ``rk4``: the classical fixed-step Runge-Kutta method, ``substeps`` steps
   per output interval (``railsim.time.simulate`` chooses them inside RK4's stability
   region).
 
-The adaptive methods control the error per state (rtol |x| + atol) with the PI
-step-size controller of Hairer and Wanner (Gustafsson's), step freely across
-the output times and record the states there from the continuous extension,
+dopri5 controls the error per state (rtol |x| + atol) with the PI
+step-size controller of Hairer and Wanner (Gustafsson's), steps freely across
+the output times and records the states there from the continuous extension,
 their derivatives from its derivative (exact rates at the step ends), and the
 inputs at the interpolated state: no right-hand side call is spent on output.
 With a controlled-damper law the controller samples the state at the output
@@ -25,9 +22,9 @@ there: the steps then end on every output time.
 The exact flange dead band has a corner at |y_i - eta_i| = delta_fl: the force
 is continuous, its derivative jumps by k_fl. A step over the corner loses the
 method's order (its error grows like the step squared times the jump), and
-the embedded estimate does not see it reliably. The adaptive methods therefore
-locate each crossing of the switching functions g_i = |y_i - eta_i| - c (c each
-of ``corners``) and end a step there (secant on g, to within ``EVENT_SLIVER``
+the embedded estimate does not see it reliably. dopri5 therefore locates each
+crossing of the switching functions g_i = |y_i - eta_i| - c (c each of
+``corners``) and ends a step there (secant on g, to within ``EVENT_SLIVER``
 of either end of the step), so that every step integrates a smooth field.
 
 A run stops early with a status when the state is no longer finite, when a
@@ -41,7 +38,6 @@ model's (``railsim.generated.paper``).
 
 import numba
 import numpy as np
-from scipy.integrate._ivp import dop853_coefficients as _dop853
 
 import railsim.numba_cache  # noqa: F401  (before the kernels: caches them by source digest)
 from railsim.inputs.track import track_deviation
@@ -65,7 +61,7 @@ STATUS_TEXT = {
     STEP_TOO_SMALL: "failed: the step size fell below the floor",
     TOO_MANY_STEPS: "failed: too many steps",
 }
-DOPRI5, RK4, DOP853 = 0, 1, 2  # method codes (``railsim.time.simulate.METHODS``)
+DOPRI5, RK4 = 0, 1  # method codes (``railsim.time.simulate.METHODS``)
 
 # Dormand-Prince 5(4) tableau (Dormand & Prince 1980; Hairer, Norsett, Wanner, Table II.5.2).
 C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0])
@@ -84,23 +80,12 @@ E = np.array([71 / 57600, 0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, 
 D5 = np.array([-12715105075 / 11282082432, 0, 87487479700 / 32700410799, -10690763975 / 1880347072,
                701980252875 / 199316789632, -1453857185 / 822651844, 69997945 / 29380423])
 
-# Dormand-Prince 8(5,3): stages 0..11, the FSAL stage 12 at the new state, 13..15 for the dense output.
-S853 = _dop853.N_STAGES
-A853 = np.ascontiguousarray(_dop853.A[:_dop853.N_STAGES_EXTENDED, :_dop853.N_STAGES_EXTENDED])
-C853 = np.ascontiguousarray(_dop853.C[:_dop853.N_STAGES_EXTENDED])
-B853 = np.ascontiguousarray(_dop853.B)
-E3_853, E5_853 = np.ascontiguousarray(_dop853.E3), np.ascontiguousarray(_dop853.E5)
-D853 = np.ascontiguousarray(_dop853.D)
-N_DENSE = _dop853.INTERPOLATOR_POWER  # rows of the dense-output polynomial (dopri5 uses 4 of them)
-N_K = _dop853.N_STAGES_EXTENDED  # stage rows kept
-
 EVENT_SLIVER = 1e-4  # a step may run this fraction of itself past a flange corner (its error ~ sliver^2)
-# PI step-size controller (Hairer & Wanner's DOPRI5 and DOP853 codes): next step = step / fac with
+# PI step-size controller (Hairer & Wanner's DOPRI5 code): next step = step / fac with
 # fac = err^ALPHA / err_previous^BETA / SAFETY, bounded to [1 / MAX_GROW, 1 / MAX_SHRINK].
-SAFETY = 0.9
-CONTROLLER = {DOPRI5: (0.2 - 0.04 * 0.75, 0.04, 0.2, 10.0), DOP853: (1 / 8, 0.0, 0.333, 6.0)}  # ALPHA, BETA, MAX_SHRINK, MAX_GROW
-ALPHA5, BETA5, SHRINK5, GROW5 = CONTROLLER[DOPRI5]
-ALPHA8, BETA8, SHRINK8, GROW8 = CONTROLLER[DOP853]
+SAFETY, BETA, MAX_SHRINK, MAX_GROW = 0.9, 0.04, 0.2, 10.0
+ALPHA = 0.2 - 0.75 * BETA
+N_DENSE = 4  # rows of the continuous extension's polynomial
 
 
 def check_run_arguments(x0, p, offsets):
@@ -126,22 +111,17 @@ def check_run_arguments(x0, p, offsets):
 
 
 @numba.njit(cache=True)
-def next_step(step, err, err_previous, rejected, method):
+def next_step(step, err, err_previous, rejected):
     """The PI controller: the step [s] to try after one of ``step`` [s] with error norm ``err``.
 
     ``err_previous`` is the norm of the last accepted step; after a rejection (``rejected``:
     this step, or the one before an accepted one) the step does not grow.
     """
-    if method == DOP853:
-        alpha, beta, shrink, grow = ALPHA8, BETA8, SHRINK8, GROW8
-    else:
-        alpha, beta, shrink, grow = ALPHA5, BETA5, SHRINK5, GROW5
     if not err > 0.0:
-        return step * grow
-    fac = err ** alpha / err_previous ** beta / SAFETY
-    fac = min(1.0 / shrink, max(1.0 / grow, fac))
+        return step * MAX_GROW
     if err > 1.0:  # rejected: shrink on the error alone
-        return step / min(1.0 / shrink, err ** alpha / SAFETY)
+        return step / min(1.0 / MAX_SHRINK, err ** ALPHA / SAFETY)
+    fac = min(1.0 / MAX_SHRINK, max(1.0 / MAX_GROW, err ** ALPHA / err_previous ** BETA / SAFETY))
     new = step / fac
     return min(new, step) if rejected else new
 
@@ -199,28 +179,6 @@ def error_norm(K, x, x_new, step, rtol, atol, scratch):
 
 
 @numba.njit(cache=True)
-def error_norm_853(K, x, x_new, step, rtol, atol):
-    """DOP853's error norm: its 5th-order estimate, corrected by the 3rd-order one (Hairer's
-    err5^2 / sqrt(err5^2 + 0.01 err3^2)), RMS over the states scaled as ``error_norm``."""
-    n2 = x.size
-    e5 = 0.0
-    e3 = 0.0
-    for i in range(n2):
-        a5 = 0.0
-        a3 = 0.0
-        for r in range(S853 + 1):
-            a5 += E5_853[r] * K[r, i]
-            a3 += E3_853[r] * K[r, i]
-        scale = atol + rtol * max(abs(x[i]), abs(x_new[i]))
-        e5 += (a5 / scale) ** 2
-        e3 += (a3 / scale) ** 2
-    if e5 == 0.0 and e3 == 0.0:
-        return 0.0
-    err = abs(step) * e5 / np.sqrt((e5 + 0.01 * e3) * n2)
-    return err if np.isfinite(err) else 1e10
-
-
-@numba.njit(cache=True)
 def _check(x, u, y_limit):
     """SUCCESS, NOT_FINITE, or OUT_OF_RANGE if a wheelset is more than ``y_limit`` [m] off the
     track's centre line (|y_i - eta_i|, eta_i in ``u``) or yawed more than ``YAW_LIMIT``."""
@@ -257,23 +215,21 @@ def _crossing(g_old, g_new):
 
 
 @numba.njit(cache=True)
-def dense_coefficients(method, x, x_new, K, step, F):
-    """The continuous extension of the step x -> x_new of ``step`` [s]: fill the rows of F
-    (N_DENSE, n_states) used by ``dense_value``; returns their count. dop853's 3 extra stages
-    must be in K[13:16] already (``_extra_stages``)."""
+def _sample(j, t, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, law, held, work, u, f,
+            states, derivatives, inputs):
+    """Output sample j at a step's end: the controller's new rates, x' with them into ``f``, the record."""
+    sample_rates(law_kind, law, p, x, held, work)
+    vector_field(t, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, held, work, u, f)
+    states[j] = x
+    derivatives[j] = f
+    inputs[j] = u
+
+
+@numba.njit(cache=True)
+def dense_coefficients(x, x_new, K, step, F):
+    """dopri5's continuous extension of the step x -> x_new of ``step`` [s]: fill F
+    (N_DENSE, n_states) for ``dense_value``."""
     n2 = x.size
-    if method == DOP853:
-        for i in range(n2):
-            delta = x_new[i] - x[i]
-            F[0, i] = delta
-            F[1, i] = step * K[0, i] - delta
-            F[2, i] = 2.0 * delta - step * (K[S853, i] + K[0, i])
-            for row in range(N_DENSE - 3):
-                acc = 0.0
-                for r in range(N_K):
-                    acc += D853[row, r] * K[r, i]
-                F[3 + row, i] = step * acc
-        return N_DENSE
     for i in range(n2):
         delta = x_new[i] - x[i]
         slope = step * K[0, i] - delta
@@ -284,17 +240,16 @@ def dense_coefficients(method, x, x_new, K, step, F):
         for r in range(7):
             acc += D5[r] * K[r, i]
         F[3, i] = step * acc
-    return 4
 
 
 @numba.njit(cache=True)
-def dense_value(F, rows, x, theta, step, value, rate):
+def dense_value(F, x, theta, step, value, rate):
     """The continuous extension at theta in [0, 1] of a step from x of ``step`` [s] (F from
     ``dense_coefficients``): fill ``value`` (the state) and ``rate`` (its time derivative)."""
     for i in range(x.size):
         y = 0.0
         dy = 0.0
-        for k in range(rows - 1, -1, -1):  # Horner, from the innermost factor out
+        for k in range(N_DENSE - 1, -1, -1):  # Horner, from the innermost factor out
             y += F[k, i]
             if k % 2 == 0:
                 dy = dy * theta + y
@@ -314,7 +269,7 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
     Parameters
     ----------
     method : int
-        DOPRI5, RK4 or DOP853.
+        DOPRI5 or RK4.
     t_out : ndarray, shape (k,)
         Output times [s], increasing; the first is the start.
     x0 : ndarray, shape (n_states,)
@@ -329,7 +284,7 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
         The controlled dampers' law (``railsim.inputs.dampers``; NO_LAW for the model's own);
         its controller samples the state at every output time and holds the dampers' rates.
     rtol, atol : float
-        Tolerances of the adaptive methods (per state component).
+        Tolerances of dopri5 (per state component).
     substeps : int
         rk4 steps per output interval.
     y_limit : float
@@ -337,7 +292,7 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
     max_steps : int
     corners : ndarray, shape (c,)
         Clearances [m] at which the flange force has a corner (delta_fl for the exact dead
-        band); the adaptive methods end a step on each crossing. Empty: none.
+        band); dopri5 ends a step on each crossing. Empty: none.
     h0 : float
         First step to try [s] (the last call's ``h``, to go on from it); 0: min(interval, 1 ms).
 
@@ -363,7 +318,7 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
     work = np.zeros((vehicle.N_DAMPERS, WORK_COLUMNS))
     held = np.zeros(vehicle.N_DAMPERS)  # the dampers' rates, sampled at each output time and held
     sample_rates(law_kind, law, p, x0, held, work)
-    K = np.zeros((N_K, n2))
+    K = np.zeros((7, n2))
     F = np.zeros((N_DENSE, n2))
     x = x0.copy()
     x_new = np.empty(n2)
@@ -409,17 +364,12 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
                 if status != SUCCESS:
                     return status, j, times, states, derivatives, inputs, n_steps, n_rejected, n_fev, t, h
             t = t_out[j]
-            sample_rates(law_kind, law, p, x, held, work)
-            vector_field(t, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, held, work, u, f)
+            _sample(j, t, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, law, held, work, u, f,
+                    states, derivatives, inputs)
             n_fev += 1
-            states[j] = x
-            derivatives[j] = f
-            inputs[j] = u
         return SUCCESS, k_out, times, states, derivatives, inputs, n_steps, n_rejected, n_fev, t, h
 
     sampled = law_kind >= 0  # the vector field changes at every output time: steps end there
-    stages = S853 if method == DOP853 else 6
-    last_row = S853 if method == DOP853 else 6  # the stage at the new state (FSAL)
     err_previous = 1e-4
     rejected = False
     forced = 0.0  # > 0: the next step's length, ending on a flange corner [s]
@@ -435,24 +385,13 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
         step = target - t if last else size
         if step < 1e-14 * max(1.0, abs(t)):
             return STEP_TOO_SMALL, j, times, states, derivatives, inputs, n_steps, n_rejected, n_fev, t, h
-        if method == DOP853:
-            for s in range(1, S853):
-                stage_state(x, K, A853[s], s, step, stage)
-                vector_field(t + C853[s] * step, stage, linear, p, v0, accel, kind, coeffs, samples, offsets,
-                             law_kind, held, work, u, K[s])
-            stage_state(x, K, B853, S853, step, x_new)
-            vector_field(t + step, x_new, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, held,
-                         work, u, K[S853])
-            n_fev += S853
-            err = error_norm_853(K, x, x_new, step, rtol, atol)
-        else:
-            for s in range(1, 7):
-                stage_state(x, K, A[s], s, step, stage)
-                vector_field(t + C[s] * step, stage, linear, p, v0, accel, kind, coeffs, samples, offsets,
-                             law_kind, held, work, u, K[s])
-            x_new[:] = stage  # stage 7 is evaluated at the 5th-order solution (FSAL)
-            n_fev += 6
-            err = error_norm(K, x, x_new, step, rtol, atol, f)
+        for s in range(1, 7):
+            stage_state(x, K, A[s], s, step, stage)
+            vector_field(t + C[s] * step, stage, linear, p, v0, accel, kind, coeffs, samples, offsets,
+                         law_kind, held, work, u, K[s])
+        x_new[:] = stage  # stage 7 is evaluated at the 5th-order solution (FSAL)
+        n_fev += 6
+        err = error_norm(K, x, x_new, step, rtol, atol, f)
         if err <= 1.0 and corners.size > 0:
             _switching(x_new, u, corners, g_new)  # u holds the track under the wheelsets at t + step
             theta = _crossing(g_old, g_new)
@@ -464,47 +403,39 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
                 continue
         if err > 1.0:
             n_rejected += 1
-            h = next_step(step, err, err_previous, True, method)
+            h = next_step(step, err, err_previous, True)
             rejected = True
             forced = 0.0
             continue
         t_new = target if last else t + step
         status = _check(x_new, u, y_limit)  # u: the inputs at t + step (the last stage's)
         if not sampled:
-            rows = 0
+            first = True
             while j < k_out and t_out[j] <= t_new:
-                if rows == 0:
-                    if method == DOP853:
-                        for s in range(S853 + 1, N_K):  # the dense output's extra stages
-                            stage_state(x, K, A853[s], s, step, stage)
-                            vector_field(t + C853[s] * step, stage, linear, p, v0, accel, kind, coeffs, samples,
-                                         offsets, law_kind, held, work, u, K[s])
-                        n_fev += N_K - S853 - 1
-                    rows = dense_coefficients(method, x, x_new, K, step, F)
+                if first:
+                    dense_coefficients(x, x_new, K, step, F)
+                    first = False
                 theta = min(1.0, (t_out[j] - t) / step)
-                dense_value(F, rows, x, theta, step, states[j], derivatives[j])
+                dense_value(F, x, theta, step, states[j], derivatives[j])
                 vehicle_inputs(t_out[j], states[j], p, v0, accel, kind, coeffs, samples, offsets, law_kind,
                                held, work, inputs[j])
                 j += 1
         t = t_new
         x[:] = x_new
-        K[0] = K[last_row]
+        K[0] = K[6]
         g_old[:] = g_new
         n_steps += 1
         if status != SUCCESS:
             return status, j, times, states, derivatives, inputs, n_steps, n_rejected, n_fev, t, h
         if forced == 0.0 and not (last and step < h):  # a step cut short says nothing of the step size
-            h = next_step(step, err, err_previous, rejected, method)
+            h = next_step(step, err, err_previous, rejected)
             err_previous = max(err, 1e-4)
         rejected = False
         forced = 0.0
         if sampled and last:  # the controller's sample: new rates, and x' with them for the next step
-            sample_rates(law_kind, law, p, x, held, work)
-            vector_field(t, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, held, work, u, f)
+            _sample(j, t, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, law, held, work, u, f,
+                    states, derivatives, inputs)
             n_fev += 1
-            states[j] = x
-            derivatives[j] = f
-            inputs[j] = u
             K[0] = f
             j += 1
     return SUCCESS, k_out, times, states, derivatives, inputs, n_steps, n_rejected, n_fev, t, h

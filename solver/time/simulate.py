@@ -20,7 +20,7 @@ from railsim.layout import DEFAULT_VEHICLE, coordinates, generated, sidecar, whe
 from railsim.time.results import SimulationResult
 from railsim.inputs.track import FlatTrack
 
-METHODS = {"dopri5": 0, "rk4": 1, "dop853": 2}
+METHODS = {"dopri5": 0, "rk4": 1}
 CHUNK_SECONDS = 0.5  # simulated time between progress reports [s]
 RK4_SAFETY = 0.5  # rk4's step is at most this fraction of its stability limit (for accuracy as well)
 RK4_SPEEDS = 5  # speeds of a ramp at which the stability limit is evaluated
@@ -54,9 +54,9 @@ class SimulationOptions:
     linear : bool
         The linear model (eps = 1, no flange) instead of the nonlinear one.
     method : str
-        ``"dopri5"`` or ``"dop853"`` (adaptive, ``railsim.time.integrate``) or ``"rk4"`` (fixed step).
+        ``"dopri5"`` (adaptive, ``railsim.time.integrate``) or ``"rk4"`` (fixed step).
     rtol, atol : float
-        Tolerances of the adaptive methods.
+        dopri5 tolerances.
     sample_rate : float
         Output samples per second [Hz].
     substeps : int

@@ -183,15 +183,3 @@ def python_field(case):
         field_jacobian(t, y, *args, u, J)
 
     return rhsfn, jacfn
-
-
-@numba.njit
-def rhs_loop(states, inputs, v, p, out, calls):
-    """``calls`` generated-rhs calls cycling over ``states`` and their ``inputs``: one call's cost."""
-    acc = 0.0
-    m = states.shape[0]
-    for k in range(calls):
-        s = k % m
-        model.rhs(0.0, states[s], v, p, inputs[s], out)
-        acc += out[17 + k % 17]   # depends on every call: nothing is optimised away
-    return acc

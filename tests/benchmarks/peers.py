@@ -32,7 +32,8 @@ import time
 import numpy as np
 
 from .core import ROOT, BenchmarkError, Row, progress
-from .peer_cases import Y1, cases, field_address, field_counted, field_new, jacobian_new, python_field, rhs_loop
+from .rhs_cost import loop_calling
+from .peer_cases import Y1, cases, field_address, field_counted, field_new, jacobian_new, python_field
 
 RTOLS = [10.0 ** -k for k in range(3, 10)]
 ATOL_FACTOR = 1e-3        # atol = 1e-3 rtol [m, rad, m/s, rad/s] for every solver
@@ -216,18 +217,19 @@ def fastest_accurate(runs):
 
 def rhs_cost(case, ref_states):
     """Seconds per call of the generated rhs in an njit loop over the reference run's states."""
-    from railsim.generated.paper import N_INPUTS, TRACK_INPUTS
+    from railsim.generated.paper import N_INPUTS, TRACK_INPUTS, rhs
 
     t_out = case.t_out()
     inputs = np.zeros((t_out.size, N_INPUTS))
     for i, offset in enumerate(case.offsets):
         inputs[:, TRACK_INPUTS[i]] = case.track.deviation(case.speed * t_out + offset)
     states, out, p = np.ascontiguousarray(ref_states), np.empty(ref_states.shape[1]), case.p()
-    rhs_loop(states, inputs, case.speed, p, out, 1000)   # compile
+    speeds, rhs_loop = np.full(t_out.size, case.speed), loop_calling(rhs)
+    rhs_loop(states, speeds, inputs, p, out, 1000)   # compile
     best = float("inf")
     for _ in range(5):
         start = time.perf_counter()
-        rhs_loop(states, inputs, case.speed, p, out, RHS_CALLS)
+        rhs_loop(states, speeds, inputs, p, out, RHS_CALLS)
         best = min(best, time.perf_counter() - start)
     return best / RHS_CALLS
 

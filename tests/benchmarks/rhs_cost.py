@@ -14,7 +14,7 @@ RTOL = 1e-10         # two writings of the same equations agree to rounding
 TARGET = 1.5         # generated / hand
 
 
-def _loop_calling(rhs):
+def loop_calling(rhs):
     """An njit loop of ``calls`` rhs evaluations over varying states (same body for both rhs)."""
     @numba.njit
     def loop(states, speeds, inputs, p, out, calls):
@@ -45,7 +45,7 @@ def bench_rhs_cost():
 
     p, P = ps.vector(), parameter_vector(ps.values)
     out = np.empty(34)
-    loops = {"generated": (_loop_calling(generated_rhs), p), "hand": (_loop_calling(hand_rhs), P)}
+    loops = {"generated": (loop_calling(generated_rhs), p), "hand": (loop_calling(hand_rhs), P)}
     progress("compiling both loops (not timed)")
     results = {name: loop(states, speeds, inputs, params, out, 1000) for name, (loop, params) in loops.items()}
     if not np.isclose(results["generated"], results["hand"], rtol=1e-9, atol=0.0):
@@ -83,7 +83,7 @@ def bench_rhs_on_contact_tables():
     on_tables = ps.with_contact(from_geometry(contact_geometry(), wheel_load=ps["Q"]))
     states, speeds, inputs = random_states(np.random.default_rng(20241), STATES, v_range=(20.0, 80.0))
     out = np.empty(34)
-    loops = {"tables": (_loop_calling(table_rhs), on_tables.vector()), "cones": (_loop_calling(cone_rhs), ps.vector())}
+    loops = {"tables": (loop_calling(table_rhs), on_tables.vector()), "cones": (loop_calling(cone_rhs), ps.vector())}
     progress("compiling both loops (not timed)")
     for loop, params in loops.values():
         loop(states, speeds, inputs, params, out, 1000)
