@@ -126,7 +126,7 @@ def profile(pair, plot_file, as_json):
 @click.option("--ymax", type=float, default=15.0, show_default=True, help="Largest |y| [mm].")
 @click.option("--step", type=float, default=0.05, show_default=True, help="Step of y [mm].")
 @click.option("--wheel-load", type=float, default=None,
-              help="Vertical load per wheel [kN]: adds the Hertz ellipse and Kalker's f11, f22, f23 per wheel.")
+              help="Vertical load per wheel [kN]: adds the Hertz ellipse and Kalker's f11, f22, f23, f33 per wheel.")
 @click.option("--poisson", type=float, default=0.28, show_default=True, help="Poisson's ratio of wheel and rail.")
 @click.option("--young", type=float, default=210.0, show_default=True, help="Young's modulus [GPa].")
 @click.option("--out", "out_file", metavar="FILE", help="The table: .csv or .nc (netCDF).")
@@ -156,7 +156,7 @@ def contact_geometry_command(pair, ymax, step, wheel_load, poisson, young, out_f
             columns[f"normal_{side}_N"] = creep[f"normal_{side}"]
             columns[f"hertz_a_{side}_mm"] = creep[f"a_{side}"] * 1e3
             columns[f"hertz_b_{side}_mm"] = creep[f"b_{side}"] * 1e3
-            for name, unit in (("f11", "N"), ("f22", "N"), ("f23", "Nm")):
+            for name, unit in (("f11", "N"), ("f22", "N"), ("f23", "Nm"), ("f33", "Nm2")):
                 columns[f"{name}_{side}_{unit}"] = creep[f"{name}_{side}"]
     summary = geometry.summary()
     if as_json:

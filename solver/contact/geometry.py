@@ -161,7 +161,7 @@ class ContactGeometry:
             Grid [m]; default this geometry's own uniform ``y``.
         wheel_load : float, optional
             Vertical load per wheel [N]: adds each wheel's Kalker coefficients ``f11_left``,
-            ``f22_left``, ``f23_left`` (and right) of `railsim.contact.hertz.contact_creep_table`.
+            ``f22_left``, ``f23_left``, ``f33_left`` (and right) of `railsim.contact.hertz.contact_creep_table`.
         young, poisson : float, optional
             Elastic constants for the creep coefficients (default steel, see `railsim.contact.hertz`).
 
@@ -177,7 +177,7 @@ class ContactGeometry:
 
             creep = hertz.contact_creep_table(self, wheel_load, young or hertz.YOUNG,
                                               hertz.POISSON if poisson is None else poisson)
-            columns.update({f"{f}_{side}": creep[f"{f}_{side}"] for f in ("f11", "f22", "f23")
+            columns.update({f"{f}_{side}": creep[f"{f}_{side}"] for f in ("f11", "f22", "f23", "f33")
                             for side in ("left", "right")})
         if w is None:
             return {"w": self.y.copy(), **{n: np.array(v, dtype=float) for n, v in columns.items()}}

@@ -34,14 +34,22 @@ source are used. Between table rows the coefficients are interpolated
 linearly in g; between the three Poisson's ratios by the quadratic through
 them.
 
-C33 (the spin moment) is not provided: its column of Kalker's table could
-not be verified against a source here, and no number is given in its place.
+C33 (the spin moment): no verified copy of that column of Kalker's table is
+at hand, so the column below is railsim's own solution of the same linear
+theory (`railsim.contact.linear_theory`, which reproduces the published
+C11 and C22 within 1 % and C23 within 2.1 % at every row). Below g = 0.1 it
+has, for narrow ellipses, the strip-theory limit C33 = pi^2 / (16 (1 - nu) g)
+(each lateral strip a two-dimensional rolling contact of the local
+longitudinal creepage -phi y, with the strip law that gives Kalker's C11
+limit pi^2 / (4 (1 - nu))); for ellipses long in the rolling direction,
+rows solved down to b/a = 0.02, and NaN beyond (a/b > 50).
 """
 
 import math
 
 import numpy as np
 
+from railsim.contact.linear_theory import C33_ROWS
 from railsim.errors import RailsimInputError
 
 YOUNG = 2.1e11    # Pa, steel
@@ -75,6 +83,21 @@ _KALKER = {
                 [2.35, 2.62, 2.96], [2.01, 2.23, 2.50], [1.76, 1.95, 2.18], [1.58, 1.75, 1.94],
                 [1.44, 1.59, 1.77], [1.33, 1.47, 1.63]],
     },
+}
+# C33 from railsim.contact.linear_theory.c33_column (see the module docstring): per case, the rows
+# C33_ROWS of g, each with the values at nu = 0, 0.25, 0.5.
+_C33_ROWS = np.array(C33_ROWS)
+_C33 = {
+    "narrow": [
+        [31.2304, 41.5, 61.7569], [12.2498, 16.1344, 23.5942], [6.4596, 8.3399, 11.7843], [3.4702, 4.2965, 5.7042],
+        [2.4983, 2.9726, 3.7404], [2.0223, 2.3204, 2.7858], [1.7662, 1.9619, 2.2581], [1.5597, 1.6775, 1.8528],
+        [1.447, 1.521, 1.6316], [1.3472, 1.3824, 1.4375], [1.2587, 1.256, 1.257], [1.2004, 1.1764, 1.1491],
+    ],
+    "long": [
+        [0.8551, 0.5423, 0.2221], [0.8283, 0.5339, 0.2162], [0.8188, 0.5525, 0.2586], [0.8351, 0.6078, 0.3473],
+        [0.8697, 0.6748, 0.4458], [0.9104, 0.7439, 0.5444], [0.9637, 0.8236, 0.6536], [1.0167, 0.9015, 0.7597],
+        [1.054, 0.9621, 0.8482], [1.0977, 1.0284, 0.9426], [1.1661, 1.1216, 1.0671], [1.2004, 1.1764, 1.1491],
+    ],
 }
 KALKER_SOURCE = ("J.J. Kalker, Three-dimensional Elastic Bodies in Rolling Contact (Kluwer, 1990), Table E.3, "
                  "as in CONTACT (Vollebregt & Kalker, Apache-2.0), m_hertz.f90, linrol")
@@ -148,7 +171,7 @@ def _ellipse(small, large, force, e_star):
 
 
 def kalker_coefficients(a_over_b, poisson=POISSON):
-    """Kalker's linear creep coefficients C11, C22, C23 for an ellipse a/b and Poisson's ratio.
+    """Kalker's linear creep coefficients C11, C22, C23, C33 for an ellipse a/b and Poisson's ratio.
 
     Parameters
     ----------
@@ -160,13 +183,13 @@ def kalker_coefficients(a_over_b, poisson=POISSON):
     Returns
     -------
     dict of str to ndarray
-        ``C11``, ``C22``, ``C23`` (dimensionless), shape of ``a_over_b``; NaN where a/b is NaN.
-        C33 is not provided (see the module docstring).
+        ``C11``, ``C22``, ``C23``, ``C33`` (dimensionless), shape of ``a_over_b``; NaN where a/b is
+        NaN, and C33 NaN where a/b > 50 (see the module docstring).
     """
     if not 0.0 <= poisson <= 0.5:
         raise RailsimInputError(f"poisson {poisson:g}: expected Poisson's ratio from 0 to 0.5")
     ratio = np.asarray(a_over_b, dtype=float)
-    out = {name: np.full(ratio.shape, np.nan) for name in ("C11", "C22", "C23")}
+    out = {name: np.full(ratio.shape, np.nan) for name in ("C11", "C22", "C23", "C33")}
     weights = _poisson_weights(poisson)
     for index in np.ndindex(ratio.shape):
         g = ratio[index]
@@ -178,9 +201,21 @@ def kalker_coefficients(a_over_b, poisson=POISSON):
         else:
             values = {name: float(np.interp(g, _G, np.asarray(_KALKER[case][name]) @ weights))
                       for name in ("C11", "C22", "C23")}
+        values["C33"] = _spin_coefficient(case, g, weights, poisson)
         for name, column in out.items():
             column[index] = values[name]
     return out
+
+
+def _spin_coefficient(case, g, weights, nu):
+    """C33 from the column _C33: for narrow ellipses g C33 is interpolated (it tends to the strip
+    limit pi^2 / (16 (1 - nu)), taken below the first row), for long ones C33 itself."""
+    column = np.asarray(_C33[case]) @ weights
+    if case == "narrow":
+        if g < _C33_ROWS[0]:
+            return math.pi ** 2 / (16 * (1 - nu) * g)
+        return float(np.interp(g, _C33_ROWS, _C33_ROWS * column)) / g
+    return float(np.interp(g, _C33_ROWS, column)) if g >= _C33_ROWS[0] else math.nan
 
 
 def _poisson_weights(nu):
@@ -205,7 +240,7 @@ def _asymptotes(case, g, nu):
 
 
 def creep_coefficients(a, b, shear_modulus=None, poisson=POISSON, young=YOUNG):
-    """Kalker's linear creep coefficients f11, f22 [N] and f23 [N m] of ellipses (a, b).
+    """Kalker's linear creep coefficients f11, f22 [N], f23 [N m] and f33 [N m^2] of ellipses (a, b).
 
     Parameters
     ----------
@@ -217,14 +252,15 @@ def creep_coefficients(a, b, shear_modulus=None, poisson=POISSON, young=YOUNG):
     Returns
     -------
     dict of str to ndarray
-        ``f11``, ``f22``, ``f23`` and the ``C11``, ``C22``, ``C23`` used.
+        ``f11``, ``f22``, ``f23``, ``f33`` and the ``C11``, ``C22``, ``C23``, ``C33`` used.
     """
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
     g_mod = young / (2 * (1 + poisson)) if shear_modulus is None else shear_modulus
     with np.errstate(invalid="ignore", divide="ignore"):
         c = kalker_coefficients(a / b, poisson)
     ab = a * b
-    return {"f11": g_mod * ab * c["C11"], "f22": g_mod * ab * c["C22"], "f23": g_mod * ab ** 1.5 * c["C23"], **c}
+    return {"f11": g_mod * ab * c["C11"], "f22": g_mod * ab * c["C22"], "f23": g_mod * ab ** 1.5 * c["C23"],
+            "f33": g_mod * ab ** 2 * c["C33"], **c}
 
 
 def contact_creep_table(geometry, wheel_load, young=YOUNG, poisson=POISSON):
@@ -244,7 +280,8 @@ def contact_creep_table(geometry, wheel_load, young=YOUNG, poisson=POISSON):
     -------
     dict of str to ndarray, shape (n,)
         ``normal_{side}`` [N], ``a_{side}``, ``b_{side}`` [m], ``f11_{side}``, ``f22_{side}`` [N],
-        ``f23_{side}`` [N m] for side in left, right. NaN where the contact is not Hertzian (B <= 0).
+        ``f23_{side}`` [N m], ``f33_{side}`` [N m^2] for side in left, right. NaN where the contact
+        is not Hertzian (B <= 0).
     """
     if not (np.isfinite(wheel_load) and wheel_load > 0):
         raise RailsimInputError(f"wheel_load {wheel_load:g}: expected the vertical load per wheel in N, > 0")
@@ -254,5 +291,5 @@ def contact_creep_table(geometry, wheel_load, young=YOUNG, poisson=POISSON):
         a, b = hertz_ellipse(getattr(geometry, f"a_{side}"), getattr(geometry, f"b_{side}"), normal, young, poisson)
         f = creep_coefficients(a, b, poisson=poisson, young=young)
         out.update({f"normal_{side}": normal, f"a_{side}": a, f"b_{side}": b,
-                    f"f11_{side}": f["f11"], f"f22_{side}": f["f22"], f"f23_{side}": f["f23"]})
+                    **{f"{name}_{side}": f[name] for name in ("f11", "f22", "f23", "f33")}})
     return out
