@@ -206,10 +206,13 @@ def rootlocus(vmin, vmax, points, out_file, params_file, assignments):
 @click.option("--duration", type=float, required=True, help="Simulated time [s].")
 @track_options
 @click.option("--linear", is_flag=True, help="The linear model (no creep saturation, no flange).")
-@click.option("--method", type=click.Choice(["dopri5", "rk4"]), default="dopri5", show_default=True,
-              help="dopri5: adaptive steps; rk4: fixed steps inside its stability region.")
-@click.option("--rtol", type=float, default=1e-6, show_default=True, help="dopri5 relative tolerance.")
-@click.option("--atol", type=float, default=1e-9, show_default=True, help="dopri5 absolute tolerance.")
+@click.option("--method", type=click.Choice(["auto", "dopri5", "rosenbrock", "rk4"]), default="auto",
+              show_default=True,
+              help="dopri5: explicit, adaptive; rosenbrock: linearly implicit, adaptive, for stiff runs (low "
+                   "speeds); auto: rosenbrock where dopri5's stability limit is below the step it needs; "
+                   "rk4: fixed steps inside its stability region.")
+@click.option("--rtol", type=float, default=1e-6, show_default=True, help="Relative tolerance (adaptive methods).")
+@click.option("--atol", type=float, default=1e-9, show_default=True, help="Absolute tolerance (adaptive methods).")
 @click.option("--sample-rate", type=float, default=200.0, show_default=True, help="Output samples per second [Hz].")
 @click.option("--initial", "initial", multiple=True, metavar="NAME=VALUE",
               help="Initial coordinate or velocity, e.g. y_1=0.005 [m]; repeatable.")
@@ -288,7 +291,9 @@ def simulate(speed, final_speed, duration, track, linear, method, rtol, atol, sa
     y1 = result["y_1"]
     click.echo(f"{result.message}: {duration:g} s at {speed:g}"
                f"{'' if final_speed is None else f' to {final_speed:g}'} km/h, "
-               f"{model} model, {method}, {result.n_steps} steps")
+               f"{model} model, {result.options['method_used']}, {result.n_steps} steps")
+    if result.options["method_choice"]:
+        click.echo(result.options["method_choice"])
     if result.fixed_step:
         click.echo(f"rk4: {result.fixed_step['description']}")
     carbody = (f"; carbody lateral acceleration RMS = {np.sqrt(np.mean(result['y_c_dd'] ** 2)):.4f} m/s^2"

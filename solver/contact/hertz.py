@@ -37,7 +37,7 @@ them.
 C33 (the spin moment): no verified copy of that column of Kalker's table is
 at hand, so the column below is railsim's own solution of the same linear
 theory (`railsim.contact.linear_theory`, which reproduces the published
-C11 and C22 within 1 % and C23 within 2.1 % at every row). Below g = 0.1 it
+C11 and C22 within 1.7 % and C23 within 2.1 % at every row). Below g = 0.1 it
 has, for narrow ellipses, the strip-theory limit C33 = pi^2 / (16 (1 - nu) g)
 (each lateral strip a two-dimensional rolling contact of the local
 longitudinal creepage -phi y, with the strip law that gives Kalker's C11

@@ -24,8 +24,10 @@ each centre in closed form, and du/dx at an element as the difference to its ups
 over the grid step. ``a b`` is taken as the area of the elements in contact over pi, so that the
 staircase edge of the grid does not bias the coefficients. The error falls as 1/n with n elements
 across the short semi-axis; `kalker_linear_theory` fits c0 + c1/n over several grids and returns
-c0. Against Kalker's published C11, C22 and C23 (``hertz._KALKER``) this is within 1 % from a/b =
-0.1 to 10 (``tests/test_contact_linear_theory.py``); hertz takes its C33 column from it.
+c0. Against every entry of Kalker's published C11, C22 and C23 (``hertz._KALKER``, a/b = 0.1 to
+10, nu = 0, 0.25, 0.5) this is within 1.7 % for C11 and C22 and 2.1 % for C23, with GRIDS or
+FINE_GRIDS (``tests/test_contact_linear_theory.py`` checks nine of them); hertz takes its C33
+column from it (`c33_column`).
 """
 
 import math

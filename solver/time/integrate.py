@@ -65,7 +65,7 @@ STATUS_TEXT = {
     STEP_TOO_SMALL: "failed: the step size fell below the floor",
     TOO_MANY_STEPS: "failed: too many steps",
 }
-DOPRI5, RK4 = 0, 1  # method codes (``railsim.time.simulate.METHODS``)
+DOPRI5, RK4, ROSENBROCK = 0, 1, 2  # method codes (``railsim.time.simulate.METHODS``)
 
 # Dormand-Prince 5(4) tableau (Dormand & Prince 1980; Hairer, Norsett, Wanner, Table II.5.2).
 C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0])
@@ -466,3 +466,278 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
             K[0] = f
             j += 1
     return SUCCESS, k_out, times, states, derivatives, inputs, n_steps, n_rejected, n_fev, t, h
+
+
+# RODAS3, the stiffly accurate, L-stable Rosenbrock method of order 3 with an embedded one of order 2
+# (Sandu, Verwer, Blom, Spee, Carmichael, Potra, Atmos. Environ. 31, 1997, "Benchmarking stiff ODE
+# solvers for atmospheric chemistry II: Rosenbrock solvers"). Its stages (Hairer & Wanner, Solving
+# ODEs II, IV.7, eq. 7.4), with gamma_i the row sums of GAMMA:
+#     (I - h gamma J) k_i = h f(t + alpha_i h, x + sum_j ALPHA_ij k_j) + h J sum_j GAMMA_ij k_j
+#                           + gamma_i h^2 df/dt,   x_new = x + sum_i B_i k_i,
+# and the order conditions, the stiff accuracy (B is GAMMA + ALPHA's last row) and L-stability are
+# checked in tests/test_rosenbrock.py. The loop runs the equivalent form without products with J
+# (Hairer & Wanner, eq. 7.25) in u = GAMMA k: ROS_A, ROS_C, ROS_M and ROS_E below.
+ROS_GAMMA = 0.5
+ROS_ALPHA = np.array([[0, 0, 0, 0], [0, 0, 0, 0], [1, 0, 0, 0], [3 / 4, -1 / 4, 1 / 2, 0]])
+ROS_GAMMAS = np.array([[0.5, 0, 0, 0], [1, 0.5, 0, 0], [-1 / 4, -1 / 4, 0.5, 0], [1 / 12, 1 / 12, -2 / 3, 0.5]])
+ROS_B = np.array([5 / 6, -1 / 6, -1 / 6, 1 / 2])
+ROS_B_EMBEDDED = np.array([3 / 4, -1 / 4, 1 / 2, 0])
+_inverse = np.linalg.inv(ROS_GAMMAS)
+ROS_A = ROS_ALPHA @ _inverse                      # stage arguments x + sum_j A_ij u_j
+ROS_C = np.diag(1 / np.diag(ROS_GAMMAS)) - _inverse  # (1/(h gamma) - J) u_i = f_i + sum_j C_ij u_j / h + ...
+ROS_M = ROS_B @ _inverse                          # x_new = x + sum_j M_j u_j
+ROS_E = (ROS_B - ROS_B_EMBEDDED) @ _inverse         # error estimate sum_j E_j u_j
+ROS_NODES = ROS_ALPHA.sum(axis=1)                 # alpha_i
+ROS_TIME_WEIGHTS = ROS_GAMMAS.sum(axis=1)         # gamma_i
+ROS_STAGES = 4
+# stages evaluated at (t, x) itself (alpha_i = 0 and no earlier stage in the argument): f there is f0
+ROS_AT_START = (ROS_NODES == 0) & np.all(ROS_A == 0, axis=1)
+ROS_SAFETY, ROS_MAX_GROW, ROS_MAX_SHRINK = 0.9, 5.0, 0.2
+TIME_DERIVATIVE_STEP = 1.5e-8  # relative step of the finite difference for df/dt (sqrt of eps)
+
+
+@numba.njit(cache=True, fastmath=True, error_model="numpy")
+def lu_factor(W, pivots):
+    """LU factorization of W (n, n) in place with partial pivoting (Doolittle, row swaps in
+    ``pivots``); False if W is singular."""
+    n = W.shape[0]
+    for k in range(n):
+        best, row = abs(W[k, k]), k
+        for i in range(k + 1, n):
+            if abs(W[i, k]) > best:
+                best, row = abs(W[i, k]), i
+        if not best > 0.0:
+            return False
+        pivots[k] = row
+        if row != k:
+            for c in range(n):
+                W[k, c], W[row, c] = W[row, c], W[k, c]
+        inverse = 1.0 / W[k, k]
+        for i in range(k + 1, n):
+            factor = W[i, k] * inverse
+            if factor != 0.0:
+                W[i, k] = factor
+                for c in range(k + 1, n):
+                    W[i, c] -= factor * W[k, c]
+            else:
+                W[i, k] = 0.0
+    return True
+
+
+@numba.njit(cache=True, fastmath=True, error_model="numpy")
+def lu_solve(W, pivots, b):
+    """Solve W z = b in place in ``b`` with the factors of `lu_factor`."""
+    n = W.shape[0]
+    for k in range(n):
+        row = pivots[k]
+        if row != k:
+            b[k], b[row] = b[row], b[k]
+    for i in range(n):
+        acc = b[i]
+        for c in range(i):
+            acc -= W[i, c] * b[c]
+        b[i] = acc
+    for i in range(n - 1, -1, -1):
+        acc = b[i]
+        for c in range(i + 1, n):
+            acc -= W[i, c] * b[c]
+        b[i] = acc / W[i, i]
+
+
+@numba.njit(cache=True, fastmath=True, error_model="numpy")
+def factor_w(J, gamma, R, pivots):
+    """Factor W = I - gamma J through its reduced form, in place in R (n_x - n_q, n_x - n_q).
+
+    The first n_q rows of every generated model's J are [0, I, 0] (q' = the velocities), so W k = b
+    gives k_q = b_q + gamma k_v, and the remaining rows are R [k_v, k_z] = [b_v, b_z] + gamma J_.q b_q
+    with R = I - gamma J_.(v, z) - gamma^2 [J_.q, 0]: half the size, an eighth of the work of W.
+    False if R is singular."""
+    nq = vehicle.N_COORDINATES
+    nr = R.shape[0]
+    for r in range(nr):
+        for c in range(nr):
+            R[r, c] = -gamma * J[nq + r, nq + c]
+        for c in range(nq):
+            R[r, c] -= gamma * gamma * J[nq + r, c]
+        R[r, r] += 1.0
+    return lu_factor(R, pivots)
+
+
+@numba.njit(cache=True, fastmath=True, error_model="numpy")
+def solve_w(J, R, pivots, gamma, b):
+    """Solve W k = b in place in ``b`` with R from `factor_w`."""
+    nq = vehicle.N_COORDINATES
+    nr = R.shape[0]
+    for r in range(nr):
+        acc = 0.0
+        for c in range(nq):
+            acc += J[nq + r, c] * b[c]
+        b[nq + r] += gamma * acc
+    lu_solve(R, pivots, b[nq:])
+    for c in range(nq):
+        b[c] += gamma * b[nq + c]
+
+
+@numba.njit(cache=True)
+def integrate_rosenbrock(t_out, x0, linear, p, v0, accel, kind, coeffs, samples, offsets,
+                         law_kind, law, rtol, atol, y_limit, max_steps, corners, h0):
+    """``integrate`` by RODAS3 with the generated Jacobian (the linear model:
+    its state matrix). Same arguments (less ``method`` and ``substeps``) and returns.
+
+    The states at the output times come from the cubic Hermite interpolant of each step (of the
+    method's order 3), their derivatives and the inputs from the vector field there (one call a
+    sample). Flange corners and a damper law's samples end steps as in dopri5.
+    """
+    if law_kind >= 0 and not CONTROLLED:
+        raise ValueError("a damper law given to the passive time loop (railsim.kernels.passive_integrator)")
+    k_out = t_out.size
+    n2 = x0.size
+    times = t_out.copy()
+    states = np.zeros((k_out, n2))
+    derivatives = np.zeros((k_out, n2))
+    inputs = np.zeros((k_out, vehicle.N_INPUTS))
+    u = np.zeros(vehicle.N_INPUTS)
+    work = np.zeros((vehicle.N_DAMPERS, WORK_COLUMNS))
+    held = np.zeros(vehicle.N_DAMPERS)
+    sample_rates(law_kind, law, p, x0, held, work)
+    J = np.zeros((n2, n2))
+    R = np.zeros((n2 - vehicle.N_COORDINATES, n2 - vehicle.N_COORDINATES))
+    pivots = np.zeros(n2 - vehicle.N_COORDINATES, dtype=np.int64)
+    f0, f_new, fi, dfdt = np.empty(n2), np.empty(n2), np.empty(n2), np.empty(n2)
+    U = np.zeros((ROS_STAGES, n2))
+    x = x0.copy()
+    x_new = np.empty(n2)
+    stage = np.empty(n2)
+    t = t_out[0]
+    n_steps = n_rejected = n_fev = 0
+    g_old = np.empty(vehicle.N_WHEELSETS * corners.size)
+    g_new = np.empty(vehicle.N_WHEELSETS * corners.size)
+    vector_field(t, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, held, work, u, f0)
+    n_fev += 1
+    states[0] = x
+    derivatives[0] = f0
+    inputs[0] = u
+    status = _check(x, u, y_limit)
+    h = h0 if h0 > 0.0 else (min(t_out[1] - t_out[0], 1e-3) if k_out > 1 else 0.0)
+    if status != SUCCESS or k_out < 2:
+        return status, 1, times, states, derivatives, inputs, n_steps, n_rejected, n_fev, t, h
+    sampled = law_kind >= 0
+    rejected = False
+    forced = 0.0
+    fresh = False  # J and df/dt are those of the current (t, x)
+    _switching(x, u, corners, g_old)
+    j = 1
+    t_end = t_out[k_out - 1]
+    while j < k_out:
+        if n_steps + n_rejected >= max_steps:
+            return TOO_MANY_STEPS, j, times, states, derivatives, inputs, n_steps, n_rejected, n_fev, t, h
+        target = t_out[j] if sampled else t_end
+        size = forced if forced > 0.0 else h
+        last = size >= (target - t) * (1 - 1e-6)
+        step = target - t if last else size
+        if step < 1e-14 * max(1.0, abs(t)):
+            return STEP_TOO_SMALL, j, times, states, derivatives, inputs, n_steps, n_rejected, n_fev, t, h
+        if not fresh:  # u holds the inputs at (t, x): from f0's call
+            if linear:
+                vehicle.state_matrix(v0 + accel * t, p, J)
+            else:
+                vehicle.jacobian(t, x, v0 + accel * t, p, u, J)
+            delta = TIME_DERIVATIVE_STEP * max(abs(t), step)
+            vector_field(t + delta, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, held, work,
+                         u, dfdt)
+            for i in range(n2):
+                dfdt[i] = (dfdt[i] - f0[i]) / delta
+            n_fev += 1
+            fresh = True
+        gamma = step * ROS_GAMMA
+        if not factor_w(J, gamma, R, pivots):
+            n_rejected += 1
+            h = 0.25 * step
+            rejected = True
+            forced = 0.0
+            continue
+        for s in range(ROS_STAGES):
+            if ROS_AT_START[s]:
+                fi[:] = f0
+            else:
+                for i in range(n2):
+                    acc = x[i]
+                    for r in range(s):
+                        acc += ROS_A[s, r] * U[r, i]
+                    stage[i] = acc
+                vector_field(t + ROS_NODES[s] * step, stage, linear, p, v0, accel, kind, coeffs, samples, offsets,
+                             law_kind, held, work, u, fi)
+                n_fev += 1
+            row = U[s]
+            for i in range(n2):  # W u_s = h gamma (f_s + sum_r C_sr u_r / h + gamma_s h df/dt)
+                acc = fi[i] + ROS_TIME_WEIGHTS[s] * step * dfdt[i]
+                for r in range(s):
+                    acc += ROS_C[s, r] * U[r, i] / step
+                row[i] = gamma * acc
+            solve_w(J, R, pivots, gamma, row)
+        err = 0.0
+        for i in range(n2):
+            acc = x[i]
+            e = 0.0
+            for r in range(ROS_STAGES):
+                acc += ROS_M[r] * U[r, i]
+                e += ROS_E[r] * U[r, i]
+            x_new[i] = acc
+            scale = atol + rtol * max(abs(x[i]), abs(acc))
+            err += (e / scale) ** 2
+        err = np.sqrt(err / n2)
+        if not np.isfinite(err):
+            err = 1e10
+        if err > 1.0:
+            n_rejected += 1
+            h = step * max(ROS_MAX_SHRINK, ROS_SAFETY * err ** (-1.0 / 3.0))
+            rejected = True
+            forced = 0.0
+            continue
+        vector_field(t + step, x_new, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, held, work,
+                     u, f_new)  # the next step's f0, and the interpolant's end slope
+        n_fev += 1
+        if corners.size > 0:
+            _switching(x_new, u, corners, g_new)
+            theta = _crossing(g_old, g_new)
+            if EVENT_SLIVER < theta < 1.0 - EVENT_SLIVER:
+                forced = step * (theta + 0.5 * EVENT_SLIVER)
+                n_rejected += 1
+                continue
+        t_new = target if last else t + step
+        status = _check(x_new, u, y_limit)
+        if not sampled:
+            while j < k_out and t_out[j] <= t_new:
+                _hermite(x, x_new, f0, f_new, step, min(1.0, (t_out[j] - t) / step), states[j])
+                vector_field(t_out[j], states[j], linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind,
+                             held, work, inputs[j], derivatives[j])
+                n_fev += 1
+                j += 1
+        t = t_new
+        x[:] = x_new
+        f0[:] = f_new
+        g_old[:] = g_new
+        fresh = False
+        n_steps += 1
+        if status != SUCCESS:
+            return status, j, times, states, derivatives, inputs, n_steps, n_rejected, n_fev, t, h
+        if forced == 0.0 and not (last and step < h):
+            grow = ROS_MAX_GROW if err == 0.0 else min(ROS_MAX_GROW, ROS_SAFETY * err ** (-1.0 / 3.0))
+            h = step * (min(grow, 1.0) if rejected else grow)
+        rejected = False
+        forced = 0.0
+        if sampled and last:
+            _sample(j, t, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, law, held, work, u, f0,
+                    states, derivatives, inputs)
+            n_fev += 1
+            j += 1
+    return SUCCESS, k_out, times, states, derivatives, inputs, n_steps, n_rejected, n_fev, t, h
+
+
+@numba.njit(cache=True)
+def _hermite(x, x_new, f0, f_new, step, theta, out):
+    """The cubic Hermite interpolant of a step (Hairer, Norsett, Wanner I, II.6, eq. 6.7) at theta."""
+    for i in range(x.size):
+        delta = x_new[i] - x[i]
+        out[i] = x[i] + theta * delta + theta * (theta - 1.0) * (
+            (1.0 - 2.0 * theta) * delta + (theta - 1.0) * step * f0[i] + theta * step * f_new[i])

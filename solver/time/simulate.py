@@ -4,7 +4,7 @@ import math
 import signal
 import threading
 from contextlib import contextmanager
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 
@@ -20,7 +20,13 @@ from railsim.layout import DEFAULT_VEHICLE, coordinates, generated, sidecar, whe
 from railsim.time.results import SimulationResult
 from railsim.inputs.track import FlatTrack
 
-METHODS = {"dopri5": 0, "rk4": 1}
+METHODS = {"dopri5": 0, "rk4": 1, "rosenbrock": 2}
+AUTO = "auto"  # the default: dopri5 or rosenbrock, by ``choose_method``
+# ``choose_method``: rosenbrock where dopri5's stability limit on the run's stiffest mode is below
+# AUTO_STEP (rtol / 1e-3)^AUTO_EXPONENT [s]: the crossover of the two methods' times at equal rtol,
+# measured on the paper's car at 10 to 200 km/h and rtol 1e-3 to 1e-6 (README, benchmarks).
+AUTO_STEP, AUTO_EXPONENT = 2.0e-3, 0.25
+DOPRI5_RADIUS = 3.3  # h |lambda| at the edge of dopri5's stability region on the negative real axis
 CHUNK_SECONDS = 0.5  # simulated time between progress reports [s]
 RK4_SAFETY = 0.5  # rk4's step is at most this fraction of its stability limit (for accuracy as well)
 RK4_SPEEDS = 5  # speeds of a ramp at which the stability limit is evaluated
@@ -54,9 +60,11 @@ class SimulationOptions:
     linear : bool
         The linear model (eps = 1, no flange) instead of the nonlinear one.
     method : str
-        ``"dopri5"`` (adaptive, ``railsim.time.integrate``) or ``"rk4"`` (fixed step).
+        ``"auto"`` (dopri5 or rosenbrock, by ``choose_method``), ``"dopri5"`` (explicit, adaptive,
+        ``railsim.time.integrate``), ``"rosenbrock"`` (linearly implicit, adaptive, for stiff runs)
+        or ``"rk4"`` (fixed step).
     rtol, atol : float
-        dopri5 tolerances.
+        Tolerances of the adaptive methods.
     sample_rate : float
         Output samples per second [Hz].
     substeps : int
@@ -72,7 +80,7 @@ class SimulationOptions:
     duration: float
     acceleration: float = 0.0
     linear: bool = False
-    method: str = "dopri5"
+    method: str = AUTO
     rtol: float = 1e-6
     atol: float = 1e-9
     sample_rate: float = 200.0
@@ -98,8 +106,8 @@ class SimulationOptions:
                             f"(sample rate {self.sample_rate:g} Hz); run longer or sample faster")
         if isinstance(self.rtol, float) and self.rtol >= 1:
             problems.append(f"rtol = {self.rtol:g}: expected a relative tolerance below 1, e.g. 1e-6")
-        if self.method not in METHODS:
-            problems.append(f"method '{self.method}': expected one of {', '.join(METHODS)}")
+        if self.method not in (AUTO, *METHODS):
+            problems.append(f"method '{self.method}': expected one of {', '.join((AUTO, *METHODS))}")
         if not (isinstance(self.substeps, int) and self.substeps >= 1):
             problems.append(f"substeps = {self.substeps!r}: expected an integer >= 1")
         for name, value in self.initial.items():  # the names are the vehicle's: `initial_state` checks them
@@ -273,8 +281,6 @@ def check_error(params, options, result, track=None, damper=None):
     -------
     ErrorCheck
     """
-    from dataclasses import replace
-
     if options.method == "rk4":
         substeps = 2 * result.fixed_step["substeps"]
         companion, how = replace(options, substeps=substeps), f"rk4 at {substeps} steps per sample"
@@ -443,6 +449,32 @@ def fixed_step(p, options, vehicle=DEFAULT_VEHICLE):
                      eigenvalue=complex(eigenvalues[k]), raised=substeps > options.substeps)
 
 
+def choose_method(p, options, vehicle=DEFAULT_VEHICLE):
+    """The method ``options.method`` stands for, and why.
+
+    ``"auto"`` is rosenbrock where the run is stiff for dopri5: where dopri5's stability limit
+    DOPRI5_RADIUS / |lambda|max on the linearised vehicle at the run's lowest speed (the creep
+    forces' fastest modes grow as 1/v) is below AUTO_STEP (rtol / 1e-3)^AUTO_EXPONENT, the step
+    below which rosenbrock, whose steps are set by accuracy alone, is the faster. Else dopri5.
+
+    Returns
+    -------
+    method : str
+        A key of METHODS.
+    reason : str
+        One line; empty where the method was given.
+    """
+    if options.method != AUTO:
+        return options.method, ""
+    slowest = min(options.speed, options.speed + options.acceleration * options.duration)
+    fastest = float(np.abs(np.linalg.eigvals(state_matrix(slowest, p, vehicle))).max())
+    stable = DOPRI5_RADIUS / fastest if fastest > 0 else math.inf
+    crossover = AUTO_STEP * (options.rtol / 1e-3) ** AUTO_EXPONENT
+    method = "rosenbrock" if stable < crossover else "dopri5"
+    return method, (f"auto: {method}, dopri5's stability limit {stable:.3g} s at {slowest * KMH:.4g} km/h "
+                    f"{'<' if method == 'rosenbrock' else '>='} {crossover:.3g} s at rtol {options.rtol:g}")
+
+
 def flange_corners(params, options):
     """Clearances [m] where the flange force has a corner: delta_fl for the exact dead band
     of the nonlinear model, none for the linear model, a rounded band (smooth, C2) or contact
@@ -469,10 +501,16 @@ def _run_chunks(options, x0, p, track, offsets, law, substeps, corners, progress
         if interrupted():
             raise KeyboardInterrupt
         times = t_out[start: start + per_chunk + 1]
-        status, count, *arrays, n_steps, n_rejected, n_fev, t_end, h = loop.integrate(
-            METHODS[options.method], times, x, options.linear, p, options.speed, options.acceleration,
-            track.kind, track.coeffs, track.samples, offsets, *law, options.rtol, options.atol,
-            substeps, options.max_wheelset_displacement, 10_000_000, corners, h)
+        if options.method == "rosenbrock":
+            status, count, *arrays, n_steps, n_rejected, n_fev, t_end, h = loop.integrate_rosenbrock(
+                times, x, options.linear, p, options.speed, options.acceleration, track.kind, track.coeffs,
+                track.samples, offsets, *law, options.rtol, options.atol, options.max_wheelset_displacement,
+                10_000_000, corners, h)
+        else:
+            status, count, *arrays, n_steps, n_rejected, n_fev, t_end, h = loop.integrate(
+                METHODS[options.method], times, x, options.linear, p, options.speed, options.acceleration,
+                track.kind, track.coeffs, track.samples, offsets, *law, options.rtol, options.atol,
+                substeps, options.max_wheelset_displacement, 10_000_000, corners, h)
         stats += (n_steps, n_rejected, n_fev)
         first = 0 if start == 0 else 1  # a later chunk's first sample repeats the last one's end
         pieces.append([a[first:count] for a in arrays])
@@ -534,6 +572,8 @@ def simulate(params, options, track=None, progress=None, damper=None):
         p = damper.model_parameters(params).vector()
     offsets = np.asarray(track.offsets(wheelset_positions(params)), dtype=float)
     corners = flange_corners(params, options)
+    method, choice = choose_method(p, options, vehicle)
+    requested, options = options, replace(options, method=method)
     with deferred_interrupt() as interrupted:
         fixed = fixed_step(p, options, vehicle) if options.method == "rk4" else None
         if fixed and fixed.substeps * options.sample_count() > RK4_MAX_STEPS:
@@ -554,6 +594,7 @@ def simulate(params, options, track=None, progress=None, damper=None):
         damper_force=inputs[:, model.DAMPER_INPUTS], damper="model" if damper is None else damper.name,
         speed=options.speed + options.acceleration * times, status=int(status), message=message,
         t_end=float(t_end if status != SUCCESS else times[-1]), params=params,
-        options=asdict(options), track_description=track.describe(),
+        options={**asdict(requested), "method_used": method, "method_choice": choice},
+        track_description=track.describe(),
         n_steps=int(stats[0]), n_rejected=int(stats[1]), n_fev=int(stats[2]),
         fixed_step=None if fixed is None else fixed.to_dict())

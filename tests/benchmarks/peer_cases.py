@@ -89,6 +89,8 @@ def cases():
                      "200 km/h, periodic track 3 mm / 20 m, y_1(0) = 3 mm"),
         "hunting": (230.0, FlatTrack(), 0.005,
                     "230 km/h (above the 215 km/h linear critical speed), straight perfect track, y_1(0) = 5 mm"),
+        "stiff": (30.0, PeriodicTrack(amplitude=0.003, wavelength=20.0), 0.003,
+                  "30 km/h (creep forces' fastest mode -1.2e4 1/s), periodic track 3 mm / 20 m, y_1(0) = 3 mm"),
     }
     out = {}
     for name, (kmh, track, y1, description) in runs.items():

@@ -75,11 +75,14 @@ def railsim_solve(case, rtol, method):
     loop = passive_integrator(case.params.vehicle)
     x0, p, offsets = loop.check_run_arguments(case.x0(), case.p(), case.offsets)
     options, track = case.options, case.track
-    status, count, _, states, _, _, _, _, n_fev = loop.integrate(
-        METHODS[method], case.t_out(), x0, options.linear, p, options.speed, options.acceleration,
-        track.kind, track.coeffs, track.samples, offsets, *no_law(), rtol, ATOL_FACTOR * rtol,
-        options.substeps, options.max_wheelset_displacement, 10_000_000, flange_corners(case.params, options),
-        0.0)[:9]   # h0 = 0: the kernel's own first step
+    common = (case.t_out(), x0, options.linear, p, options.speed, options.acceleration, track.kind, track.coeffs,
+              track.samples, offsets, *no_law(), rtol, ATOL_FACTOR * rtol)
+    tail = (options.max_wheelset_displacement, 10_000_000, flange_corners(case.params, options), 0.0)  # h0 = 0
+    if method == "rosenbrock":
+        status, count, _, states, _, _, _, _, n_fev = loop.integrate_rosenbrock(*common, *tail)[:9]
+    else:
+        status, count, _, states, _, _, _, _, n_fev = loop.integrate(METHODS[method], *common, options.substeps,
+                                                                      *tail)[:9]
     return states[:count, Y1], int(n_fev), status == 0
 
 
