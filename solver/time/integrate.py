@@ -1,6 +1,6 @@
 """Time integration inside numba on the generated right-hand side.
 
-Two methods share one vector field (the vehicle at speed v(t) = v0 + accel t
+Three methods share one vector field (the vehicle at speed v(t) = v0 + accel t
 over a track, the generated nonlinear or linear right-hand side):
 
 - ``dopri5``: Dormand-Prince 5(4) with local extrapolation (FSAL, 6 new stages
@@ -8,7 +8,9 @@ over a track, the generated nonlinear or linear right-hand side):
   Solving ODEs I, II.6, "dense output");
 - ``rk4``: the classical fixed-step Runge-Kutta method, ``substeps`` steps
   per output interval (``railsim.time.simulate`` chooses them inside RK4's stability
-  region).
+  region);
+- ``integrate_rosenbrock``: RODAS3, a linearly implicit method with the generated
+  Jacobian, for runs whose fast modes hold dopri5 to its stability limit (below).
 
 dopri5 controls the error per state (rtol |x| + atol) with the PI
 step-size controller of Hairer and Wanner (Gustafsson's), steps freely across
@@ -496,10 +498,10 @@ ROS_SAFETY, ROS_MAX_GROW, ROS_MAX_SHRINK = 0.9, 5.0, 0.2
 TIME_DERIVATIVE_STEP = 1.5e-8  # relative step of the finite difference for df/dt (sqrt of eps)
 
 
-@numba.njit(cache=True, fastmath=True, error_model="numpy")
+@numba.njit(cache=True, fastmath={"contract", "reassoc"}, error_model="numpy")
 def lu_factor(W, pivots):
     """LU factorization of W (n, n) in place with partial pivoting (Doolittle, row swaps in
-    ``pivots``); False if W is singular."""
+    ``pivots``, the diagonal of U stored as its reciprocal); False if W is singular."""
     n = W.shape[0]
     for k in range(n):
         best, row = abs(W[k, k]), k
@@ -513,6 +515,7 @@ def lu_factor(W, pivots):
             for c in range(n):
                 W[k, c], W[row, c] = W[row, c], W[k, c]
         inverse = 1.0 / W[k, k]
+        W[k, k] = inverse  # kept as its reciprocal: lu_solve multiplies
         for i in range(k + 1, n):
             factor = W[i, k] * inverse
             if factor != 0.0:
@@ -524,7 +527,7 @@ def lu_factor(W, pivots):
     return True
 
 
-@numba.njit(cache=True, fastmath=True, error_model="numpy")
+@numba.njit(cache=True, fastmath={"contract", "reassoc"}, error_model="numpy")
 def lu_solve(W, pivots, b):
     """Solve W z = b in place in ``b`` with the factors of `lu_factor`."""
     n = W.shape[0]
@@ -541,10 +544,10 @@ def lu_solve(W, pivots, b):
         acc = b[i]
         for c in range(i + 1, n):
             acc -= W[i, c] * b[c]
-        b[i] = acc / W[i, i]
+        b[i] = acc * W[i, i]
 
 
-@numba.njit(cache=True, fastmath=True, error_model="numpy")
+@numba.njit(cache=True, fastmath={"contract", "reassoc"}, error_model="numpy")
 def factor_w(J, gamma, R, pivots):
     """Factor W = I - gamma J through its reduced form, in place in R (n_x - n_q, n_x - n_q).
 
@@ -563,7 +566,7 @@ def factor_w(J, gamma, R, pivots):
     return lu_factor(R, pivots)
 
 
-@numba.njit(cache=True, fastmath=True, error_model="numpy")
+@numba.njit(cache=True, fastmath={"contract", "reassoc"}, error_model="numpy")
 def solve_w(J, R, pivots, gamma, b):
     """Solve W k = b in place in ``b`` with R from `factor_w`."""
     nq = vehicle.N_COORDINATES

@@ -25,7 +25,7 @@ AUTO = "auto"  # the default: dopri5 or rosenbrock, by ``choose_method``
 # ``choose_method``: rosenbrock where dopri5's stability limit on the run's stiffest mode is below
 # AUTO_STEP (rtol / 1e-3)^AUTO_EXPONENT [s]: the crossover of the two methods' times at equal rtol,
 # measured on the paper's car at 10 to 200 km/h and rtol 1e-3 to 1e-6 (README, benchmarks).
-AUTO_STEP, AUTO_EXPONENT = 2.0e-3, 0.25
+AUTO_STEP, AUTO_EXPONENT = 1.8e-3, 0.25
 DOPRI5_RADIUS = 3.3  # h |lambda| at the edge of dopri5's stability region on the negative real axis
 CHUNK_SECONDS = 0.5  # simulated time between progress reports [s]
 RK4_SAFETY = 0.5  # rk4's step is at most this fraction of its stability limit (for accuracy as well)
@@ -471,8 +471,9 @@ def choose_method(p, options, vehicle=DEFAULT_VEHICLE):
     stable = DOPRI5_RADIUS / fastest if fastest > 0 else math.inf
     crossover = AUTO_STEP * (options.rtol / 1e-3) ** AUTO_EXPONENT
     method = "rosenbrock" if stable < crossover else "dopri5"
-    return method, (f"auto: {method}, dopri5's stability limit {stable:.3g} s at {slowest * KMH:.4g} km/h "
-                    f"{'<' if method == 'rosenbrock' else '>='} {crossover:.3g} s at rtol {options.rtol:g}")
+    return method, (f"auto: {method}; dopri5's stability limit at {slowest * KMH:.4g} km/h is {stable * 1e3:.3g} ms, "
+                    f"{'below' if method == 'rosenbrock' else 'not below'} the crossover {crossover * 1e3:.3g} ms "
+                    f"at rtol {options.rtol:g}")
 
 
 def flange_corners(params, options):

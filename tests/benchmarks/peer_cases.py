@@ -1,4 +1,4 @@
-"""The two cases of the peer benchmark (issue 15) and the vector field every peer solver gets.
+"""The three cases of the peer benchmark (issue 15) and the vector field every peer solver gets.
 
 Each case is the paper's car (Table 1), nonlinear model, 10 s with output at
 200 Hz; the field is the generated ``railsim.generated.paper.rhs`` with the
@@ -77,7 +77,7 @@ class Case:
 
 
 def cases():
-    """The two cases of issue 15, by name: ``periodic`` and ``hunting``."""
+    """The cases by name: ``periodic`` and ``hunting`` (issue 15's), and ``stiff``."""
     from railsim.inputs.track import FlatTrack, PeriodicTrack
     from railsim.layout import wheelset_positions
     from railsim.parameters import load_parameter_set

@@ -1,17 +1,20 @@
 """Work-precision of railsim's time integrator against peer solvers (issue 15, item 3).
 
 Every solver integrates the same generated right-hand side of the paper's car
-(nonlinear model) with the same track input (``peer_cases``) over two cases:
-``periodic`` (200 km/h over a 3 mm / 20 m periodic track, y_1(0) = 3 mm) and
-``hunting`` (230 km/h on a perfect track from y_1(0) = 5 mm). The accuracy is
+(nonlinear model) with the same track input (``peer_cases``) over three cases:
+``periodic`` (200 km/h over a 3 mm / 20 m periodic track, y_1(0) = 3 mm),
+``hunting`` (230 km/h on a perfect track from y_1(0) = 5 mm), the two of issue 15,
+and ``stiff`` (30 km/h over the periodic track, where the creep forces' fast modes
+hold an explicit method to 0.27 ms steps). The accuracy is
 the largest |y_1 - y_1 ref| over the 2001 output samples (10 s at 200 Hz),
 against DOP853 (scipy) at rtol 1e-13, atol 1e-15; CyRK's DOP853 at the same
 tolerances checks the reference.
 
 Solvers, each scanned over rtol 1e-3 ... 1e-9 with atol = ATOL_FACTOR * rtol:
 
-- railsim: its kernel ``integrate`` called once over the output times, every method
-  of ``railsim.time.simulate.METHODS`` but the fixed-step rk4;
+- railsim: its kernels ``integrate`` (dopri5) and ``integrate_rosenbrock`` called once
+  over the output times: every method of ``railsim.time.simulate.METHODS`` but the
+  fixed-step rk4;
 - CyRK: ``nbsolve_ivp`` (numba; RK45, DOP853; it interpolates t_eval linearly
   between steps) and ``nbsolve2_ivp`` (its C++ solver called from numba; Vern7,
   with dense output), the field as njit function or C callback;
@@ -45,7 +48,7 @@ PEER_TARGET = 0.8         # railsim / best peer
 OVERHEAD_TARGET = 1.3     # railsim / (rhs calls x rhs cost)
 RHS_CALLS = 300_000       # calls in the rhs cost loop
 FIGURES = ("integrator_vs_best_peer_periodic", "integrator_vs_best_peer_hunting",
-           "integrator_overhead_over_rhs")
+           "integrator_vs_best_peer_stiff", "integrator_overhead_over_rhs")
 FIGURE_PATH = ROOT / "out" / "work_precision.png"
 
 
@@ -267,7 +270,7 @@ def _describe(run):
 
 
 def bench_peers():
-    """Work-precision of railsim's integrator against CyRK, SUNDIALS CVODE and scipy on two cases."""
+    """Work-precision of railsim's integrator against CyRK, SUNDIALS CVODE and scipy on three cases."""
     start = time.perf_counter()
     table = solvers()
     every = cases()
