@@ -289,6 +289,36 @@ def dense_value(F, x, theta, step, value, rate):
 
 
 @numba.njit(cache=True)
+def _run_arrays(t_out, x0, p, law_kind, law):
+    """A run's records (times, states, derivatives, inputs), the inputs' scratch ``u``, the dampers'
+    scratch ``work`` and ``held`` rates, sampled at x0 (each output time after)."""
+    if law_kind >= 0 and not CONTROLLED:
+        raise ValueError("a damper law given to the passive time loop (railsim.kernels.passive_integrator)")
+    k_out = t_out.size
+    n2 = x0.size
+    u = np.zeros(vehicle.N_INPUTS)
+    work = np.zeros((vehicle.N_DAMPERS, WORK_COLUMNS))
+    held = np.zeros(vehicle.N_DAMPERS)
+    sample_rates(law_kind, law, p, x0, held, work)
+    return (t_out.copy(), np.zeros((k_out, n2)), np.zeros((k_out, n2)), np.zeros((k_out, vehicle.N_INPUTS)), u, work,
+            held)
+
+
+@numba.njit(cache=True)
+def _first_sample(t_out, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, held, work, u, f,
+                  states, derivatives, inputs, y_limit, h0):
+    """Record the start (x' into ``f``, the inputs into ``u``); returns its status and the first step
+    to try: ``h0``, or min(interval, 1 ms)."""
+    t = t_out[0]
+    vector_field(t, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, held, work, u, f)
+    states[0] = x
+    derivatives[0] = f
+    inputs[0] = u
+    h = h0 if h0 > 0.0 else (min(t_out[1] - t_out[0], 1e-3) if t_out.size > 1 else 0.0)
+    return _check(x, u, y_limit), h
+
+
+@numba.njit(cache=True)
 def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, offsets,
               law_kind, law, rtol, atol, substeps, y_limit, max_steps, corners, h0):
     """Integrate from t_out[0] and record the state at every output time.
@@ -335,18 +365,9 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
     h : float
         The step the controller would try next [s].
     """
-    if law_kind >= 0 and not CONTROLLED:
-        raise ValueError("a damper law given to the passive time loop (railsim.kernels.passive_integrator)")
+    times, states, derivatives, inputs, u, work, held = _run_arrays(t_out, x0, p, law_kind, law)
     k_out = t_out.size
     n2 = x0.size
-    times = t_out.copy()
-    states = np.zeros((k_out, n2))
-    derivatives = np.zeros((k_out, n2))
-    inputs = np.zeros((k_out, vehicle.N_INPUTS))
-    u = np.zeros(vehicle.N_INPUTS)
-    work = np.zeros((vehicle.N_DAMPERS, WORK_COLUMNS))
-    held = np.zeros(vehicle.N_DAMPERS)  # the dampers' rates, sampled at each output time and held
-    sample_rates(law_kind, law, p, x0, held, work)
     K = np.zeros((7, n2))
     F = np.zeros((N_DENSE, n2))
     x = x0.copy()
@@ -357,13 +378,9 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
     n_steps = n_rejected = n_fev = 0
     g_old = np.empty(vehicle.N_WHEELSETS * corners.size)
     g_new = np.empty(vehicle.N_WHEELSETS * corners.size)
-    vector_field(t, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, held, work, u, K[0])
+    status, h = _first_sample(t_out, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, held, work,
+                              u, K[0], states, derivatives, inputs, y_limit, h0)
     n_fev += 1
-    states[0] = x
-    derivatives[0] = K[0]
-    inputs[0] = u
-    status = _check(x, u, y_limit)  # u: the track under the wheelsets at t
-    h = h0 if h0 > 0.0 else (min(t_out[1] - t_out[0], 1e-3) if k_out > 1 else 0.0)
     if status != SUCCESS or k_out < 2:
         return status, 1, times, states, derivatives, inputs, n_steps, n_rejected, n_fev, t, h
     if method == RK4:
@@ -591,18 +608,9 @@ def integrate_rosenbrock(t_out, x0, linear, p, v0, accel, kind, coeffs, samples,
     method's order 3), their derivatives and the inputs from the vector field there (one call a
     sample). Flange corners and a damper law's samples end steps as in dopri5.
     """
-    if law_kind >= 0 and not CONTROLLED:
-        raise ValueError("a damper law given to the passive time loop (railsim.kernels.passive_integrator)")
+    times, states, derivatives, inputs, u, work, held = _run_arrays(t_out, x0, p, law_kind, law)
     k_out = t_out.size
     n2 = x0.size
-    times = t_out.copy()
-    states = np.zeros((k_out, n2))
-    derivatives = np.zeros((k_out, n2))
-    inputs = np.zeros((k_out, vehicle.N_INPUTS))
-    u = np.zeros(vehicle.N_INPUTS)
-    work = np.zeros((vehicle.N_DAMPERS, WORK_COLUMNS))
-    held = np.zeros(vehicle.N_DAMPERS)
-    sample_rates(law_kind, law, p, x0, held, work)
     J = np.zeros((n2, n2))
     R = np.zeros((n2 - vehicle.N_COORDINATES, n2 - vehicle.N_COORDINATES))
     pivots = np.zeros(n2 - vehicle.N_COORDINATES, dtype=np.int64)
@@ -615,13 +623,9 @@ def integrate_rosenbrock(t_out, x0, linear, p, v0, accel, kind, coeffs, samples,
     n_steps = n_rejected = n_fev = 0
     g_old = np.empty(vehicle.N_WHEELSETS * corners.size)
     g_new = np.empty(vehicle.N_WHEELSETS * corners.size)
-    vector_field(t, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, held, work, u, f0)
+    status, h = _first_sample(t_out, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, held, work,
+                              u, f0, states, derivatives, inputs, y_limit, h0)
     n_fev += 1
-    states[0] = x
-    derivatives[0] = f0
-    inputs[0] = u
-    status = _check(x, u, y_limit)
-    h = h0 if h0 > 0.0 else (min(t_out[1] - t_out[0], 1e-3) if k_out > 1 else 0.0)
     if status != SUCCESS or k_out < 2:
         return status, 1, times, states, derivatives, inputs, n_steps, n_rejected, n_fev, t, h
     sampled = law_kind >= 0
