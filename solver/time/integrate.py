@@ -495,7 +495,8 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
 #                           + gamma_i h^2 df/dt,   x_new = x + sum_i B_i k_i,
 # and the order conditions, the stiff accuracy (B is GAMMA + ALPHA's last row) and L-stability are
 # checked in tests/test_rosenbrock.py. The loop runs the equivalent form without products with J
-# (Hairer & Wanner, eq. 7.25) in u = GAMMA k: ROS_A, ROS_C, ROS_M and ROS_E below.
+# (Hairer & Wanner, eq. 7.25) in u = GAMMA k: ROS_A, ROS_C, ROS_M and ROS_E below. W is inverted
+# once a step (``factor_w``), and each stage's solve is a product with the inverse.
 ROS_GAMMA = 0.5
 ROS_ALPHA = np.array([[0, 0, 0, 0], [0, 0, 0, 0], [1, 0, 0, 0], [3 / 4, -1 / 4, 1 / 2, 0]])
 ROS_GAMMAS = np.array([[0.5, 0, 0, 0], [1, 0.5, 0, 0], [-1 / 4, -1 / 4, 0.5, 0], [1 / 12, 1 / 12, -2 / 3, 0.5]])
@@ -516,57 +517,46 @@ TIME_DERIVATIVE_STEP = 1.5e-8  # relative step of the finite difference for df/d
 
 
 @numba.njit(cache=True, fastmath={"contract", "reassoc"}, error_model="numpy")
-def lu_factor(W, pivots):
-    """LU factorization of W (n, n) in place with partial pivoting (Doolittle, row swaps in
-    ``pivots``, the diagonal of U stored as its reciprocal); False if W is singular."""
-    n = W.shape[0]
+def invert(A, swaps):
+    """Invert A (n, n) in place by Gauss-Jordan elimination with partial pivoting (row swaps
+    recorded in ``swaps``, undone on the columns at the end); False if A is singular.
+
+    Four solves a step with the inverse are matrix-vector products that vectorize. That is
+    cheaper than forward and back substitution with an LU, whose dependent chains do not."""
+    n = A.shape[0]
     for k in range(n):
-        best, row = abs(W[k, k]), k
+        best, row = abs(A[k, k]), k
         for i in range(k + 1, n):
-            if abs(W[i, k]) > best:
-                best, row = abs(W[i, k]), i
+            if abs(A[i, k]) > best:
+                best, row = abs(A[i, k]), i
         if not best > 0.0:
             return False
-        pivots[k] = row
+        swaps[k] = row
         if row != k:
             for c in range(n):
-                W[k, c], W[row, c] = W[row, c], W[k, c]
-        inverse = 1.0 / W[k, k]
-        W[k, k] = inverse  # kept as its reciprocal: lu_solve multiplies
-        for i in range(k + 1, n):
-            factor = W[i, k] * inverse
-            if factor != 0.0:
-                W[i, k] = factor
-                for c in range(k + 1, n):
-                    W[i, c] -= factor * W[k, c]
-            else:
-                W[i, k] = 0.0
+                A[k, c], A[row, c] = A[row, c], A[k, c]
+        inverse = 1.0 / A[k, k]
+        A[k, k] = 1.0
+        for c in range(n):
+            A[k, c] *= inverse
+        for i in range(n):
+            if i != k:
+                factor = A[i, k]
+                if factor != 0.0:
+                    A[i, k] = 0.0
+                    for c in range(n):
+                        A[i, c] -= factor * A[k, c]
+    for k in range(n - 1, -1, -1):
+        row = swaps[k]
+        if row != k:
+            for i in range(n):
+                A[i, k], A[i, row] = A[i, row], A[i, k]
     return True
 
 
 @numba.njit(cache=True, fastmath={"contract", "reassoc"}, error_model="numpy")
-def lu_solve(W, pivots, b):
-    """Solve W z = b in place in ``b`` with the factors of `lu_factor`."""
-    n = W.shape[0]
-    for k in range(n):
-        row = pivots[k]
-        if row != k:
-            b[k], b[row] = b[row], b[k]
-    for i in range(n):
-        acc = b[i]
-        for c in range(i):
-            acc -= W[i, c] * b[c]
-        b[i] = acc
-    for i in range(n - 1, -1, -1):
-        acc = b[i]
-        for c in range(i + 1, n):
-            acc -= W[i, c] * b[c]
-        b[i] = acc * W[i, i]
-
-
-@numba.njit(cache=True, fastmath={"contract", "reassoc"}, error_model="numpy")
-def factor_w(J, gamma, R, pivots):
-    """Factor W = I - gamma J through its reduced form, in place in R (n_x - n_q, n_x - n_q).
+def factor_w(J, gamma, R, swaps):
+    """Invert W = I - gamma J through its reduced form: R^-1 (n_x - n_q, n_x - n_q) in place in R.
 
     The first n_q rows of every generated model's J are [0, I, 0] (q' = the velocities), so W k = b
     gives k_q = b_q + gamma k_v, and the remaining rows are R [k_v, k_z] = [b_v, b_z] + gamma J_.q b_q
@@ -580,20 +570,24 @@ def factor_w(J, gamma, R, pivots):
         for c in range(nq):
             R[r, c] -= gamma * gamma * J[nq + r, c]
         R[r, r] += 1.0
-    return lu_factor(R, pivots)
+    return invert(R, swaps)
 
 
 @numba.njit(cache=True, fastmath={"contract", "reassoc"}, error_model="numpy")
-def solve_w(J, R, pivots, gamma, b):
-    """Solve W k = b in place in ``b`` with R from `factor_w`."""
+def solve_w(J, R, gamma, b, scratch):
+    """Solve W k = b in place in ``b`` with R^-1 from `factor_w`; ``scratch`` (n_x - n_q,)."""
     nq = vehicle.N_COORDINATES
     nr = R.shape[0]
     for r in range(nr):
         acc = 0.0
         for c in range(nq):
             acc += J[nq + r, c] * b[c]
-        b[nq + r] += gamma * acc
-    lu_solve(R, pivots, b[nq:])
+        scratch[r] = b[nq + r] + gamma * acc
+    for r in range(nr):
+        acc = 0.0
+        for c in range(nr):
+            acc += R[r, c] * scratch[c]
+        b[nq + r] = acc
     for c in range(nq):
         b[c] += gamma * b[nq + c]
 
@@ -613,7 +607,8 @@ def integrate_rosenbrock(t_out, x0, linear, p, v0, accel, kind, coeffs, samples,
     n2 = x0.size
     J = np.zeros((n2, n2))
     R = np.zeros((n2 - vehicle.N_COORDINATES, n2 - vehicle.N_COORDINATES))
-    pivots = np.zeros(n2 - vehicle.N_COORDINATES, dtype=np.int64)
+    swaps = np.zeros(n2 - vehicle.N_COORDINATES, dtype=np.int64)
+    scratch = np.zeros(n2 - vehicle.N_COORDINATES)
     f0, f_new, fi, dfdt = np.empty(n2), np.empty(n2), np.empty(n2), np.empty(n2)
     U = np.zeros((ROS_STAGES, n2))
     x = x0.copy()
@@ -657,7 +652,7 @@ def integrate_rosenbrock(t_out, x0, linear, p, v0, accel, kind, coeffs, samples,
             n_fev += 1
             fresh = True
         gamma = step * ROS_GAMMA
-        if not factor_w(J, gamma, R, pivots):
+        if not factor_w(J, gamma, R, swaps):
             n_rejected += 1
             h = 0.25 * step
             rejected = True
@@ -681,7 +676,7 @@ def integrate_rosenbrock(t_out, x0, linear, p, v0, accel, kind, coeffs, samples,
                 for r in range(s):
                     acc += ROS_C[s, r] * U[r, i] / step
                 row[i] = gamma * acc
-            solve_w(J, R, pivots, gamma, row)
+            solve_w(J, R, gamma, row, scratch)
         err = 0.0
         for i in range(n2):
             acc = x[i]
