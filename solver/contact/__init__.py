@@ -5,6 +5,8 @@
 - `railsim.contact.geometry`: `contact_geometry` -- rolling radii, Δr, contact angles, roll,
   contact positions and curvatures against the lateral displacement y.
 - `railsim.contact.hertz`: `hertz_ellipse`, `kalker_coefficients`, `creep_coefficients`.
+- `railsim.contact.linear_theory`: `kalker_linear_theory`, Kalker's coefficients of any ellipse
+  from a numerical solution of his linear theory (the source of hertz's C33).
 - `railsim.contact.conicity`: `equivalent_conicity` by EN 15302's integration (Annex B) and
   linear regression (Annex C).
 
@@ -14,8 +16,9 @@ Coordinates: x forward, y to the left, z up; Δr = r_L - r_R > 0 for y > 0. See 
 from railsim.contact.conicity import ConicityCurve, equivalent_conicity, parse_amplitudes, read_delta_r
 from railsim.contact.geometry import ContactGeometry, contact_geometry
 from railsim.contact.hertz import creep_coefficients, hertz_ellipse, kalker_coefficients
+from railsim.contact.linear_theory import kalker_linear_theory
 from railsim.contact.profiles import Profile, builtin_profiles, read_profile
 
 __all__ = ["ConicityCurve", "ContactGeometry", "Profile", "builtin_profiles", "contact_geometry",
            "creep_coefficients", "equivalent_conicity", "hertz_ellipse", "kalker_coefficients",
-           "parse_amplitudes", "read_delta_r", "read_profile"]
+           "kalker_linear_theory", "parse_amplitudes", "read_delta_r", "read_profile"]
