@@ -88,6 +88,7 @@ def test_c33_of_hertz_joins_its_limits():
 def test_bad_input_is_refused():
     for call in (lambda: linear_theory.kalker_linear_theory(0.001, 0.25),
                  lambda: linear_theory.kalker_linear_theory(1.0, 0.6),
-                 lambda: linear_theory.kalker_linear_theory(1.0, 0.25, grids=(8,))):
+                 lambda: linear_theory.kalker_linear_theory(1.0, 0.25, grids=(8,)),
+                 lambda: linear_theory.kalker_linear_theory(50.0, 0.25, grids=(40, 60))):  # too many elements
         with pytest.raises(RailsimInputError):
             call()

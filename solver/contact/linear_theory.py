@@ -39,6 +39,7 @@ from railsim.errors import RailsimInputError
 GRIDS = (12, 16, 20, 24)                # elements across the short axis, for the extrapolation
 FINE_GRIDS = (16, 20, 24, 28, 32, 40)   # those of hertz's C33 column from g = 0.1 to 1
 ASPECT_MAX = 4.0                        # elements up to this many times longer along the long axis [1]
+MAX_ELEMENTS = 6000  # in contact, of one grid: its dense system (2 per element) then needs about 3 GB
 
 
 def influence_coefficients(dx, dy, hx, hy, poisson):
@@ -100,6 +101,10 @@ def coefficients_on_grid(a_over_b, poisson, n, aspect_max=ASPECT_MAX):
     aspect = min(aspect_max, max(1.0, max(a, b) / min(a, b) / 2.5))
     nx = n if a <= b else max(n, int(round(2 * a / (short * aspect))))
     ny = n if b < a else max(n, int(round(2 * b / (short * aspect))))
+    if math.pi / 4 * nx * ny > MAX_ELEMENTS:
+        raise RailsimInputError(f"a/b {a_over_b:g} with {n} elements across: about {math.pi / 4 * nx * ny:.0f} "
+                                f"elements, more than the {MAX_ELEMENTS} a dense solve holds in memory; use fewer "
+                                "elements across or a larger aspect_max")
     hx, hy = 2 * a / nx, 2 * b / ny
     xc = -a + hx * (np.arange(nx) + 0.5)
     yc = -b + hy * (np.arange(ny) + 0.5)
