@@ -27,20 +27,28 @@ def critical(table1):
     return linear_critical_speed(table1).speed
 
 
+def periodic_steady_state(params, speed, eta0, wavelength):
+    """The linear model's steady state on Eq. 2's track: Re(X e^{i w t}) with (i w I - A) X = G U
+    from the frequency response. Returns the track, X (n_states,) complex, w [rad/s] and the
+    wheelsets' track offsets [m]."""
+    track = PeriodicTrack(amplitude=eta0, wavelength=wavelength)
+    system = linearize(params, speed)
+    n = system.mass.shape[0]
+    G = np.vstack([np.zeros_like(system.input), np.linalg.solve(system.mass, system.input)])
+    omega = 2 * np.pi * speed / wavelength
+    x_i = track.offsets(wheelset_positions(params))
+    U = np.zeros(G.shape[1], dtype=complex)
+    U[:len(x_i)] = eta0 * np.exp(1j * 2 * np.pi * np.asarray(x_i) / wavelength)
+    X = np.linalg.solve(1j * omega * np.eye(2 * n) - system.state, G @ U)
+    return track, X, omega, x_i
+
+
 def test_linear_periodic_steady_state(table1):
     """Eq. 2 input on the linear model: the response equals Re(X e^{i w t}) with
     (i w I - A) X = G U from the frequency response. Started on the steady state, so no
     transient; 1e-6 of the amplitude for rtol 1e-9 (global error ~ 10-100 x rtol)."""
     speed, eta0, wavelength = 150 / KMH, 0.003, 25.0
-    track = PeriodicTrack(amplitude=eta0, wavelength=wavelength)
-    system = linearize(table1, speed)
-    n = system.mass.shape[0]
-    G = np.vstack([np.zeros_like(system.input), np.linalg.solve(system.mass, system.input)])
-    omega = 2 * np.pi * speed / wavelength
-    x_i = track.offsets(wheelset_positions(table1))
-    U = np.zeros(6, dtype=complex)
-    U[:4] = eta0 * np.exp(1j * 2 * np.pi * np.asarray(x_i) / wavelength)
-    X = np.linalg.solve(1j * omega * np.eye(2 * n) - system.state, G @ U)
+    track, X, omega, x_i = periodic_steady_state(table1, speed, eta0, wavelength)
     options = SimulationOptions(speed=speed, duration=3.0, linear=True, rtol=1e-9, atol=1e-13,
                                 initial=dict(zip(_state_names(), X.real)))
     result = simulate(table1, options, track)

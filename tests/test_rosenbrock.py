@@ -7,6 +7,7 @@ from scipy.linalg import expm
 
 from railsim.inputs.dampers import DamperLaw
 from railsim.inputs.track import FlatTrack, PeriodicTrack
+from tests.test_integrate import periodic_steady_state
 from railsim.linear.matrices import linearize
 from railsim.linear.stability import KMH
 from railsim.time.reference import simulate_reference
@@ -87,17 +88,10 @@ def test_rosenbrock_follows_a_time_dependent_input(table1):
     """The linear model on Eq. 2's sinusoidal track, started on its steady state (the frequency
     response (i w I - A) X = G U): the input's time derivative enters each step (df/dt), without
     which the method would be of first order here. Within 1e-4 of the amplitude at rtol 1e-7."""
-    speed, eta0, wavelength = 60 / KMH, 0.003, 25.0
-    track = PeriodicTrack(amplitude=eta0, wavelength=wavelength)
-    system = linearize(table1, speed)
-    n = system.mass.shape[0]
-    G = np.vstack([np.zeros_like(system.input), np.linalg.solve(system.mass, system.input)])
-    omega = 2 * np.pi * speed / wavelength
-    from railsim.layout import sidecar, wheelset_positions
+    from railsim.layout import sidecar
 
-    U = np.zeros(G.shape[1], dtype=complex)
-    U[:4] = eta0 * np.exp(1j * 2 * np.pi * np.asarray(track.offsets(wheelset_positions(table1))) / wavelength)
-    X = np.linalg.solve(1j * omega * np.eye(2 * n) - system.state, G @ U)
+    speed = 60 / KMH
+    track, X, omega, _ = periodic_steady_state(table1, speed, 0.003, 25.0)
     options = SimulationOptions(speed=speed, duration=2.0, linear=True, method="rosenbrock", rtol=1e-7, atol=1e-11,
                                 initial=dict(zip(sidecar()["states"], X.real)))
     result = simulate(table1, options, track)

@@ -326,7 +326,7 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
     Parameters
     ----------
     method : int
-        DOPRI5 or RK4.
+        DOPRI5 or RK4 (ValueError for another code: ROSENBROCK runs in ``integrate_rosenbrock``).
     t_out : ndarray, shape (k,)
         Output times [s], increasing; the first is the start.
     x0 : ndarray, shape (n_states,)
@@ -365,6 +365,8 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
     h : float
         The step the controller would try next [s].
     """
+    if method != DOPRI5 and method != RK4:
+        raise ValueError("integrate runs dopri5 and rk4 only (rosenbrock: integrate_rosenbrock)")
     times, states, derivatives, inputs, u, work, held = _run_arrays(t_out, x0, p, law_kind, law)
     k_out = t_out.size
     n2 = x0.size

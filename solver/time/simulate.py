@@ -485,6 +485,17 @@ def flange_corners(params, options):
     return np.array([params["delta_fl"]])
 
 
+def run_time_loop(loop, method, t_out, x0, linear, p, speed, acceleration, track, offsets, law, rtol, atol, substeps,
+                  y_limit, max_steps, corners, h0):
+    """One call of the time loop of ``method`` (a key of METHODS) in the kernel module ``loop``:
+    ``integrate``, or ``integrate_rosenbrock``, which takes no ``substeps``. Returns its returns."""
+    common = (t_out, x0, linear, p, speed, acceleration, track.kind, track.coeffs, track.samples, offsets, *law,
+              rtol, atol)
+    if method == "rosenbrock":
+        return loop.integrate_rosenbrock(*common, y_limit, max_steps, corners, h0)
+    return loop.integrate(METHODS[method], *common, substeps, y_limit, max_steps, corners, h0)
+
+
 def _run_chunks(options, x0, p, track, offsets, law, substeps, corners, progress, interrupted, vehicle=DEFAULT_VEHICLE):
     """``integrate`` over the output times, ``CHUNK_SECONDS`` of simulated time at a call.
 
@@ -502,16 +513,9 @@ def _run_chunks(options, x0, p, track, offsets, law, substeps, corners, progress
         if interrupted():
             raise KeyboardInterrupt
         times = t_out[start: start + per_chunk + 1]
-        if options.method == "rosenbrock":
-            status, count, *arrays, n_steps, n_rejected, n_fev, t_end, h = loop.integrate_rosenbrock(
-                times, x, options.linear, p, options.speed, options.acceleration, track.kind, track.coeffs,
-                track.samples, offsets, *law, options.rtol, options.atol, options.max_wheelset_displacement,
-                10_000_000, corners, h)
-        else:
-            status, count, *arrays, n_steps, n_rejected, n_fev, t_end, h = loop.integrate(
-                METHODS[options.method], times, x, options.linear, p, options.speed, options.acceleration,
-                track.kind, track.coeffs, track.samples, offsets, *law, options.rtol, options.atol,
-                substeps, options.max_wheelset_displacement, 10_000_000, corners, h)
+        status, count, *arrays, n_steps, n_rejected, n_fev, t_end, h = run_time_loop(
+            loop, options.method, times, x, options.linear, p, options.speed, options.acceleration, track, offsets,
+            law, options.rtol, options.atol, substeps, options.max_wheelset_displacement, 10_000_000, corners, h)
         stats += (n_steps, n_rejected, n_fev)
         first = 0 if start == 0 else 1  # a later chunk's first sample repeats the last one's end
         pieces.append([a[first:count] for a in arrays])

@@ -73,19 +73,15 @@ def railsim_solve(case, rtol, method):
     """
     from railsim.inputs.dampers import no_law
     from railsim.kernels import passive_integrator
-    from railsim.time.simulate import METHODS, flange_corners
+    from railsim.time.simulate import flange_corners, run_time_loop
 
     loop = passive_integrator(case.params.vehicle)
     x0, p, offsets = loop.check_run_arguments(case.x0(), case.p(), case.offsets)
-    options, track = case.options, case.track
-    common = (case.t_out(), x0, options.linear, p, options.speed, options.acceleration, track.kind, track.coeffs,
-              track.samples, offsets, *no_law(), rtol, ATOL_FACTOR * rtol)
-    tail = (options.max_wheelset_displacement, 10_000_000, flange_corners(case.params, options), 0.0)  # h0 = 0
-    if method == "rosenbrock":
-        status, count, _, states, _, _, _, _, n_fev = loop.integrate_rosenbrock(*common, *tail)[:9]
-    else:
-        status, count, _, states, _, _, _, _, n_fev = loop.integrate(METHODS[method], *common, options.substeps,
-                                                                      *tail)[:9]
+    options = case.options
+    status, count, _, states, _, _, _, _, n_fev = run_time_loop(
+        loop, method, case.t_out(), x0, options.linear, p, options.speed, options.acceleration, case.track, offsets,
+        no_law(), rtol, ATOL_FACTOR * rtol, options.substeps, options.max_wheelset_displacement, 10_000_000,
+        flange_corners(case.params, options), 0.0)[:9]   # h0 = 0: the kernel's own first step
     return states[:count, Y1], int(n_fev), status == 0
 
 
