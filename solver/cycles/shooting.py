@@ -135,7 +135,7 @@ def flow(x0, period, v, p, rtol, atol, variational, y_limit, max_steps):
         for s in range(1, 7):
             stage_state(x, K, A[s], s, step, stage)
             vehicle.rhs(0.0, stage, v, p, u, K[s])
-        err = error_norm(K, x, stage, step, rtol, atol, fv)
+        err = error_norm(K, x, stage, step, rtol, atol)
         if err > 1.0:
             h = _next_step(step, err)
             continue

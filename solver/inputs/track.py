@@ -31,7 +31,7 @@ would take the leading wheelset past the record's end is refused
 
 The time integrator runs inside numba: it gets ``kind``, ``coeffs`` and
 ``samples`` (plain float64 arrays, see ``arrays()``) and ``offsets(positions)``,
-and calls ``track_deviation`` or ``wheelset_deviations``.
+and calls ``wheelset_inputs`` with the wheelsets' ``placement`` (once a run).
 """
 
 import difflib
@@ -124,8 +124,40 @@ def track_deviation(kind, coeffs, samples, X):
 
 
 @numba.njit(cache=True)
+def placement(kind, coeffs, offsets):
+    """Each wheelset's place on the track for ``wheelset_inputs``, shape (w, 3): its offset [m]
+    and, on the periodic track, cos and sin of its phase 2 pi offset / L (0 otherwise)."""
+    out = np.zeros((offsets.size, 3))
+    for i in range(offsets.size):
+        out[i, 0] = offsets[i]
+        if kind == TRACK_PERIODIC:
+            phase = 2.0 * math.pi * offsets[i] / coeffs[1]
+            out[i, 1] = math.cos(phase)
+            out[i, 2] = math.sin(phase)
+    return out
+
+
+@numba.njit(cache=True, inline="always")
+def wheelset_inputs(kind, coeffs, samples, places, s, indices, u):
+    """u[indices[i]] = eta(s + offset_i) for each wheelset i (``places`` from ``placement``).
+
+    On the periodic track the wheelsets' cosines come from one cosine and sine at s by the
+    angle-sum formula (two library calls for any number of wheelsets, not one each).
+    """
+    if kind == TRACK_PERIODIC:
+        theta = 2.0 * math.pi * s / coeffs[1]
+        c, sn = coeffs[0] * math.cos(theta), coeffs[0] * math.sin(theta)
+        for i in range(places.shape[0]):
+            u[indices[i]] = c * places[i, 1] - sn * places[i, 2]
+    else:
+        for i in range(places.shape[0]):
+            u[indices[i]] = track_deviation(kind, coeffs, samples, s + places[i, 0])
+
+
+@numba.njit(cache=True)
 def wheelset_deviations(kind, coeffs, samples, offsets, s, out):
-    """Fill ``out[0:w]`` with eta_i = eta(s + offsets[i]) for the w wheelsets.
+    """Fill ``out[0:w]`` with eta_i = eta(s + offsets[i]) for the w wheelsets, as the integrator
+    computes them (``placement``, then ``wheelset_inputs`` at every evaluation).
 
     Parameters
     ----------
@@ -138,8 +170,7 @@ def wheelset_deviations(kind, coeffs, samples, offsets, s, out):
     out : ndarray of float64, shape (>= w,)
         Receives the deviations [m].
     """
-    for i in range(offsets.size):
-        out[i] = track_deviation(kind, coeffs, samples, s + offsets[i])
+    wheelset_inputs(kind, coeffs, samples, placement(kind, coeffs, offsets), s, np.arange(offsets.size), out)
 
 
 def _sampled_numpy(x0, dx, samples, X):

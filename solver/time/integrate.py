@@ -42,7 +42,7 @@ import numba
 import numpy as np
 
 import railsim.numba_cache  # noqa: F401  (before the kernels: caches them by source digest)
-from railsim.inputs.track import track_deviation
+from railsim.inputs.track import placement, wheelset_inputs
 from railsim.kernels import PASSIVE, sibling, vehicle_name, vehicle_of
 from railsim.numba_cache import FORM_KEY
 from railsim.layout import check_length, check_parameters, check_state
@@ -133,22 +133,21 @@ def next_step(step, err, err_previous, rejected):
 
 
 @numba.njit(cache=True, inline="always")
-def vehicle_inputs(t, x, p, v0, accel, kind, coeffs, samples, offsets, law_kind, rates, work, u):
+def vehicle_inputs(t, x, p, v0, accel, kind, coeffs, samples, places, law_kind, rates, work, u):
     """Fill ``u`` (n_inputs,) with the inputs at time t [s] and state x: the track under each
-    wheelset, eta(s + offsets[i]) at s = v0 t + accel t^2 / 2 [m], and the semi-active dampers'
-    forces at their held ``rates`` (``railsim.inputs.dampers``; with NO_LAW they stay 0)."""
-    s = v0 * t + 0.5 * accel * t * t
-    for i in range(vehicle.N_WHEELSETS):
-        u[vehicle.TRACK_INPUTS[i]] = track_deviation(kind, coeffs, samples, s + offsets[i])
+    wheelset, eta(s + offset_i) at s = v0 t + accel t^2 / 2 [m] (``places`` from
+    ``railsim.inputs.track.placement``), and the semi-active dampers' forces at their held
+    ``rates`` (``railsim.inputs.dampers``; with NO_LAW they stay 0)."""
+    wheelset_inputs(kind, coeffs, samples, places, v0 * t + 0.5 * accel * t * t, vehicle.TRACK_INPUTS, u)
     if CONTROLLED:
         damper_inputs(law_kind, rates, p, x, u, work)
 
 
 @numba.njit(cache=True, inline="always")
-def vector_field(t, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, rates, work, u, out):
+def vector_field(t, x, linear, p, v0, accel, kind, coeffs, samples, places, law_kind, rates, work, u, out):
     """x' of the vehicle at time t [s] at speed v0 + accel t [m/s]; fills ``u`` (n_inputs,) with the
     inputs used (``vehicle_inputs``); ``work`` is the dampers' scratch (``dampers.work_array``)."""
-    vehicle_inputs(t, x, p, v0, accel, kind, coeffs, samples, offsets, law_kind, rates, work, u)
+    vehicle_inputs(t, x, p, v0, accel, kind, coeffs, samples, places, law_kind, rates, work, u)
     if linear:
         vehicle.rhs_linear(t, x, v0 + accel * t, p, u, out)
     else:
@@ -186,22 +185,22 @@ def stage_state(x, K, a, stages, step, out):
             out[i] = x[i] + c0 * K[0, i] + c1 * K[1, i] + c2 * K[2, i] + c3 * K[3, i] + c4 * K[4, i] + c5 * K[5, i]
 
 
-@numba.njit(cache=True)
-def error_norm(K, x, x_new, step, rtol, atol, scratch):
+@numba.njit(cache=True, error_model="numpy", fastmath={"contract", "reassoc"})
+def error_norm(K, x, x_new, step, rtol, atol):
     """RMS over the states of dopri5's error estimate step * sum(E K) scaled by atol + rtol |x|;
-    a step is accepted at <= 1 (1e10 if not finite). ``scratch`` (n_states,) is overwritten."""
-    n2 = x.size
-    scratch[:] = 0.0
-    for r in range(7):
-        if E[r] != 0.0:
-            row = K[r]
-            for i in range(n2):
-                scratch[i] += E[r] * row[i]
+    a step is accepted at <= 1 (1e10 if not finite).
+
+    One pass over the states with the tableau's nonzero weights written out (E[1] = 0), which
+    vectorizes; the sum's order is free (a norm for the controller, not a result).
+    """
+    e0, e2, e3, e4, e5, e6 = E[0], E[2], E[3], E[4], E[5], E[6]
     err = 0.0
-    for i in range(n2):
-        scale = atol + rtol * max(abs(x[i]), abs(x_new[i]))
-        err += (step * scratch[i] / scale) ** 2
-    err = np.sqrt(err / n2)
+    for i in range(x.size):
+        estimate = step * (e0 * K[0, i] + e2 * K[2, i] + e3 * K[3, i] + e4 * K[4, i] + e5 * K[5, i]
+                           + e6 * K[6, i])
+        ratio = estimate / (atol + rtol * max(abs(x[i]), abs(x_new[i])))
+        err += ratio * ratio
+    err = np.sqrt(err / x.size)
     return err if np.isfinite(err) else 1e10
 
 
@@ -242,11 +241,11 @@ def _crossing(g_old, g_new):
 
 
 @numba.njit(cache=True)
-def _sample(j, t, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, law, held, work, u, f,
+def _sample(j, t, x, linear, p, v0, accel, kind, coeffs, samples, places, law_kind, law, held, work, u, f,
             states, derivatives, inputs):
     """Output sample j at a step's end: the controller's new rates, x' with them into ``f``, the record."""
     sample_rates(law_kind, law, p, x, held, work)
-    vector_field(t, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, held, work, u, f)
+    vector_field(t, x, linear, p, v0, accel, kind, coeffs, samples, places, law_kind, held, work, u, f)
     states[j] = x
     derivatives[j] = f
     inputs[j] = u
@@ -305,12 +304,12 @@ def _run_arrays(t_out, x0, p, law_kind, law):
 
 
 @numba.njit(cache=True)
-def _first_sample(t_out, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, held, work, u, f,
+def _first_sample(t_out, x, linear, p, v0, accel, kind, coeffs, samples, places, law_kind, held, work, u, f,
                   states, derivatives, inputs, y_limit, h0):
     """Record the start (x' into ``f``, the inputs into ``u``); returns its status and the first step
     to try: ``h0``, or min(interval, 1 ms)."""
     t = t_out[0]
-    vector_field(t, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, held, work, u, f)
+    vector_field(t, x, linear, p, v0, accel, kind, coeffs, samples, places, law_kind, held, work, u, f)
     states[0] = x
     derivatives[0] = f
     inputs[0] = u
@@ -367,6 +366,7 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
     """
     if method != DOPRI5 and method != RK4:
         raise ValueError("integrate runs dopri5 and rk4 only (rosenbrock: integrate_rosenbrock)")
+    places = placement(kind, coeffs, offsets)
     times, states, derivatives, inputs, u, work, held = _run_arrays(t_out, x0, p, law_kind, law)
     k_out = t_out.size
     n2 = x0.size
@@ -380,7 +380,7 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
     n_steps = n_rejected = n_fev = 0
     g_old = np.empty(vehicle.N_WHEELSETS * corners.size)
     g_new = np.empty(vehicle.N_WHEELSETS * corners.size)
-    status, h = _first_sample(t_out, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, held, work,
+    status, h = _first_sample(t_out, x, linear, p, v0, accel, kind, coeffs, samples, places, law_kind, held, work,
                               u, K[0], states, derivatives, inputs, y_limit, h0)
     n_fev += 1
     if status != SUCCESS or k_out < 2:
@@ -389,19 +389,19 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
         for j in range(1, k_out):
             h_fixed = (t_out[j] - t) / substeps
             for _ in range(substeps):
-                vector_field(t, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, held, work,
+                vector_field(t, x, linear, p, v0, accel, kind, coeffs, samples, places, law_kind, held, work,
                              u, K[0])
                 for i in range(n2):
                     stage[i] = x[i] + 0.5 * h_fixed * K[0, i]
-                vector_field(t + 0.5 * h_fixed, stage, linear, p, v0, accel, kind, coeffs, samples, offsets,
+                vector_field(t + 0.5 * h_fixed, stage, linear, p, v0, accel, kind, coeffs, samples, places,
                              law_kind, held, work, u, K[1])
                 for i in range(n2):
                     stage[i] = x[i] + 0.5 * h_fixed * K[1, i]
-                vector_field(t + 0.5 * h_fixed, stage, linear, p, v0, accel, kind, coeffs, samples, offsets,
+                vector_field(t + 0.5 * h_fixed, stage, linear, p, v0, accel, kind, coeffs, samples, places,
                              law_kind, held, work, u, K[2])
                 for i in range(n2):
                     stage[i] = x[i] + h_fixed * K[2, i]
-                vector_field(t + h_fixed, stage, linear, p, v0, accel, kind, coeffs, samples, offsets,
+                vector_field(t + h_fixed, stage, linear, p, v0, accel, kind, coeffs, samples, places,
                              law_kind, held, work, u, K[3])
                 for i in range(n2):
                     x[i] += h_fixed / 6.0 * (K[0, i] + 2.0 * K[1, i] + 2.0 * K[2, i] + K[3, i])
@@ -412,7 +412,7 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
                 if status != SUCCESS:
                     return status, j, times, states, derivatives, inputs, n_steps, n_rejected, n_fev, t, h
             t = t_out[j]
-            _sample(j, t, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, law, held, work, u, f,
+            _sample(j, t, x, linear, p, v0, accel, kind, coeffs, samples, places, law_kind, law, held, work, u, f,
                     states, derivatives, inputs)
             n_fev += 1
         return SUCCESS, k_out, times, states, derivatives, inputs, n_steps, n_rejected, n_fev, t, h
@@ -435,11 +435,11 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
             return STEP_TOO_SMALL, j, times, states, derivatives, inputs, n_steps, n_rejected, n_fev, t, h
         for s in range(1, 7):
             stage_state(x, K, A[s], s, step, stage)
-            vector_field(t + C[s] * step, stage, linear, p, v0, accel, kind, coeffs, samples, offsets,
+            vector_field(t + C[s] * step, stage, linear, p, v0, accel, kind, coeffs, samples, places,
                          law_kind, held, work, u, K[s])
         x_new[:] = stage  # stage 7 is evaluated at the 5th-order solution (FSAL)
         n_fev += 6
-        err = error_norm(K, x, x_new, step, rtol, atol, f)
+        err = error_norm(K, x, x_new, step, rtol, atol)
         if err <= 1.0 and corners.size > 0:
             _switching(x_new, u, corners, g_new)  # u holds the track under the wheelsets at t + step
             theta = _crossing(g_old, g_new)
@@ -465,7 +465,7 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
                     first = False
                 theta = min(1.0, (t_out[j] - t) / step)
                 dense_value(F, x, theta, step, states[j], derivatives[j])
-                vehicle_inputs(t_out[j], states[j], p, v0, accel, kind, coeffs, samples, offsets, law_kind,
+                vehicle_inputs(t_out[j], states[j], p, v0, accel, kind, coeffs, samples, places, law_kind,
                                held, work, inputs[j])
                 j += 1
         t = t_new
@@ -481,7 +481,7 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
         rejected = False
         forced = 0.0
         if sampled and last:  # the controller's sample: new rates, and x' with them for the next step
-            _sample(j, t, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, law, held, work, u, f,
+            _sample(j, t, x, linear, p, v0, accel, kind, coeffs, samples, places, law_kind, law, held, work, u, f,
                     states, derivatives, inputs)
             n_fev += 1
             K[0] = f
@@ -604,6 +604,7 @@ def integrate_rosenbrock(t_out, x0, linear, p, v0, accel, kind, coeffs, samples,
     method's order 3), their derivatives and the inputs from the vector field there (one call a
     sample). Flange corners and a damper law's samples end steps as in dopri5.
     """
+    places = placement(kind, coeffs, offsets)
     times, states, derivatives, inputs, u, work, held = _run_arrays(t_out, x0, p, law_kind, law)
     k_out = t_out.size
     n2 = x0.size
@@ -620,7 +621,7 @@ def integrate_rosenbrock(t_out, x0, linear, p, v0, accel, kind, coeffs, samples,
     n_steps = n_rejected = n_fev = 0
     g_old = np.empty(vehicle.N_WHEELSETS * corners.size)
     g_new = np.empty(vehicle.N_WHEELSETS * corners.size)
-    status, h = _first_sample(t_out, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, held, work,
+    status, h = _first_sample(t_out, x, linear, p, v0, accel, kind, coeffs, samples, places, law_kind, held, work,
                               u, f0, states, derivatives, inputs, y_limit, h0)
     n_fev += 1
     if status != SUCCESS or k_out < 2:
@@ -647,7 +648,7 @@ def integrate_rosenbrock(t_out, x0, linear, p, v0, accel, kind, coeffs, samples,
             else:
                 vehicle.jacobian(t, x, v0 + accel * t, p, u, J)
             delta = TIME_DERIVATIVE_STEP * max(abs(t), step)
-            vector_field(t + delta, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, held, work,
+            vector_field(t + delta, x, linear, p, v0, accel, kind, coeffs, samples, places, law_kind, held, work,
                          u, dfdt)
             for i in range(n2):
                 dfdt[i] = (dfdt[i] - f0[i]) / delta
@@ -669,7 +670,7 @@ def integrate_rosenbrock(t_out, x0, linear, p, v0, accel, kind, coeffs, samples,
                     for r in range(s):
                         acc += ROS_A[s, r] * U[r, i]
                     stage[i] = acc
-                vector_field(t + ROS_NODES[s] * step, stage, linear, p, v0, accel, kind, coeffs, samples, offsets,
+                vector_field(t + ROS_NODES[s] * step, stage, linear, p, v0, accel, kind, coeffs, samples, places,
                              law_kind, held, work, u, fi)
                 n_fev += 1
             row = U[s]
@@ -698,7 +699,7 @@ def integrate_rosenbrock(t_out, x0, linear, p, v0, accel, kind, coeffs, samples,
             rejected = True
             forced = 0.0
             continue
-        vector_field(t + step, x_new, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, held, work,
+        vector_field(t + step, x_new, linear, p, v0, accel, kind, coeffs, samples, places, law_kind, held, work,
                      u, f_new)  # the next step's f0, and the interpolant's end slope
         n_fev += 1
         if corners.size > 0:
@@ -713,7 +714,7 @@ def integrate_rosenbrock(t_out, x0, linear, p, v0, accel, kind, coeffs, samples,
         if not sampled:
             while j < k_out and t_out[j] <= t_new:
                 _hermite(x, x_new, f0, f_new, step, min(1.0, (t_out[j] - t) / step), states[j])
-                vector_field(t_out[j], states[j], linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind,
+                vector_field(t_out[j], states[j], linear, p, v0, accel, kind, coeffs, samples, places, law_kind,
                              held, work, inputs[j], derivatives[j])
                 n_fev += 1
                 j += 1
@@ -731,7 +732,7 @@ def integrate_rosenbrock(t_out, x0, linear, p, v0, accel, kind, coeffs, samples,
         rejected = False
         forced = 0.0
         if sampled and last:
-            _sample(j, t, x, linear, p, v0, accel, kind, coeffs, samples, offsets, law_kind, law, held, work, u, f0,
+            _sample(j, t, x, linear, p, v0, accel, kind, coeffs, samples, places, law_kind, law, held, work, u, f0,
                     states, derivatives, inputs)
             n_fev += 1
             j += 1

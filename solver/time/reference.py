@@ -6,6 +6,7 @@ from scipy.integrate import solve_ivp
 from railsim.generated import paper as vehicle
 
 from railsim.inputs.dampers import no_law, work_array
+from railsim.inputs.track import placement
 from railsim.time.integrate import check_run_arguments, vector_field
 from railsim.layout import wheelset_positions
 
@@ -33,7 +34,7 @@ def simulate_reference(params, options, track, method="Radau", rtol=1e-8, atol=1
     n2 = vehicle.N_STATES
     u, out, jac = np.zeros(vehicle.N_INPUTS), np.empty(n2), np.empty((n2, n2))
     fields = (options.linear, p, options.speed, options.acceleration, track.kind, track.coeffs,
-              track.samples, offsets, *no_law(), work_array())
+              track.samples, placement(track.kind, track.coeffs, offsets), *no_law(), work_array())
 
     def rhs(t, x):
         vector_field(t, x, *fields, u, out)
