@@ -248,6 +248,7 @@ class _Run:
         self.q = np.zeros((time.size, 17))
         self.q[:, 15] = y4  # y_4
         self.qd = np.zeros_like(self.q)
+        self.qdd = np.zeros_like(self.q)
         self.internal = np.zeros((time.size, 0))
 
 
@@ -257,12 +258,45 @@ def test_cycle_start_takes_periodic_runs_only():
     from railsim.cycles.hopf import cycle_start
 
     t = np.arange(0.0, 2.0, 5e-4)
-    _, period = cycle_start(_Run(t, 8e-3 * np.sin(2 * np.pi * t / 0.15 + 0.3)), 3)
+    _, period, _ = cycle_start(_Run(t, 8e-3 * np.sin(2 * np.pi * t / 0.15 + 0.3)), 3)
     # Linear interpolation of a sine's zero crossing errs by ~(omega dt)^2 / 24 of dt: far below 1e-6 s.
     assert period == pytest.approx(0.15, abs=1e-6)
     beating = 8e-3 * np.sin(2 * np.pi * t / 0.15) + 6e-3 * np.sin(2 * np.pi * t / 0.11)
     with pytest.raises(ValueError, match="not periodic"):
         cycle_start(_Run(t, beating), 3)
+
+
+def test_cycle_start_interpolates_the_crossing_state():
+    """Every coordinate a sine of one period with its own amplitude and phase, sampled at 2 kHz:
+    the start is the exact state where y_4 crosses zero upward, and its drift over a period 0; a
+    slow creep e t of y_c adds a drift of e T / 1 mm in shooting's norm."""
+    from railsim.cycles.hopf import cycle_start
+
+    period, dt = 0.15, 5e-4
+    omega = 2 * np.pi / period
+    rng = np.random.default_rng(3)
+    amplitude, phase = rng.uniform(1e-4, 8e-3, 17), rng.uniform(0, 2 * np.pi, 17)
+    t = np.arange(0.0, 1.5, dt)
+    run = _Run(t, 0.0)
+    run.q = amplitude * np.sin(omega * t[:, None] + phase)
+    run.qd = amplitude * omega * np.cos(omega * t[:, None] + phase)
+    run.qdd = -omega ** 2 * run.q
+    x0, found, drift = cycle_start(run, 3)
+    assert found == pytest.approx(period, rel=1e-9)
+    # At y_4's crossing the phase of every coordinate k is phase_k - phase_15 (mod 2 pi).
+    at = phase - phase[15]
+    exact = np.concatenate([amplitude * np.sin(at), amplitude * omega * np.cos(at)])
+    exact[15] = 0.0
+    # Cubic Hermite errs by at most (omega dt)^4 / 384 of the amplitude: 5e-10; the crossing time
+    # (linear in y_4 at an inflection of the sine) by far less.
+    scale = np.concatenate([np.full(17, 1.0), np.full(17, omega)])
+    np.testing.assert_allclose(x0 / scale, exact / scale, rtol=0, atol=1e-11)
+    assert drift < 1e-6
+    creep = 2e-4  # [m/s]
+    run.q[:, 0] += creep * t
+    run.qd[:, 0] += creep
+    _, _, drift = cycle_start(run, 3)
+    assert drift == pytest.approx(creep * period / 1e-3, rel=1e-4)
 
 
 def test_vmax_above_600_kmh_is_searched(table1):

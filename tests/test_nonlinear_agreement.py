@@ -12,7 +12,6 @@ reached only through the cycle the simulation settles on.
 
 import pytest
 
-import railsim
 from railsim.contact.geometry import contact_geometry
 from railsim.contact.tables import from_geometry
 from railsim.cycles.critical import established_speed, nonlinear_critical_speed, start_speed
@@ -107,18 +106,22 @@ def test_brute_force_steps_through_irregular_hunting(with_k_oy):
     assert abs(brute.speed - path.speed) < AGREEMENT, (brute.speed * KMH, path.speed * KMH)
 
 
-def test_path_agrees_with_brute_force_on_real_profiles():
-    """The bogie on S1002/UIC60 1:40 (1435/1360 mm, Hertz-Kalker creep): below the fold of its flange
-    cycle (145 km/h) it hunts on a small cycle, 0.4-1.3 mm about the contact point's jumps near the
-    centre, down to about 115 km/h. Brute force (5 km/h steps, exact tables, time domain) must follow
-    the run onto that cycle and down to its end, and the path (shooting and continuation of the cycles)
-    give the same lowest speed of a stable cycle within 2 km/h. Measured: path 115.44, brute force
-    115.45 km/h (1 km/h steps); before brute force followed a run onto the smaller cycle it stopped at
-    145.2 km/h."""
-    bogie = railsim.load_parameter_set("bogie")
-    params = bogie.with_contact(from_geometry(contact_geometry(), wheel_load=bogie["Q"]))
+def test_the_cars_path_reaches_its_small_cycles_fold_on_real_profiles(table1):
+    """Table 1's car on S1002/UIC60 1:40 (1435/1360 mm, Hertz-Kalker creep). The Hopf branches fold
+    at once in flange contact (201 km/h); below the flange cycle (about 145 km/h) the car hunts on
+    a small cycle, 0.4-1 mm about the contact point's jumps near the centre, whose second Floquet
+    multiplier is 0.998 (the two bogies' relative phase). The path must follow the cycles down to
+    that small cycle's fold, confirmed by runs either side and without brute force's help, and meet
+    brute force (5 km/h steps, time domain only) within 2 km/h. Measured: path 115.19, brute force
+    115.13 km/h (1 km/h steps); before the seeds were settled along the slow direction the path
+    stopped at 201.3 km/h and brute force completed it. (The bogie alone, measured: path 115.44,
+    brute force 115.45 km/h.)"""
+    params = table1.with_contact(from_geometry(contact_geometry(), wheel_load=table1["Q"]))
     path = nonlinear_critical_speed(params, "path")
+    check = path.details["confirmation"]
+    assert "completed_by_brute_force" not in check and check["at_fold"]
+    assert check["above"]["hunting"] and not check["below"]["hunting"]
     brute = brute_force(params, start_speed(params), step=5 / KMH, tolerance=0.5 / KMH)
-    assert brute.speed is not None and path.speed is not None
+    assert brute.speed is not None
     assert abs(path.speed - brute.speed) < AGREEMENT, (path.speed * KMH, brute.speed * KMH)
     assert path.speed < 130 / KMH  # the small cycle's end, not the flange cycle's fold

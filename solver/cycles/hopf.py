@@ -21,7 +21,7 @@ from railsim.time.integrate import STATUS_TEXT, SUCCESS
 from railsim.linear.matrices import check_speed, state_matrix
 from railsim.kernels import kernels
 from railsim.layout import DEFAULT_VEHICLE, generated, sidecar
-from railsim.cycles.nonlinear import (HuntingNotFound, HuntingRun, end_state, last_amplitudes, result_state,
+from railsim.cycles.nonlinear import (HuntingNotFound, HuntingRun, end_state, last_amplitudes,
                                       settle_at_or_below)
 from railsim.time.simulate import SimulationOptions, check_adhesion, simulate
 from railsim.linear.stability import linear_critical_speed
@@ -33,8 +33,17 @@ SEED_ABOVE_HOPF = 10 / KMH  # the hunting cycle is sought this far above the hig
 SEED_STEP = 10 / KMH  # where the simulated hunting is not periodic, the next try is this much slower [m/s]
 SEED_TRIES = 12  # speeds tried for a periodic simulated cycle at most
 SEED_RUN = 10.0  # length of each run that settles the simulated cycle at a speed tried [s]
-HUNTING_THRESHOLD = 1e-3  # a run hunts when a wheelset moves more than this [m]
+HUNTING_THRESHOLD = 1e-3  # a run hunts when a wheelset moves more than this (or CYCLE_SHARE of its start) [m]
 PERIODIC_SPREAD = 0.01  # a periodic run's times between crossings differ by less than this share
+# Newton needs a start close to the cycle along its slowest Floquet direction too (the two bogies'
+# relative phase, multiplier 0.998 for the car's small cycle on S1002/UIC60: a correction of
+# drift / (1 - 0.998) leaves the range where the flow is near linear, about 0.01 in the norm):
+# a run whose state returns to less than SETTLED_DRIFT of itself over a period is settled;
+# until then, or SETTLE_LIMIT, runs of SETTLE_CHUNK go on while the drift falls by SETTLE_PROGRESS.
+SETTLED_DRIFT = 1e-4  # in shooting's norm (1 mm, its rate at the hunting frequency, ...)
+SETTLE_CHUNK = 50.0  # [s]
+SETTLE_LIMIT = 500.0  # [s]
+SETTLE_PROGRESS = 0.8
 CYCLE_SHARE = 0.5  # the corrected cycle keeps at least this share of the simulated amplitude
 PUSH = 3e-3  # a run near an unstable cycle is pushed off it this far (largest wheelset displacement) [m]
 INTERNAL_SCALE = 1e-3  # typical size of an internal coordinate (a yaw damper's own stroke) for the norms [m]
@@ -73,15 +82,11 @@ class VehicleShooting:
                  vehicle=DEFAULT_VEHICLE):
         self.p, self.vehicle = p, vehicle
         self.shooting = kernels(vehicle).shooting
-        model = generated(vehicle)
-        n, n_states = model.N_COORDINATES, model.N_STATES  # x = [q, q', z]
         self.phase_index = int(wheelset_y(vehicle)[wheelset])
-        self.amplitude_index = n + self.phase_index
+        self.amplitude_index = generated(vehicle).N_COORDINATES + self.phase_index  # x = [q, q', z]
         self.rtol, self.atol, self.y_limit, self.max_steps = rtol, atol, y_limit, max_steps
-        omega = 2 * np.pi / period
-        # 1 mm (or mrad), its rate at the hunting frequency, the internal states, the period, 1 m/s.
-        self.scale = np.concatenate([np.full(n, 1e-3), np.full(n, 1e-3 * omega),
-                                     np.full(n_states - 2 * n, INTERNAL_SCALE), [period, 1.0]])
+        # the states' scale, the period, 1 m/s
+        self.scale = np.concatenate([state_scale(period, vehicle), [period, 1.0]])
 
     def flow(self, x0, period, speed, variational):
         if not (period > 0 and speed > 0):
@@ -92,6 +97,16 @@ class VehicleShooting:
             x0, period, speed, p, self.rtol, self.atol, variational, self.y_limit, self.max_steps)
         return Flow(status == SUCCESS, STATUS_TEXT[status], x_end, f_end,
                     monodromy if variational else None, sensitivity if variational else None, amplitudes)
+
+
+def state_scale(period, vehicle=DEFAULT_VEHICLE):
+    """Shooting's scale of each state of ``vehicle``, ndarray (n_states,): 1 mm (or mrad) for the
+    coordinates, its rate at the frequency 1 / ``period`` [s] for the velocities, INTERNAL_SCALE for
+    the internal coordinates."""
+    model = generated(vehicle)
+    n = model.N_COORDINATES
+    return np.concatenate([np.full(n, 1e-3), np.full(n, 2e-3 * np.pi / period),
+                           np.full(model.N_STATES - 2 * n, INTERNAL_SCALE)])
 
 
 def hopf_points(p, vmin, vmax, step=2 / KMH, tolerance=1e-4 / KMH, vehicle=DEFAULT_VEHICLE):
@@ -183,6 +198,37 @@ def crossing_times(result, wheelset, vehicle=DEFAULT_VEHICLE):
     return indices, result.time[indices - 1] - before / (after - before) * dt
 
 
+def crossing_state(result, index, fraction):
+    """The state [q, q', z] a ``fraction`` (0..1) of the way from sample ``index - 1`` to ``index``:
+    cubic Hermite in q and q' (with their recorded rates q' and q''), linear in z; ndarray (n_states,)."""
+    k, f = index - 1, fraction
+    dt = result.time[index] - result.time[k]
+    h00, h10, h01, h11 = (1 + 2 * f) * (1 - f) ** 2, f * (1 - f) ** 2, f * f * (3 - 2 * f), f * f * (f - 1)
+
+    def hermite(x, rate):
+        return h00 * x[k] + h10 * dt * rate[k] + h01 * x[index] + h11 * dt * rate[index]
+
+    return np.concatenate([hermite(result.q, result.qd), hermite(result.qd, result.qdd),
+                           (1 - f) * result.internal[k] + f * result.internal[index]])
+
+
+def _crossing_fraction(result, index, column):
+    """Where q[:, column] crosses zero between samples ``index - 1`` and ``index``, as a fraction of
+    the interval: the root of its cubic Hermite (``crossing_state``), by Newton from the chord's."""
+    k = index - 1
+    dt = result.time[index] - result.time[k]
+    y0, y1 = result.q[k, column], result.q[index, column]
+    d0, d1 = dt * result.qd[k, column], dt * result.qd[index, column]
+    f = -y0 / (y1 - y0)
+    for _ in range(3):
+        value = ((1 + 2 * f) * (1 - f) ** 2 * y0 + f * (1 - f) ** 2 * d0 + f * f * (3 - 2 * f) * y1
+                 + f * f * (f - 1) * d1)
+        slope = 6 * f * (f - 1) * (y0 - y1) + (1 - f) * (1 - 3 * f) * d0 + f * (3 * f - 2) * d1
+        if slope != 0.0:
+            f = min(1.0, max(0.0, f - value / slope))
+    return f
+
+
 def cycle_start(result, wheelset, spread=PERIODIC_SPREAD, count=6, vehicle=DEFAULT_VEHICLE):
     """A point of a simulated limit cycle where ``wheelset`` crosses the centre outward.
 
@@ -201,9 +247,12 @@ def cycle_start(result, wheelset, spread=PERIODIC_SPREAD, count=6, vehicle=DEFAU
     Returns
     -------
     x0 : ndarray, shape (n_states,)
-        The state at the last sample after y_i turned positive, with y_i set to 0.
+        The state at the last crossing (``crossing_state``), with y_i = 0.
     period : float
         The mean time between the last ``count`` crossings [s].
+    drift : float
+        How far the state at the last crossing is from the one a period before, in shooting's
+        norm (``state_scale``): 0 on a closed cycle.
 
     Raises
     ------
@@ -217,10 +266,12 @@ def cycle_start(result, wheelset, spread=PERIODIC_SPREAD, count=6, vehicle=DEFAU
     variation = (periods.max() - periods.min()) / periods.mean()
     if variation > spread:
         raise ValueError(f"not periodic: the times between crossings vary by {variation:.1%}")
-    last = indices[-1]
-    x0 = result_state(result, last)
-    x0[wheelset_y(vehicle)[wheelset]] = 0.0
-    return x0, float(periods.mean())
+    column = wheelset_y(vehicle)[wheelset]
+    last, previous = (crossing_state(result, i, _crossing_fraction(result, i, column)) for i in indices[-2:][::-1])
+    period = float(periods.mean())
+    drift = float(np.linalg.norm((last - previous) / state_scale(period, vehicle)))
+    last[wheelset_y(vehicle)[wheelset]] = 0.0
+    return last, period, drift
 
 
 class NoBifurcation(NumericalError):
@@ -502,7 +553,7 @@ def cycle_branch(params, run, options, label="cycle", progress=None, both_ways=F
             tried.append(f"{speed * KMH:.1f} km/h: the run {coarse.message}")
             break
         amplitudes = last_amplitudes(coarse, 1.0)
-        if amplitudes.max() < HUNTING_THRESHOLD:
+        if amplitudes.max() < min(HUNTING_THRESHOLD, CYCLE_SHARE * run.amplitude):
             tried.append(f"{speed * KMH:.1f} km/h: the hunting died out")
             break
         wheelset = int(np.argmax(amplitudes))
@@ -543,15 +594,30 @@ def _cycle_from_run(params, p, coarse, speed, wheelset, amplitude, options, prog
     try:
         indices, times = crossing_times(coarse, wheelset, vehicle)
         estimate = float(np.median(np.diff(times[-7:]))) if indices.size >= 3 else 0.2
-        fine = simulate(params, SimulationOptions(speed=speed, duration=max(1.0, 10 * estimate),
-                                                  sample_rate=2000.0, initial=end_state(coarse)))
-        if not fine.success:
-            raise ValueError(f"the fine run {fine.message}")
-        x0, period = cycle_start(fine, wheelset, vehicle=vehicle)
+        x0, period = _settled_start(params, speed, end_state(coarse), wheelset, estimate)
     except ValueError as exc:
         return Branch(outcome="degenerate", message=str(exc))
     return continue_from_orbit(VehicleShooting(p, period, wheelset, vehicle=vehicle), x0, period, speed, options, progress,
                                both_ways=both_ways, min_amplitude=CYCLE_SHARE * amplitude, require_stable=True)
+
+
+def _settled_start(params, speed, state, wheelset, estimate):
+    """``cycle_start`` of a fine run (2 kHz, ten periods of about ``estimate`` [s]) from ``state``,
+    after settling runs where the cycle still drifts (SETTLED_DRIFT, SETTLE_CHUNK, SETTLE_LIMIT);
+    ValueError from ``cycle_start`` or where a run fails."""
+    settled, previous = 0.0, np.inf
+    while True:
+        fine = simulate(params, SimulationOptions(speed=speed, duration=max(1.0, 10 * estimate),
+                                                  sample_rate=2000.0, initial=state))
+        if not fine.success:
+            raise ValueError(f"the fine run {fine.message}")
+        x0, period, drift = cycle_start(fine, wheelset, vehicle=params.vehicle)
+        if drift <= SETTLED_DRIFT or settled >= SETTLE_LIMIT or drift > SETTLE_PROGRESS * previous:
+            return x0, period
+        longer = simulate(params, SimulationOptions(speed=speed, duration=SETTLE_CHUNK, initial=end_state(fine)))
+        if not longer.success:
+            raise ValueError(f"the settling run {longer.message}")
+        settled, previous, state = settled + SETTLE_CHUNK, drift, end_state(longer)
 
 
 def _unstable_pushes(p, orbit, wheelset, vehicle=DEFAULT_VEHICLE):
