@@ -110,6 +110,20 @@ def test_rosenbrock_matches_radau_on_the_nonlinear_model(table1):
     assert np.abs(result["y_1"] - reference.y[9]).max() < 100 * 1e-7 * 0.004
 
 
+@pytest.mark.parametrize("kmh", [30, 120])
+def test_rosenbrock_records_the_accelerations_from_its_interpolant(table1, kmh):
+    """The accelerations at the output samples come from the derivative of each step's cubic Hermite
+    interpolant, not from a right-hand side call: over a periodic track against dopri5 at rtol 1e-11
+    they are within the method's global error, 100 x rtol of their largest value at rtol 1e-7 (as the
+    states are, test_rosenbrock_error_follows_tolerance); measured 7.6e-8 and 6.0e-8."""
+    track = PeriodicTrack(amplitude=0.003, wavelength=20.0)
+    base = dict(speed=kmh / KMH, duration=1.0, initial={"y_1": 0.003})
+    result = simulate(table1, SimulationOptions(method="rosenbrock", rtol=1e-7, atol=1e-10, **base), track)
+    reference = simulate(table1, SimulationOptions(method="dopri5", rtol=1e-11, atol=1e-14, **base), track)
+    assert result.success and reference.success
+    assert np.abs(result.qdd - reference.qdd).max() < 100 * 1e-7 * np.abs(reference.qdd).max()
+
+
 def test_rosenbrock_with_a_damper_law_agrees_with_dopri5(table1):
     """A controlled damper's law samples the state at the output times, and both methods end their
     steps there: the same run to within the tolerances' global error (1e-7 m at rtol 1e-8)."""

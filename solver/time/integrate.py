@@ -600,9 +600,10 @@ def integrate_rosenbrock(t_out, x0, linear, p, v0, accel, kind, coeffs, samples,
     """``integrate`` by RODAS3 with the generated Jacobian (the linear model:
     its state matrix). Same arguments (less ``method`` and ``substeps``) and returns.
 
-    The states at the output times come from the cubic Hermite interpolant of each step (of the
-    method's order 3), their derivatives and the inputs from the vector field there (one call a
-    sample). Flange corners and a damper law's samples end steps as in dopri5.
+    The states at the output times and their derivatives come from the cubic Hermite interpolant
+    of each step (of the method's order 3; exact rates at the step ends), the inputs at the
+    interpolated state: no right-hand side call is spent on output. Flange corners and a damper
+    law's samples end steps as in dopri5.
     """
     places = placement(kind, coeffs, offsets)
     times, states, derivatives, inputs, u, work, held = _run_arrays(t_out, x0, p, law_kind, law)
@@ -713,10 +714,9 @@ def integrate_rosenbrock(t_out, x0, linear, p, v0, accel, kind, coeffs, samples,
         status = _check(x_new, u, y_limit)
         if not sampled:
             while j < k_out and t_out[j] <= t_new:
-                _hermite(x, x_new, f0, f_new, step, min(1.0, (t_out[j] - t) / step), states[j])
-                vector_field(t_out[j], states[j], linear, p, v0, accel, kind, coeffs, samples, places, law_kind,
-                             held, work, inputs[j], derivatives[j])
-                n_fev += 1
+                _hermite(x, x_new, f0, f_new, step, min(1.0, (t_out[j] - t) / step), states[j], derivatives[j])
+                vehicle_inputs(t_out[j], states[j], p, v0, accel, kind, coeffs, samples, places, law_kind, held,
+                               work, inputs[j])
                 j += 1
         t = t_new
         x[:] = x_new
@@ -740,9 +740,12 @@ def integrate_rosenbrock(t_out, x0, linear, p, v0, accel, kind, coeffs, samples,
 
 
 @numba.njit(cache=True)
-def _hermite(x, x_new, f0, f_new, step, theta, out):
-    """The cubic Hermite interpolant of a step (Hairer, Norsett, Wanner I, II.6, eq. 6.7) at theta."""
+def _hermite(x, x_new, f0, f_new, step, theta, out, rate):
+    """The cubic Hermite interpolant of a step of ``step`` [s] (Hairer, Norsett, Wanner I, II.6, eq. 6.7)
+    at theta in [0, 1] into ``out``, and its time derivative into ``rate`` (f0 and f_new at the ends)."""
     for i in range(x.size):
         delta = x_new[i] - x[i]
-        out[i] = x[i] + theta * delta + theta * (theta - 1.0) * (
-            (1.0 - 2.0 * theta) * delta + (theta - 1.0) * step * f0[i] + theta * step * f_new[i])
+        inner = (1.0 - 2.0 * theta) * delta + (theta - 1.0) * step * f0[i] + theta * step * f_new[i]
+        out[i] = x[i] + theta * delta + theta * (theta - 1.0) * inner
+        slope = step * (f0[i] + f_new[i]) - 2.0 * delta
+        rate[i] = (delta + (2.0 * theta - 1.0) * inner + theta * (theta - 1.0) * slope) / step

@@ -11,6 +11,7 @@ import sys
 import time
 import traceback
 
+from .contact import bench_contact
 from .core import ROOT, BenchmarkError, format_table, record, write_json
 from .critical_speed import bench_critical_speed, bench_vehicles_critical_speed
 from .hopf import bench_hopf
@@ -24,6 +25,7 @@ from .startup import bench_first_rhs, bench_generate, bench_startup
 BENCHMARKS = [
     bench_rhs_cost,
     bench_rhs_on_contact_tables,
+    bench_contact,
     bench_critical_speed,
     bench_vehicles_critical_speed,
     bench_simulation,

@@ -27,7 +27,8 @@ timed); the runs are interleaved (one run of each solver in turn at a setting)
 and each time is the median of REPEATS runs, of one only where a run takes
 longer than SLOW_RUN_S. Rows: railsim's time / the fastest peer's, each solver
 taking its fastest run with max |dy_1| <= ACCURACY, on both cases; railsim's
-time / (its rhs calls x one rhs call's cost) on the periodic case.
+time / (its rhs calls x one rhs call's cost) on the periodic case, and the same over one call of its
+vector field (the rhs with the track input, which every peer's field computes too).
 """
 
 import time
@@ -237,6 +238,43 @@ def rhs_cost(case, ref_states):
     return best / RHS_CALLS
 
 
+def field_cost(case, ref_states):
+    """Seconds per call of railsim's vector field (the generated rhs with the track input under every
+    wheelset, ``integrate.vector_field``) in an njit loop over the reference run's states and times."""
+    import numba
+
+    from railsim.generated.paper import N_INPUTS
+    from railsim.inputs.dampers import no_law, work_array
+    from railsim.inputs.track import placement
+    from railsim.kernels import passive_integrator
+
+    vector_field = passive_integrator(case.params.vehicle).vector_field
+    law_kind = no_law()[0]
+
+    @numba.njit
+    def loop(times, states, p, v, kind, coeffs, samples, places, rates, work, u, out, calls):
+        acc = 0.0
+        m = states.shape[0]
+        for k in range(calls):
+            s = k % m
+            vector_field(times[s], states[s], False, p, v, 0.0, kind, coeffs, samples, places, law_kind, rates, work,
+                         u, out)
+            acc += out[17 + k % 17]
+        return acc
+
+    track = case.track
+    args = (case.t_out(), np.ascontiguousarray(ref_states), case.p(), case.speed, track.kind, track.coeffs,
+            track.samples, placement(track.kind, track.coeffs, case.offsets), np.zeros(2), work_array(),
+            np.zeros(N_INPUTS), np.empty(ref_states.shape[1]))
+    loop(*args, 1000)   # compile
+    best = float("inf")
+    for _ in range(5):
+        start = time.perf_counter()
+        loop(*args, RHS_CALLS)
+        best = min(best, time.perf_counter() - start)
+    return best / RHS_CALLS
+
+
 def figure(all_runs, path=FIGURE_PATH):
     """Error against time, log-log, one line per solver, one panel per case."""
     from railsim.report.plots import save_figure, subplots
@@ -305,6 +343,13 @@ def bench_peers():
             rows.append(Row("integrator_overhead_over_rhs", overhead, "x", "<=", OVERHEAD_TARGET,
                             f"{_describe(railsim)}, {railsim['rhs_calls']} rhs calls x {cost * 1e9:.0f} ns (generated "
                             f"rhs in an njit loop over the reference run's {reference.shape[0]} states)"))
+            field = field_cost(case, reference)
+            progress(f"periodic: one vector field call (rhs and track input) {field * 1e9:.0f} ns -> overhead "
+                     f"{railsim['seconds'] / (railsim['rhs_calls'] * field):.2f}")
+            rows.append(Row("integrator overhead over the vector field (rhs and track input)",
+                            railsim["seconds"] / (railsim["rhs_calls"] * field), "x",
+                            note=f"{railsim['rhs_calls']} calls x {field * 1e9:.0f} ns: the rhs with the four "
+                                 "wheelsets' track input, as every peer's field computes it too"))
     path = figure(all_runs)
     progress(f"wrote {path.relative_to(ROOT)}; {time.perf_counter() - start:.0f} s in all")
     return rows
