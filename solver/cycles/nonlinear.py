@@ -26,6 +26,7 @@ from railsim.checks import positive
 from railsim.errors import NumericalError, RailsimInputError
 from railsim.time.integrate import OUT_OF_RANGE
 from railsim.layout import DEFAULT_VEHICLE, generated, sidecar
+from railsim.linear.stability import linear_critical_speed
 from railsim.time.simulate import SimulationOptions, simulate
 from railsim.units import KMH
 
@@ -36,6 +37,13 @@ HUNTING_FLOOR = 1e-3  # a run whose amplitude picks up again to this or more sti
 # A run that settles on a smaller cycle of at least this amplitude still hunts [m]: far above the
 # integration error (rtol 1e-6 of a few mm) and below the smallest cycles on real profiles (0.4 mm).
 CYCLE_FLOOR = 1e-5
+# Below the linear critical speed the centred motion is asymptotically stable: a run whose every
+# wheelset moves less than DECAYED there (a thousandth of the smallest cycles) is in its linear
+# range and decays on. Such runs go in pieces of DECAY_CHECK and stop at the first piece that ends
+# decayed (the rest of the duration, and the continuation, are skipped). Table 1 at 209 km/h, just
+# below its fold: 1 cm -> 4e-6 m in 40 s, 3e-8 m in 60 s.
+DECAYED = 1e-6  # [m]
+DECAY_CHECK = 20.0  # [s]
 RAMP_MEMORY_LIMIT = 1 << 30  # [bytes]
 SIMULATED_PER_SECOND = 150.0  # simulated seconds per second of computing, about (for the message)
 
@@ -265,6 +273,8 @@ def brute_force(params, start, step=1.0 / KMH, tolerance=0.1 / KMH, duration=30.
     """
     _check_positive(step=step, tolerance=tolerance, duration=duration, window=window)
     lowest = start / 2 if lowest is None else lowest
+    linear = linear_critical_speed(params)
+    stable_below = linear.speed if linear.found else None
     if initial is None:
         start, settled, amplitudes = settle_at_or_below(params, start, floor, say)
         runs = [HuntingRun(start, amplitudes, True, end_state(settled))]
@@ -276,7 +286,7 @@ def brute_force(params, start, step=1.0 / KMH, tolerance=0.1 / KMH, duration=30.
     high_state, high = initial, start
 
     def attempt(speed, state, previous):
-        run = hunting_run(params, speed, state, previous, duration, window, hold_fraction)
+        run = hunting_run(params, speed, state, previous, duration, window, hold_fraction, stable_below)
         runs.append(run)
         if progress:
             progress(run)
@@ -309,7 +319,7 @@ def brute_force(params, start, step=1.0 / KMH, tolerance=0.1 / KMH, duration=30.
         high, high_state, speed = low, state, low
 
 
-def hunting_run(params, speed, state, reference, duration=30.0, window=1.0, hold_fraction=0.9):
+def hunting_run(params, speed, state, reference, duration=30.0, window=1.0, hold_fraction=0.9, stable_below=None):
     """One run at ``speed`` from ``state``, judged as brute force judges its steps.
 
     Parameters
@@ -323,6 +333,9 @@ def hunting_run(params, speed, state, reference, duration=30.0, window=1.0, hold
         The amplitude the run starts from [m].
     duration, window, hold_fraction : float
         As in ``brute_force``.
+    stable_below : float, optional
+        The linear critical speed [m/s]: below it the run stops, as not hunting, once it has
+        decayed to DECAYED (checked every DECAY_CHECK seconds).
 
     Returns
     -------
@@ -340,10 +353,10 @@ def hunting_run(params, speed, state, reference, duration=30.0, window=1.0, hold
           smaller stable cycle (on real profiles, one about the jumps of the
           contact point near the centre).
     """
-    result = _run(params, speed, duration, state)
+    result, decayed = _decaying_run(params, speed, duration, state, window, stable_below)
     amplitudes = last_amplitudes(result, window)
     run = HuntingRun(speed, amplitudes, bool(amplitudes.max() >= hold_fraction * reference), end_state(result))
-    if run.hunting:
+    if run.hunting or decayed:
         return run
     longer = _run(params, speed, duration, run.state)
     climbed = last_amplitudes(longer, duration - window)  # over all but the first window
@@ -352,6 +365,24 @@ def hunting_run(params, speed, state, reference, duration=30.0, window=1.0, hold
             or held.max() >= max(hold_fraction * run.amplitude, CYCLE_FLOOR)):
         return HuntingRun(speed, held, True, end_state(longer))
     return run
+
+
+def _decaying_run(params, speed, duration, state, window, stable_below):
+    """``_run`` over ``duration`` [s]; where ``speed`` is below ``stable_below``, in pieces of
+    DECAY_CHECK, stopping after the first that ends decayed to DECAYED. Returns (result, decayed):
+    the last piece's result."""
+    if stable_below is None or speed >= stable_below:
+        return _run(params, speed, duration, state), False
+    elapsed = 0.0
+    while True:
+        piece = min(DECAY_CHECK, duration - elapsed)
+        result = _run(params, speed, piece, state)
+        elapsed += piece
+        if elapsed >= duration * (1 - 1e-12):
+            return result, False
+        if last_amplitudes(result, window).max() < DECAYED:
+            return result, True
+        state = end_state(result)
 
 
 def step_down(params, run, stop, last_step, step=10 / KMH, duration=10.0, final_duration=30.0,
