@@ -125,3 +125,23 @@ def test_the_cars_path_reaches_its_small_cycles_fold_on_real_profiles(table1):
     assert brute.speed is not None
     assert abs(path.speed - brute.speed) < AGREEMENT, (path.speed * KMH, brute.speed * KMH)
     assert path.speed < 130 / KMH  # the small cycle's end, not the flange cycle's fold
+
+
+def test_a_run_that_has_decayed_below_the_linear_critical_speed_stops_with_the_full_runs_verdict(table1):
+    """Table 1 (0.1 mm smoothing) from its hunting cycle at 205 km/h, below the fold (209.4 km/h) and the
+    linear critical speed (215.3 km/h): the 120 s run and its 120 s continuation die out, and so does
+    the run that stops once every wheelset moves less than DECAYED (within 60 s: 1 cm -> 3e-8 m)."""
+    from railsim.cycles.hopf import path_parameters
+    from railsim.cycles.nonlinear import DECAYED, _decaying_run, hunting_run
+
+    params = path_parameters(table1, 1e-4)
+    start = settled_hunting(params, 225 / KMH)
+    linear = 215.27 / KMH  # linear_critical_speed(table1), bench_critical_speed
+    full = hunting_run(params, 205 / KMH, start.state, start.amplitude, duration=120.0)
+    stopped = hunting_run(params, 205 / KMH, start.state, start.amplitude, duration=120.0, stable_below=linear)
+    assert not full.hunting and not stopped.hunting
+    assert full.amplitude < stopped.amplitude < DECAYED  # stopped early; the full run decayed on
+    result, decayed = _decaying_run(params, 205 / KMH, 120.0, start.state, 1.0, linear)
+    assert decayed and result.time[-1] - result.time[0] <= 20.0 + 1e-9  # the last 20 s piece
+    # Above the linear critical speed nothing stops early (the centred motion is unstable there).
+    assert _decaying_run(params, 216 / KMH, 30.0, start.state, 1.0, linear)[1] is False
