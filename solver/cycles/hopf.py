@@ -198,12 +198,19 @@ def crossing_times(result, wheelset, vehicle=DEFAULT_VEHICLE):
     return indices, result.time[indices - 1] - before / (after - before) * dt
 
 
+def _hermite_weights(f):
+    """The cubic Hermite basis at ``f`` in [0, 1], the weights of (x0, dt x0', x1, dt x1'), and their
+    derivatives with respect to f."""
+    return ((1 + 2 * f) * (1 - f) ** 2, f * (1 - f) ** 2, f * f * (3 - 2 * f), f * f * (f - 1)), \
+        (6 * f * (f - 1), (1 - f) * (1 - 3 * f), 6 * f * (1 - f), f * (3 * f - 2))
+
+
 def crossing_state(result, index, fraction):
     """The state [q, q', z] a ``fraction`` (0..1) of the way from sample ``index - 1`` to ``index``:
     cubic Hermite in q and q' (with their recorded rates q' and q''), linear in z; ndarray (n_states,)."""
     k, f = index - 1, fraction
     dt = result.time[index] - result.time[k]
-    h00, h10, h01, h11 = (1 + 2 * f) * (1 - f) ** 2, f * (1 - f) ** 2, f * f * (3 - 2 * f), f * f * (f - 1)
+    (h00, h10, h01, h11), _ = _hermite_weights(f)
 
     def hermite(x, rate):
         return h00 * x[k] + h10 * dt * rate[k] + h01 * x[index] + h11 * dt * rate[index]
@@ -217,15 +224,14 @@ def _crossing_fraction(result, index, column):
     the interval: the root of its cubic Hermite (``crossing_state``), by Newton from the chord's."""
     k = index - 1
     dt = result.time[index] - result.time[k]
-    y0, y1 = result.q[k, column], result.q[index, column]
-    d0, d1 = dt * result.qd[k, column], dt * result.qd[index, column]
-    f = -y0 / (y1 - y0)
+    ends = np.array([result.q[k, column], dt * result.qd[k, column], result.q[index, column],
+                     dt * result.qd[index, column]])
+    f = -ends[0] / (ends[2] - ends[0])
     for _ in range(3):
-        value = ((1 + 2 * f) * (1 - f) ** 2 * y0 + f * (1 - f) ** 2 * d0 + f * f * (3 - 2 * f) * y1
-                 + f * f * (f - 1) * d1)
-        slope = 6 * f * (f - 1) * (y0 - y1) + (1 - f) * (1 - 3 * f) * d0 + f * (3 * f - 2) * d1
+        weights, slopes = _hermite_weights(f)
+        slope = np.dot(slopes, ends)
         if slope != 0.0:
-            f = min(1.0, max(0.0, f - value / slope))
+            f = min(1.0, max(0.0, f - np.dot(weights, ends) / slope))
     return f
 
 
@@ -270,7 +276,7 @@ def cycle_start(result, wheelset, spread=PERIODIC_SPREAD, count=6, vehicle=DEFAU
     last, previous = (crossing_state(result, i, _crossing_fraction(result, i, column)) for i in indices[-2:][::-1])
     period = float(periods.mean())
     drift = float(np.linalg.norm((last - previous) / state_scale(period, vehicle)))
-    last[wheelset_y(vehicle)[wheelset]] = 0.0
+    last[column] = 0.0
     return last, period, drift
 
 

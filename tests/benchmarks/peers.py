@@ -228,12 +228,16 @@ def rhs_cost(case, ref_states):
     for i, offset in enumerate(case.offsets):
         inputs[:, TRACK_INPUTS[i]] = case.track.deviation(case.speed * t_out + offset)
     states, out, p = np.ascontiguousarray(ref_states), np.empty(ref_states.shape[1]), case.p()
-    speeds, rhs_loop = np.full(t_out.size, case.speed), loop_calling(rhs)
-    rhs_loop(states, speeds, inputs, p, out, 1000)   # compile
+    return _seconds_per_call(loop_calling(rhs), (states, np.full(t_out.size, case.speed), inputs, p, out))
+
+
+def _seconds_per_call(loop, args):
+    """Best of 5 runs of ``loop(*args, RHS_CALLS)`` after a compiling call, per call [s]."""
+    loop(*args, 1000)   # compile
     best = float("inf")
     for _ in range(5):
         start = time.perf_counter()
-        rhs_loop(states, speeds, inputs, p, out, RHS_CALLS)
+        loop(*args, RHS_CALLS)
         best = min(best, time.perf_counter() - start)
     return best / RHS_CALLS
 
@@ -243,7 +247,7 @@ def field_cost(case, ref_states):
     wheelset, ``integrate.vector_field``) in an njit loop over the reference run's states and times."""
     import numba
 
-    from railsim.generated.paper import N_INPUTS
+    from railsim.generated.paper import N_DAMPERS, N_INPUTS
     from railsim.inputs.dampers import no_law, work_array
     from railsim.inputs.track import placement
     from railsim.kernels import passive_integrator
@@ -264,15 +268,9 @@ def field_cost(case, ref_states):
 
     track = case.track
     args = (case.t_out(), np.ascontiguousarray(ref_states), case.p(), case.speed, track.kind, track.coeffs,
-            track.samples, placement(track.kind, track.coeffs, case.offsets), np.zeros(2), work_array(),
+            track.samples, placement(track.kind, track.coeffs, case.offsets), np.zeros(N_DAMPERS), work_array(),
             np.zeros(N_INPUTS), np.empty(ref_states.shape[1]))
-    loop(*args, 1000)   # compile
-    best = float("inf")
-    for _ in range(5):
-        start = time.perf_counter()
-        loop(*args, RHS_CALLS)
-        best = min(best, time.perf_counter() - start)
-    return best / RHS_CALLS
+    return _seconds_per_call(loop, args)
 
 
 def figure(all_runs, path=FIGURE_PATH):
