@@ -43,14 +43,16 @@ def periodic_steady_state(params, speed, eta0, wavelength):
     return track, X, omega, x_i
 
 
-def test_linear_periodic_steady_state(table1):
+@pytest.mark.parametrize("method, rtol, bound", [("dopri5", 1e-9, 1e-6), ("dop853", 1e-11, 1e-8)])
+def test_linear_periodic_steady_state(table1, method, rtol, bound):
     """Eq. 2 input on the linear model: the response equals Re(X e^{i w t}) with
     (i w I - A) X = G U from the frequency response. Started on the steady state, so no
-    transient; 1e-6 of the amplitude for rtol 1e-9 (global error ~ 10-100 x rtol)."""
+    transient; ``bound`` of the amplitude (global error ~ 10-100 x rtol, in the tens of
+    rounding errors of the 3 mm amplitude for dop853 at rtol 1e-11)."""
     speed, eta0, wavelength = 150 / KMH, 0.003, 25.0
     track, X, omega, x_i = periodic_steady_state(table1, speed, eta0, wavelength)
-    options = SimulationOptions(speed=speed, duration=3.0, linear=True, rtol=1e-9, atol=1e-13,
-                                initial=dict(zip(_state_names(), X.real)))
+    options = SimulationOptions(speed=speed, duration=3.0, linear=True, rtol=rtol, atol=rtol * 1e-4,
+                                initial=dict(zip(_state_names(), X.real)), method=method)
     result = simulate(table1, options, track)
     exact = np.real(X[None, :] * np.exp(1j * omega * result.time)[:, None])
     assert result.success
@@ -58,7 +60,7 @@ def test_linear_periodic_steady_state(table1):
                                atol=1e-12 * eta0)  # the input is Eq. 2 itself
     error = np.abs(states(result) - exact).max(axis=0)
     amplitude = np.abs(X)
-    assert (error <= 1e-6 * amplitude.max() + 1e-6 * amplitude).all()
+    assert (error <= bound * amplitude.max() + bound * amplitude).all()
 
 
 def _state_names():
@@ -67,13 +69,19 @@ def _state_names():
     return sidecar()["states"]
 
 
+@pytest.mark.parametrize("method", ["dopri5", "dop853"])
 @pytest.mark.parametrize("rtol", [1e-6, 1e-8])
-def test_dopri5_error_follows_tolerance(table1, rtol):
+def test_adaptive_error_follows_tolerance(table1, rtol, method):
     """Free response of the linear model against expm(A t) x0: the global error stays
     within 100 x rtol of the response's size (about 1600 steps accumulate local errors
-    each held to rtol), the output samples read off dopri5's continuous extension."""
+    each held to rtol), the output samples read off each method's continuous extension.
+
+    At 150 km/h the creep forces' modes (-2400 1/s) put dop853's steps at its stability limit.
+    Unbounded, its steps there reach h |lambda| = 24 while the fast modes are quiet, and the
+    continuous extension amplifies their content mid-step: 5e-4 of the response at rtol 1e-8 (scipy's
+    DOP853 gives the same). ``step_bound`` keeps it to h |lambda| <= 5."""
     options = SimulationOptions(speed=150 / KMH, duration=2.0, linear=True, rtol=rtol, atol=rtol * 1e-3,
-                                initial={"y_1": 0.004})
+                                initial={"y_1": 0.004}, method=method)
     result = simulate(table1, options)
     exact = exact_free_response(table1, options)
     error = np.abs(states(result) - exact).max()
@@ -262,11 +270,11 @@ def test_the_passive_time_loop_is_the_full_one_without_a_law(table1):
         x0, p, offs = loop.check_run_arguments(options.initial_state(), table1.vector(), offsets)
         runs.append(loop.integrate(METHODS["dopri5"], options.output_times(), x0, False, p, options.speed, 0.0,
                                    track.kind, track.coeffs, track.samples, offs, *no_law(), options.rtol,
-                                   options.atol, 1, 0.05, 1_000_000, flange_corners(table1, options), 0.0))
+                                   options.atol, 1, 0.05, 1_000_000, flange_corners(table1, options), 0.0, np.inf))
     assert runs[0][0] == runs[1][0] == 0
     np.testing.assert_array_equal(runs[0][3], runs[1][3])
     with pytest.raises(ValueError, match="passive"):
         passive_integrator().integrate(METHODS["dopri5"], options.output_times(), x0, False, p, options.speed, 0.0,
                                        track.kind, track.coeffs, track.samples, offs,
                                        *DamperLaw("skyhook").arrays(table1), options.rtol, options.atol, 1, 0.05,
-                                       1_000_000, flange_corners(table1, options), 0.0)
+                                       1_000_000, flange_corners(table1, options), 0.0, np.inf)

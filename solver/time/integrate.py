@@ -6,15 +6,25 @@ over a track, the generated nonlinear or linear right-hand side):
 - ``dopri5``: Dormand-Prince 5(4) with local extrapolation (FSAL, 6 new stages
   a step) and its continuous extension of order 4 (Hairer, Norsett, Wanner,
   Solving ODEs I, II.6, "dense output");
+- ``dop853``: Dormand-Prince 8(5,3) (the same book, II.10; the coefficients of
+  ``scipy.integrate``'s DOP853), 12 stages a step and its continuous extension
+  of order 7 at 3 more stages on the steps that hold an output time, for tight
+  tolerances. Its continuous extension is bounded only inside |h lambda| <=
+  ``DOP853_RADIUS`` (on the left half-plane). Beyond, it amplifies a fast mode
+  far more mid-step than the step does at its end (3e8 against 2e5 at h lambda
+  = -24), so a step the error estimate accepts, because the mode was quiet, can
+  still spoil the output samples inside it. Its steps are therefore bounded by
+  ``max_step``, which the caller sets to DOP853_RADIUS / |lambda|max of the run
+  (``railsim.time.simulate.step_bound``);
 - ``rk4``: the classical fixed-step Runge-Kutta method, ``substeps`` steps
   per output interval (``railsim.time.simulate`` chooses them inside RK4's stability
   region);
 - ``integrate_rosenbrock``: RODAS3, a linearly implicit method with the generated
   Jacobian, for runs whose fast modes hold dopri5 to its stability limit (below).
 
-dopri5 controls the error per state (rtol |x| + atol) with the PI
-step-size controller of Hairer and Wanner (Gustafsson's), steps freely across
-the output times and records the states there from the continuous extension,
+dopri5 and dop853 control the error per state (rtol |x| + atol) with the PI
+step-size controller of Hairer and Wanner (Gustafsson's), step freely across
+the output times and record the states there from the continuous extension,
 their derivatives from its derivative (exact rates at the step ends), and the
 inputs at the interpolated state: no right-hand side call is spent on output.
 With a controlled-damper law the controller samples the state at the output
@@ -24,9 +34,9 @@ there: the steps then end on every output time.
 The exact flange dead band has a corner at |y_i - eta_i| = delta_fl: the force
 is continuous, its derivative jumps by k_fl. A step over the corner loses the
 method's order (its error grows like the step squared times the jump), and
-the embedded estimate does not see it reliably. dopri5 therefore locates each
-crossing of the switching functions g_i = |y_i - eta_i| - c (c each of
-``corners``) and ends a step there (secant on g, to within ``EVENT_SLIVER``
+the embedded estimate does not see it reliably. The adaptive methods therefore
+locate each crossing of the switching functions g_i = |y_i - eta_i| - c (c each
+of ``corners``) and end a step there (secant on g, to within ``EVENT_SLIVER``
 of either end of the step), so that every step integrates a smooth field.
 
 A run stops early with a status when the state is no longer finite, when a
@@ -40,6 +50,7 @@ model's (``railsim.generated.paper``).
 
 import numba
 import numpy as np
+from scipy.integrate._ivp import dop853_coefficients as _dop853
 
 import railsim.numba_cache  # noqa: F401  (before the kernels: caches them by source digest)
 from railsim.inputs.track import placement, wheelset_inputs
@@ -67,7 +78,7 @@ STATUS_TEXT = {
     STEP_TOO_SMALL: "failed: the step size fell below the floor",
     TOO_MANY_STEPS: "failed: too many steps",
 }
-DOPRI5, RK4, ROSENBROCK = 0, 1, 2  # method codes (``railsim.time.simulate.METHODS``)
+DOPRI5, RK4, ROSENBROCK, DOP853 = 0, 1, 2, 3  # method codes (``railsim.time.simulate.METHODS``)
 
 # Dormand-Prince 5(4) tableau (Dormand & Prince 1980; Hairer, Norsett, Wanner, Table II.5.2).
 C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0])
@@ -86,12 +97,29 @@ E = np.array([71 / 57600, 0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, 
 D5 = np.array([-12715105075 / 11282082432, 0, 87487479700 / 32700410799, -10690763975 / 1880347072,
                701980252875 / 199316789632, -1453857185 / 822651844, 69997945 / 29380423])
 
+# Dormand-Prince 8(5,3): stages 0..11, stage 12 at the new state (the next step's first), 13..15 for
+# the continuous extension.
+S853 = _dop853.N_STAGES
+N_K853 = _dop853.N_STAGES_EXTENDED
+A853 = np.ascontiguousarray(_dop853.A[:N_K853, :N_K853])
+C853 = np.ascontiguousarray(_dop853.C[:N_K853])
+B853 = np.ascontiguousarray(_dop853.B)
+E3_853, E5_853 = np.ascontiguousarray(_dop853.E3), np.ascontiguousarray(_dop853.E5)
+D853 = np.ascontiguousarray(_dop853.D)
+N_DENSE853 = _dop853.INTERPOLATOR_POWER  # rows of its continuous extension's polynomial
+# h |lambda| up to which dop853's continuous extension stays within 1.06 of the exact bound 1 over the
+# step, for |arg lambda| >= 105 degrees (3.2 at 5.5 on the real axis, 25 at its stability limit 6.4):
+# measured on the scalar test equation (README, "dop853").
+DOP853_RADIUS = 5.0
+
 EVENT_SLIVER = 1e-4  # a step may run this fraction of itself past a flange corner (its error ~ sliver^2)
 # PI step-size controller (Hairer & Wanner's DOPRI5 code): next step = step / fac with
 # fac = err^ALPHA / err_previous^BETA / SAFETY, bounded to [1 / MAX_GROW, 1 / MAX_SHRINK].
 SAFETY, BETA, MAX_SHRINK, MAX_GROW = 0.9, 0.04, 0.2, 10.0
 ALPHA = 0.2 - 0.75 * BETA
-N_DENSE = 4  # rows of the continuous extension's polynomial
+# dop853's (Hairer & Wanner's DOP853 code): exponent 1/8, no PI term, steps shrink at most 3x, grow 6x.
+ALPHA853, BETA853, MAX_SHRINK853, MAX_GROW853 = 1 / 8, 0.0, 1 / 3, 6.0
+N_DENSE = 4  # rows of dopri5's continuous extension's polynomial
 
 
 def check_run_arguments(x0, p, offsets):
@@ -117,17 +145,18 @@ def check_run_arguments(x0, p, offsets):
 
 
 @numba.njit(cache=True)
-def next_step(step, err, err_previous, rejected):
+def next_step(step, err, err_previous, rejected, alpha, beta, max_shrink, max_grow):
     """The PI controller: the step [s] to try after one of ``step`` [s] with error norm ``err``.
 
     ``err_previous`` is the norm of the last accepted step; after a rejection (``rejected``:
-    this step, or the one before an accepted one) the step does not grow.
+    this step, or the one before an accepted one) the step does not grow. The method's constants
+    (ALPHA, BETA, MAX_SHRINK, MAX_GROW or their dop853 values) bound it.
     """
     if not err > 0.0:
-        return step * MAX_GROW
+        return step * max_grow
     if err > 1.0:  # rejected: shrink on the error alone
-        return step / min(1.0 / MAX_SHRINK, err ** ALPHA / SAFETY)
-    fac = min(1.0 / MAX_SHRINK, max(1.0 / MAX_GROW, err ** ALPHA / err_previous ** BETA / SAFETY))
+        return step / min(1.0 / max_shrink, err ** alpha / SAFETY)
+    fac = min(1.0 / max_shrink, max(1.0 / max_grow, err ** alpha / err_previous ** beta / SAFETY))
     new = step / fac
     return min(new, step) if rejected else new
 
@@ -185,6 +214,18 @@ def stage_state(x, K, a, stages, step, out):
             out[i] = x[i] + c0 * K[0, i] + c1 * K[1, i] + c2 * K[2, i] + c3 * K[3, i] + c4 * K[4, i] + c5 * K[5, i]
 
 
+@numba.njit(cache=True, error_model="numpy", fastmath={"contract"})
+def stage_sum(x, K, a, stages, step, out):
+    """``stage_state`` for any number of rows (dop853's 15): out = x + step * sum_r a[r] K[r] over the
+    first ``stages`` rows, one pass along each row with a[r] != 0 (it vectorizes)."""
+    out[:] = x
+    for r in range(stages):
+        c = step * a[r]
+        if c != 0.0:
+            for i in range(x.size):
+                out[i] += c * K[r, i]
+
+
 @numba.njit(cache=True, error_model="numpy", fastmath={"contract", "reassoc"})
 def error_norm(K, x, x_new, step, rtol, atol):
     """RMS over the states of dopri5's error estimate step * sum(E K) scaled by atol + rtol |x|;
@@ -201,6 +242,27 @@ def error_norm(K, x, x_new, step, rtol, atol):
         ratio = estimate / (atol + rtol * max(abs(x[i]), abs(x_new[i])))
         err += ratio * ratio
     err = np.sqrt(err / x.size)
+    return err if np.isfinite(err) else 1e10
+
+
+@numba.njit(cache=True, error_model="numpy", fastmath={"contract", "reassoc"})
+def error_norm_853(K, x, x_new, step, rtol, atol):
+    """dop853's error norm: its 5th-order estimate corrected by the 3rd-order one (Hairer's
+    err5^2 / sqrt(err5^2 + 0.01 err3^2)), RMS over the states scaled as ``error_norm``."""
+    e5 = 0.0
+    e3 = 0.0
+    for i in range(x.size):
+        a5 = 0.0
+        a3 = 0.0
+        for r in range(S853 + 1):
+            a5 += E5_853[r] * K[r, i]
+            a3 += E3_853[r] * K[r, i]
+        scale = atol + rtol * max(abs(x[i]), abs(x_new[i]))
+        e5 += (a5 / scale) ** 2
+        e3 += (a3 / scale) ** 2
+    if e5 == 0.0:
+        return 0.0
+    err = abs(step) * e5 / np.sqrt((e5 + 0.01 * e3) * x.size)
     return err if np.isfinite(err) else 1e10
 
 
@@ -269,13 +331,30 @@ def dense_coefficients(x, x_new, K, step, F):
 
 
 @numba.njit(cache=True)
-def dense_value(F, x, theta, step, value, rate):
-    """The continuous extension at theta in [0, 1] of a step from x of ``step`` [s] (F from
-    ``dense_coefficients``): fill ``value`` (the state) and ``rate`` (its time derivative)."""
+def dense_coefficients_853(x, x_new, K, step, F):
+    """dop853's continuous extension of the step x -> x_new of ``step`` [s], its 3 extra stages in
+    K[13:16]: fill F (N_DENSE853, n_states) for ``dense_value``."""
+    for i in range(x.size):
+        delta = x_new[i] - x[i]
+        F[0, i] = delta
+        F[1, i] = step * K[0, i] - delta
+        F[2, i] = 2.0 * delta - step * (K[S853, i] + K[0, i])
+        for row in range(N_DENSE853 - 3):
+            acc = 0.0
+            for r in range(N_K853):
+                acc += D853[row, r] * K[r, i]
+            F[3 + row, i] = step * acc
+
+
+@numba.njit(cache=True)
+def dense_value(F, rows, x, theta, step, value, rate):
+    """The continuous extension at theta in [0, 1] of a step from x of ``step`` [s] (the first
+    ``rows`` rows of F, from ``dense_coefficients`` or ``dense_coefficients_853``): fill ``value``
+    (the state) and ``rate`` (its time derivative)."""
     for i in range(x.size):
         y = 0.0
         dy = 0.0
-        for k in range(N_DENSE - 1, -1, -1):  # Horner, from the innermost factor out
+        for k in range(rows - 1, -1, -1):  # Horner, from the innermost factor out
             y += F[k, i]
             if k % 2 == 0:
                 dy = dy * theta + y
@@ -319,13 +398,13 @@ def _first_sample(t_out, x, linear, p, v0, accel, kind, coeffs, samples, places,
 
 @numba.njit(cache=True)
 def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, offsets,
-              law_kind, law, rtol, atol, substeps, y_limit, max_steps, corners, h0):
+              law_kind, law, rtol, atol, substeps, y_limit, max_steps, corners, h0, max_step):
     """Integrate from t_out[0] and record the state at every output time.
 
     Parameters
     ----------
     method : int
-        DOPRI5 or RK4 (ValueError for another code: ROSENBROCK runs in ``integrate_rosenbrock``).
+        DOPRI5, DOP853 or RK4 (ValueError for another code: ROSENBROCK runs in ``integrate_rosenbrock``).
     t_out : ndarray, shape (k,)
         Output times [s], increasing; the first is the start.
     x0 : ndarray, shape (n_states,)
@@ -340,7 +419,7 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
         The controlled dampers' law (``railsim.inputs.dampers``; NO_LAW for the model's own);
         its controller samples the state at every output time and holds the dampers' rates.
     rtol, atol : float
-        Tolerances of dopri5 (per state component).
+        Tolerances of dopri5 and dop853 (per state component).
     substeps : int
         rk4 steps per output interval.
     y_limit : float
@@ -348,9 +427,11 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
     max_steps : int
     corners : ndarray, shape (c,)
         Clearances [m] at which the flange force has a corner (delta_fl for the exact dead
-        band); dopri5 ends a step on each crossing. Empty: none.
+        band); dopri5 and dop853 end a step on each crossing. Empty: none.
     h0 : float
         First step to try [s] (the last call's ``h``, to go on from it); 0: min(interval, 1 ms).
+    max_step : float
+        The longest step dopri5 and dop853 take [s] (inf: no bound; dop853 needs one, above).
 
     Returns
     -------
@@ -364,14 +445,16 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
     h : float
         The step the controller would try next [s].
     """
-    if method != DOPRI5 and method != RK4:
-        raise ValueError("integrate runs dopri5 and rk4 only (rosenbrock: integrate_rosenbrock)")
+    if method != DOPRI5 and method != RK4 and method != DOP853:
+        raise ValueError("integrate runs dopri5, dop853 and rk4 only (rosenbrock: integrate_rosenbrock)")
+    if not max_step > 0.0:
+        raise ValueError("max_step must be positive (inf: no bound)")
     places = placement(kind, coeffs, offsets)
     times, states, derivatives, inputs, u, work, held = _run_arrays(t_out, x0, p, law_kind, law)
     k_out = t_out.size
     n2 = x0.size
-    K = np.zeros((7, n2))
-    F = np.zeros((N_DENSE, n2))
+    K = np.zeros((N_K853, n2))
+    F = np.zeros((N_DENSE853, n2))
     x = x0.copy()
     x_new = np.empty(n2)
     stage = np.empty(n2)
@@ -418,6 +501,13 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
         return SUCCESS, k_out, times, states, derivatives, inputs, n_steps, n_rejected, n_fev, t, h
 
     sampled = law_kind >= 0  # the vector field changes at every output time: steps end there
+    dop = method == DOP853
+    if dop:
+        last_row, rows = S853, N_DENSE853  # the stage at the new state; the continuous extension's rows
+        alpha, beta, max_shrink, max_grow = ALPHA853, BETA853, MAX_SHRINK853, MAX_GROW853
+    else:
+        last_row, rows = 6, N_DENSE
+        alpha, beta, max_shrink, max_grow = ALPHA, BETA, MAX_SHRINK, MAX_GROW
     err_previous = 1e-4
     rejected = False
     forced = 0.0  # > 0: the next step's length, ending on a flange corner [s]
@@ -428,18 +518,29 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
         if n_steps + n_rejected >= max_steps:
             return TOO_MANY_STEPS, j, times, states, derivatives, inputs, n_steps, n_rejected, n_fev, t, h
         target = t_out[j] if sampled else t_end
-        size = forced if forced > 0.0 else h
+        size = forced if forced > 0.0 else min(h, max_step)
         last = size >= (target - t) * (1 - 1e-6)  # no sliver of a step left before target
         step = target - t if last else size
         if step < 1e-14 * max(1.0, abs(t)):
             return STEP_TOO_SMALL, j, times, states, derivatives, inputs, n_steps, n_rejected, n_fev, t, h
-        for s in range(1, 7):
-            stage_state(x, K, A[s], s, step, stage)
-            vector_field(t + C[s] * step, stage, linear, p, v0, accel, kind, coeffs, samples, places,
-                         law_kind, held, work, u, K[s])
-        x_new[:] = stage  # stage 7 is evaluated at the 5th-order solution (FSAL)
-        n_fev += 6
-        err = error_norm(K, x, x_new, step, rtol, atol)
+        if dop:
+            for s in range(1, S853):
+                stage_sum(x, K, A853[s], s, step, stage)
+                vector_field(t + C853[s] * step, stage, linear, p, v0, accel, kind, coeffs, samples, places,
+                             law_kind, held, work, u, K[s])
+            stage_sum(x, K, B853, S853, step, x_new)
+            vector_field(t + step, x_new, linear, p, v0, accel, kind, coeffs, samples, places, law_kind, held,
+                         work, u, K[S853])
+            n_fev += S853
+            err = error_norm_853(K, x, x_new, step, rtol, atol)
+        else:
+            for s in range(1, 7):
+                stage_state(x, K, A[s], s, step, stage)
+                vector_field(t + C[s] * step, stage, linear, p, v0, accel, kind, coeffs, samples, places,
+                             law_kind, held, work, u, K[s])
+            x_new[:] = stage  # stage 7 is evaluated at the 5th-order solution (FSAL)
+            n_fev += 6
+            err = error_norm(K, x, x_new, step, rtol, atol)
         if err <= 1.0 and corners.size > 0:
             _switching(x_new, u, corners, g_new)  # u holds the track under the wheelsets at t + step
             theta = _crossing(g_old, g_new)
@@ -451,7 +552,7 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
                 continue
         if err > 1.0:
             n_rejected += 1
-            h = next_step(step, err, err_previous, True)
+            h = next_step(step, err, err_previous, True, alpha, beta, max_shrink, max_grow)
             rejected = True
             forced = 0.0
             continue
@@ -461,22 +562,30 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
             first = True
             while j < k_out and t_out[j] <= t_new:
                 if first:
-                    dense_coefficients(x, x_new, K, step, F)
+                    if dop:
+                        for s in range(S853 + 1, N_K853):  # the continuous extension's extra stages
+                            stage_sum(x, K, A853[s], s, step, stage)
+                            vector_field(t + C853[s] * step, stage, linear, p, v0, accel, kind, coeffs, samples,
+                                         places, law_kind, held, work, u, K[s])
+                        n_fev += N_K853 - S853 - 1
+                        dense_coefficients_853(x, x_new, K, step, F)
+                    else:
+                        dense_coefficients(x, x_new, K, step, F)
                     first = False
                 theta = min(1.0, (t_out[j] - t) / step)
-                dense_value(F, x, theta, step, states[j], derivatives[j])
+                dense_value(F, rows, x, theta, step, states[j], derivatives[j])
                 vehicle_inputs(t_out[j], states[j], p, v0, accel, kind, coeffs, samples, places, law_kind,
                                held, work, inputs[j])
                 j += 1
         t = t_new
         x[:] = x_new
-        K[0] = K[6]
+        K[0] = K[last_row]
         g_old[:] = g_new
         n_steps += 1
         if status != SUCCESS:
             return status, j, times, states, derivatives, inputs, n_steps, n_rejected, n_fev, t, h
         if forced == 0.0 and not (last and step < h):  # a step cut short says nothing of the step size
-            h = next_step(step, err, err_previous, rejected)
+            h = next_step(step, err, err_previous, rejected, alpha, beta, max_shrink, max_grow)
             err_previous = max(err, 1e-4)
         rejected = False
         forced = 0.0

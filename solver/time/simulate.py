@@ -14,18 +14,21 @@ from railsim.units import KMH
 from railsim.checks import number, positive, problem
 from railsim.errors import RailsimInputError
 from railsim.kernels import kernels, passive_integrator
-from railsim.time.integrate import NOT_FINITE, OUT_OF_RANGE, STATUS_TEXT, SUCCESS, YAW_LIMIT
+from railsim.time.integrate import DOP853_RADIUS, NOT_FINITE, OUT_OF_RANGE, STATUS_TEXT, SUCCESS, YAW_LIMIT
 from railsim.linear.matrices import state_matrix
 from railsim.layout import DEFAULT_VEHICLE, coordinates, generated, sidecar, wheelset_positions
 from railsim.time.results import SimulationResult
 from railsim.inputs.track import FlatTrack
 
-METHODS = {"dopri5": 0, "rk4": 1, "rosenbrock": 2}
-AUTO = "auto"  # the default: dopri5 or rosenbrock, by ``choose_method``
+METHODS = {"dopri5": 0, "rk4": 1, "rosenbrock": 2, "dop853": 3}
+AUTO = "auto"  # the default: dopri5, dop853 or rosenbrock, by ``choose_method``
 # ``choose_method``: rosenbrock where dopri5's stability limit on the run's stiffest mode is below
 # AUTO_STEP (rtol / 1e-3)^AUTO_EXPONENT [s]: the crossover of the two methods' times at equal rtol,
 # measured on the paper's car at 10 to 200 km/h and rtol 1e-3 to 1e-6 (README, benchmarks).
 AUTO_STEP, AUTO_EXPONENT = 1.8e-3, 0.25
+# ... and where it is not, dop853 at rtol <= DOP853_RTOL: from there it is the faster of the two at equal
+# rtol on the peer benchmark's periodic (200 km/h) and hunting (230 km/h) runs (README, benchmarks).
+DOP853_RTOL = 1e-9
 DOPRI5_RADIUS = 3.3  # h |lambda| at the edge of dopri5's stability region on the negative real axis
 CHUNK_SECONDS = 0.5  # simulated time between progress reports [s]
 RK4_SAFETY = 0.5  # rk4's step is at most this fraction of its stability limit (for accuracy as well)
@@ -60,9 +63,9 @@ class SimulationOptions:
     linear : bool
         The linear model (eps = 1, no flange) instead of the nonlinear one.
     method : str
-        ``"auto"`` (dopri5 or rosenbrock, by ``choose_method``), ``"dopri5"`` (explicit, adaptive,
-        ``railsim.time.integrate``), ``"rosenbrock"`` (linearly implicit, adaptive, for stiff runs)
-        or ``"rk4"`` (fixed step).
+        ``"auto"`` (by ``choose_method``), ``"dopri5"`` (explicit, adaptive, ``railsim.time.integrate``),
+        ``"dop853"`` (explicit, adaptive, of order 8, for tight tolerances), ``"rosenbrock"`` (linearly
+        implicit, adaptive, for stiff runs) or ``"rk4"`` (fixed step).
     rtol, atol : float
         Tolerances of the adaptive methods.
     sample_rate : float
@@ -387,7 +390,7 @@ def fastest_modes(p, options, vehicle=DEFAULT_VEHICLE):
     delta = p[sidecar(vehicle)["parameters"]["delta_fl"]["index"]]
     contact[model.WHEELSET_LATERAL] = delta + 1e-3
     jac = np.empty((n2, n2))
-    for v in np.linspace(options.speed, end, RK4_SPEEDS):
+    for v in np.unique(np.linspace(options.speed, end, RK4_SPEEDS)):
         values.append(np.linalg.eigvals(state_matrix(v, p, vehicle)))
         if not options.linear:
             model.jacobian(0.0, contact, float(v), p, np.zeros(model.N_INPUTS), jac)
@@ -435,6 +438,16 @@ class FixedStep:
         return f"{self.substeps} steps of {self.step:.3g} s per sample ({why})"
 
 
+def step_bound(p, options, method, vehicle=DEFAULT_VEHICLE):
+    """The longest step ``method`` may take [s]: for dop853 ``DOP853_RADIUS`` / |lambda|max over the
+    run's fastest modes (``fastest_modes``), where its continuous extension stays bounded
+    (``railsim.time.integrate``); inf for the others."""
+    if method != "dop853":
+        return math.inf
+    fastest = float(np.abs(fastest_modes(p, options, vehicle)).max())
+    return DOP853_RADIUS / fastest if fastest > 0 else math.inf
+
+
 def fixed_step(p, options, vehicle=DEFAULT_VEHICLE):
     """The rk4 substeps: at least ``options.substeps``, and enough for a step of at most
     ``RK4_SAFETY`` x the stability limit of the fastest mode over the run (``fastest_modes``)."""
@@ -455,7 +468,8 @@ def choose_method(p, options, vehicle=DEFAULT_VEHICLE):
     ``"auto"`` is rosenbrock where the run is stiff for dopri5: where dopri5's stability limit
     DOPRI5_RADIUS / |lambda|max on the linearised vehicle at the run's lowest speed (the creep
     forces' fastest modes grow as 1/v) is below AUTO_STEP (rtol / 1e-3)^AUTO_EXPONENT, the step
-    below which rosenbrock, whose steps are set by accuracy alone, is the faster. Else dopri5.
+    below which rosenbrock, whose steps are set by accuracy alone, is the faster. Else dop853 at
+    rtol <= DOP853_RTOL, and dopri5 above.
 
     Returns
     -------
@@ -470,10 +484,13 @@ def choose_method(p, options, vehicle=DEFAULT_VEHICLE):
     fastest = float(np.abs(np.linalg.eigvals(state_matrix(slowest, p, vehicle))).max())
     stable = DOPRI5_RADIUS / fastest if fastest > 0 else math.inf
     crossover = AUTO_STEP * (options.rtol / 1e-3) ** AUTO_EXPONENT
-    method = "rosenbrock" if stable < crossover else "dopri5"
+    stiff = stable < crossover
+    method = "rosenbrock" if stiff else "dop853" if options.rtol <= DOP853_RTOL else "dopri5"
+    order = {"rosenbrock": "", "dop853": f"; rtol <= {DOP853_RTOL:g}: the order-8 pair",
+             "dopri5": f"; rtol > {DOP853_RTOL:g}: the order-5 pair"}[method]
     return method, (f"auto: {method}; dopri5's stability limit at {slowest * KMH:.4g} km/h is {stable * 1e3:.3g} ms, "
-                    f"{'below' if method == 'rosenbrock' else 'not below'} the crossover {crossover * 1e3:.3g} ms "
-                    f"at rtol {options.rtol:g}")
+                    f"{'below' if stiff else 'not below'} the crossover {crossover * 1e3:.3g} ms "
+                    f"at rtol {options.rtol:g}{order}")
 
 
 def flange_corners(params, options):
@@ -486,17 +503,19 @@ def flange_corners(params, options):
 
 
 def run_time_loop(loop, method, t_out, x0, linear, p, speed, acceleration, track, offsets, law, rtol, atol, substeps,
-                  y_limit, max_steps, corners, h0):
+                  y_limit, max_steps, corners, h0, max_step):
     """One call of the time loop of ``method`` (a key of METHODS) in the kernel module ``loop``:
-    ``integrate``, or ``integrate_rosenbrock``, which takes no ``substeps``. Returns its returns."""
+    ``integrate``, or ``integrate_rosenbrock``, which takes no ``substeps`` nor ``max_step``
+    (``step_bound``). Returns its returns."""
     common = (t_out, x0, linear, p, speed, acceleration, track.kind, track.coeffs, track.samples, offsets, *law,
               rtol, atol)
     if method == "rosenbrock":
         return loop.integrate_rosenbrock(*common, y_limit, max_steps, corners, h0)
-    return loop.integrate(METHODS[method], *common, substeps, y_limit, max_steps, corners, h0)
+    return loop.integrate(METHODS[method], *common, substeps, y_limit, max_steps, corners, h0, max_step)
 
 
-def _run_chunks(options, x0, p, track, offsets, law, substeps, corners, progress, interrupted, vehicle=DEFAULT_VEHICLE):
+def _run_chunks(options, x0, p, track, offsets, law, substeps, max_step, corners, progress, interrupted,
+                vehicle=DEFAULT_VEHICLE):
     """``integrate`` over the output times, ``CHUNK_SECONDS`` of simulated time at a call.
 
     Returns the recorded pieces (a list of [times, states, derivatives, inputs]), the step
@@ -515,7 +534,8 @@ def _run_chunks(options, x0, p, track, offsets, law, substeps, corners, progress
         times = t_out[start: start + per_chunk + 1]
         status, count, *arrays, n_steps, n_rejected, n_fev, t_end, h = run_time_loop(
             loop, options.method, times, x, options.linear, p, options.speed, options.acceleration, track, offsets,
-            law, options.rtol, options.atol, substeps, options.max_wheelset_displacement, 10_000_000, corners, h)
+            law, options.rtol, options.atol, substeps, options.max_wheelset_displacement, 10_000_000, corners, h,
+            max_step)
         stats += (n_steps, n_rejected, n_fev)
         first = 0 if start == 0 else 1  # a later chunk's first sample repeats the last one's end
         pieces.append([a[first:count] for a in arrays])
@@ -586,7 +606,8 @@ def simulate(params, options, track=None, progress=None, damper=None):
                                     f"{fixed.step:.3g} s to stay stable ({fixed.describe()}); use dopri5, "
                                     "which chooses its own steps")
         substeps = fixed.substeps if fixed else options.substeps
-        pieces, stats, status, t_end = _run_chunks(options, x0, p, track, offsets, law, substeps, corners,
+        max_step = step_bound(p, options, options.method, vehicle)
+        pieces, stats, status, t_end = _run_chunks(options, x0, p, track, offsets, law, substeps, max_step, corners,
                                                    progress, interrupted, vehicle)
     times, states, rates, inputs = (np.concatenate(parts) for parts in zip(*pieces))
     message = STATUS_TEXT[status]

@@ -16,8 +16,8 @@ Solvers, each scanned over rtol 1e-3 ... 1e-9 with atol = ATOL_FACTOR * rtol:
   over the output times: every method of ``railsim.time.simulate.METHODS`` but the
   fixed-step rk4;
 - CyRK: ``nbsolve_ivp`` (numba; RK45, DOP853; it interpolates t_eval linearly
-  between steps) and ``nbsolve2_ivp`` (its C++ solver called from numba; Vern7,
-  with dense output), the field as njit function or C callback;
+  between steps) and ``nbsolve2_ivp`` (its C++ solver called from numba; Tsit5,
+  Vern7 and Vern8, with dense output), the field as njit function or C callback;
 - SUNDIALS CVODE through scikit-sundae: BDF and Adams, both with the generated
   Jacobian (dense linear solver);
 - scipy ``solve_ivp``: LSODA and Radau with the njit field and Jacobian.
@@ -74,7 +74,7 @@ def railsim_solve(case, rtol, method):
     """
     from railsim.inputs.dampers import no_law
     from railsim.kernels import passive_integrator
-    from railsim.time.simulate import flange_corners, run_time_loop
+    from railsim.time.simulate import flange_corners, run_time_loop, step_bound
 
     loop = passive_integrator(case.params.vehicle)
     x0, p, offsets = loop.check_run_arguments(case.x0(), case.p(), case.offsets)
@@ -82,7 +82,7 @@ def railsim_solve(case, rtol, method):
     status, count, _, states, _, _, _, _, n_fev = run_time_loop(
         loop, method, case.t_out(), x0, options.linear, p, options.speed, options.acceleration, case.track, offsets,
         no_law(), rtol, ATOL_FACTOR * rtol, options.substeps, options.max_wheelset_displacement, 10_000_000,
-        flange_corners(case.params, options), 0.0)[:9]   # h0 = 0: the kernel's own first step
+        flange_corners(case.params, options), 0.0, step_bound(p, options, method))[:9]   # h0 = 0: its own first step
     return states[:count, Y1], int(n_fev), status == 0
 
 
@@ -158,7 +158,9 @@ def solvers():
     out.update({
         "CyRK RK45": ("CyRK", _cyrk(1)),
         "CyRK DOP853": ("CyRK", _cyrk(2)),
+        "CyRK Tsit5 (C++)": ("CyRK", _cyrk_cpp("Tsit5")),
         "CyRK Vern7 (C++)": ("CyRK", _cyrk_cpp("Vern7")),
+        "CyRK Vern8 (C++)": ("CyRK", _cyrk_cpp("Vern8")),
         "CVODE BDF": ("SUNDIALS", _cvode("BDF")),
         "CVODE Adams": ("SUNDIALS", _cvode("Adams")),
         "scipy LSODA": ("scipy", _scipy("LSODA")),
