@@ -16,8 +16,9 @@ Solvers, each scanned over rtol 1e-3 ... 1e-9 with atol = ATOL_FACTOR * rtol:
   over the output times: every method of ``railsim.time.simulate.METHODS`` but the
   fixed-step rk4;
 - CyRK: ``nbsolve_ivp`` (numba; RK45, DOP853; it interpolates t_eval linearly
-  between steps) and ``nbsolve2_ivp`` (its C++ solver called from numba; Tsit5,
-  Vern7 and Vern8, with dense output), the field as njit function or C callback;
+  between steps) and ``nbsolve2_ivp`` (its C++ solver called from numba; RK45,
+  Tsit5, DOP853, Vern7 and Vern8, with dense output), the field as njit function or
+  C callback;
 - SUNDIALS CVODE through scikit-sundae: BDF and Adams, both with the generated
   Jacobian (dense linear solver);
 - scipy ``solve_ivp``: LSODA and Radau with the njit field and Jacobian.
@@ -156,9 +157,11 @@ def solvers():
     out = {f"railsim {name}": ("railsim", lambda case, rtol, name=name: railsim_solve(case, rtol, name))
            for name in METHODS if name != "rk4"}
     out.update({
-        "CyRK RK45": ("CyRK", _cyrk(1)),
-        "CyRK DOP853": ("CyRK", _cyrk(2)),
+        "CyRK RK45 (numba)": ("CyRK", _cyrk(1)),
+        "CyRK DOP853 (numba)": ("CyRK", _cyrk(2)),
+        "CyRK RK45 (C++)": ("CyRK", _cyrk_cpp("RK45")),
         "CyRK Tsit5 (C++)": ("CyRK", _cyrk_cpp("Tsit5")),
+        "CyRK DOP853 (C++)": ("CyRK", _cyrk_cpp("DOP853")),
         "CyRK Vern7 (C++)": ("CyRK", _cyrk_cpp("Vern7")),
         "CyRK Vern8 (C++)": ("CyRK", _cyrk_cpp("Vern8")),
         "CVODE BDF": ("SUNDIALS", _cvode("BDF")),
