@@ -88,6 +88,21 @@ def test_adaptive_error_follows_tolerance(table1, rtol, method):
     assert error <= 100 * rtol * np.abs(exact).max()
 
 
+def test_dop853_agrees_with_dopri5_through_flange_contact(table1):
+    """The nonlinear car at 230 km/h from y_1 = 9.5 mm, 0.4 mm into flange contact: the leading
+    wheelset leaves it across the exact dead band's corner, which both methods locate. dop853 at
+    rtol 1e-9 against dopri5 at rtol 1e-11, over 2 s: each carries a global error of 10-100 x rtol
+    of the 10 mm motion (at most 1e-9 m for dop853); measured 2e-12 m."""
+    delta = table1["delta_fl"]
+    runs = [simulate(table1, SimulationOptions(speed=230 / KMH, duration=2.0, initial={"y_1": delta + 4e-4},
+                                               method=method, rtol=rtol, atol=rtol * 1e-3))
+            for method, rtol in (("dop853", 1e-9), ("dopri5", 1e-11))]
+    assert all(run.success for run in runs)
+    y1 = np.abs(runs[0].q[:, _state_names().index("y_1")])
+    assert y1[0] > delta and y1[-1] < delta  # the corner was crossed
+    assert np.abs(runs[0].q - runs[1].q).max() < 1e-9
+
+
 def test_dopri5_error_shrinks_with_tolerance(table1):
     """Tolerance proportionality: 100 x tighter rtol gives at least 10 x smaller error."""
     errors = []
