@@ -210,7 +210,7 @@ def rootlocus(vmin, vmax, points, out_file, params_file, assignments):
               show_default=True,
               help="dopri5: explicit, adaptive; dop853: explicit, adaptive, order 8, for tight tolerances; "
                    "rosenbrock: linearly implicit, adaptive, for stiff runs (low speeds); auto: rosenbrock where "
-                   "dopri5's stability limit is below the step it needs, else dop853 at tight rtol, else dopri5; "
+                   "dopri5's stability limit is below the step it needs, else dop853 at rtol <= 1e-10, else dopri5; "
                    "rk4: fixed steps inside its stability region.")
 @click.option("--rtol", type=float, default=1e-6, show_default=True, help="Relative tolerance (adaptive methods).")
 @click.option("--atol", type=float, default=1e-9, show_default=True, help="Absolute tolerance (adaptive methods).")

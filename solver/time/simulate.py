@@ -27,8 +27,9 @@ AUTO = "auto"  # the default: dopri5, dop853 or rosenbrock, by ``choose_method``
 # measured on the paper's car at 10 to 200 km/h and rtol 1e-3 to 1e-6 (README, benchmarks).
 AUTO_STEP, AUTO_EXPONENT = 1.8e-3, 0.25
 # ... and where it is not, dop853 at rtol <= DOP853_RTOL: from there it is the faster of the two at equal
-# rtol on the peer benchmark's periodic (200 km/h) and hunting (230 km/h) runs (README, benchmarks).
-DOP853_RTOL = 1e-9
+# rtol on the peer benchmark's periodic (200 km/h) and hunting (230 km/h) runs, in three runs of each
+# (README, benchmarks); at 1e-9 the two are level.
+DOP853_RTOL = 1e-10
 DOPRI5_RADIUS = 3.3  # h |lambda| at the edge of dopri5's stability region on the negative real axis
 CHUNK_SECONDS = 0.5  # simulated time between progress reports [s]
 RK4_SAFETY = 0.5  # rk4's step is at most this fraction of its stability limit (for accuracy as well)
