@@ -280,16 +280,20 @@ def field_cost(case, ref_states):
 
 def figure(all_runs, path=FIGURE_PATH):
     """Error against time, log-log, one line per solver, one panel per case."""
+    from matplotlib import colormaps
+
     from railsim.report.plots import save_figure, subplots
+
+    colours = colormaps["tab20"]  # a colour for each peer
 
     names = list(dict.fromkeys(run["case"] for run in all_runs))
     fig, axes = subplots(1, len(names), figsize=(6 * len(names), 4.8), squeeze=False)
     for ax, name in zip(axes[0], names):
         runs = [run for run in all_runs if run["case"] == name]
-        ours = 0
+        ours = theirs = 0
         for label in dict.fromkeys(run["solver"] for run in runs):
             mine = [run for run in runs if run["solver"] == label and np.isfinite(run["error"])]
-            style = {"lw": 1.2, "ls": "-"}
+            style, theirs = {"lw": 1.2, "ls": "-", "color": colours(theirs % 20)}, theirs + 1
             if mine and mine[0]["family"] == "railsim":   # railsim's methods: black, one dash pattern each
                 style, ours = {"lw": 2.5, "color": "k", "ls": ("-", "--", ":", "-.")[ours % 4]}, ours + 1
             ax.loglog([run["seconds"] * 1e3 for run in mine], [run["error"] for run in mine], marker="o", ms=3,
