@@ -54,8 +54,10 @@ def report_nonlinear_critical_speed(ps, method, vmin, vmax, smoothing, rates, st
         click.echo(f"flange smoothing: {details['flange_smoothing_m'] * 1e3:g} mm; Hopf points: "
                    + ", ".join(f"{v:.2f}" for v in details["hopf_speeds_kmh"]) + " km/h")
         for fold in details["folds"]:
+            # three significant digits of the amplitude: two folds near a Hopf point can be 0.0003 km/h and
+            # 0.004 mm apart (an S-bend of the branch), and print alike with fewer
             click.echo(f"  fold of cycles on {fold['branch']}: {fold['speed_kmh']:.3f} km/h, "
-                       f"{fold['amplitude_mm']:.2f} mm{', stable above' if fold['ends_stable_cycles'] else ''}")
+                       f"{fold['amplitude_mm']:.3g} mm{', stable above' if fold['ends_stable_cycles'] else ''}")
         for branch in details["branches"]:
             if branch["outcome"] != "fold":
                 click.echo(f"  {branch['label']} ended before a fold next to stable cycles: {branch['message']}")

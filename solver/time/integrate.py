@@ -107,9 +107,9 @@ B853 = np.ascontiguousarray(_dop853.B)
 E3_853, E5_853 = np.ascontiguousarray(_dop853.E3), np.ascontiguousarray(_dop853.E5)
 D853 = np.ascontiguousarray(_dop853.D)
 N_DENSE853 = _dop853.INTERPOLATOR_POWER  # rows of its continuous extension's polynomial
-# h |lambda| up to which dop853's continuous extension stays within 1.06 of the exact bound 1 over the
-# step, for |arg lambda| >= 105 degrees (3.2 at 5.5 on the real axis, 25 at its stability limit 6.4):
-# measured on the scalar test equation (README, "dop853").
+# h |lambda| up to which dop853's continuous extension of x' = lambda x stays within 1.06 over the step
+# (the exact solution's bound is 1) for arg lambda from 105 to 180 degrees; on the real axis it reaches
+# 3.2 at 5.5 and 25 at its stability limit 6.4 (README, "dop853's step bound").
 DOP853_RADIUS = 5.0
 
 EVENT_SLIVER = 1e-4  # a step may run this fraction of itself past a flange corner (its error ~ sliver^2)
