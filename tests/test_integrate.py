@@ -1,5 +1,7 @@
 """The time integrators against exact solutions, and the nonlinear model's behaviour."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from scipy.linalg import expm
@@ -86,6 +88,20 @@ def test_adaptive_error_follows_tolerance(table1, rtol, method):
     exact = exact_free_response(table1, options)
     error = np.abs(states(result) - exact).max()
     assert error <= 100 * rtol * np.abs(exact).max()
+
+
+def test_dop853_step_bound_is_its_radius_over_the_fastest_mode(table1):
+    """step_bound: 5 / |lambda|max of the linear model's state matrix at the run's speed for dop853
+    (eigenvalues from linearize, independently of fastest_modes), no bound for the other methods,
+    and for the nonlinear model no longer than the linear one's (flange contact only adds k_fl)."""
+    from railsim.time.simulate import step_bound
+
+    options = SimulationOptions(speed=150 / KMH, duration=1.0, linear=True)
+    fastest = np.abs(np.linalg.eigvals(linearize(table1, options.speed).state)).max()
+    p = table1.vector()
+    assert step_bound(p, options, "dop853") == pytest.approx(5.0 / fastest, rel=1e-12)
+    assert step_bound(p, options, "dopri5") == np.inf
+    assert step_bound(p, replace(options, linear=False), "dop853") <= 5.0 / fastest * (1 + 1e-12)
 
 
 def test_dop853_agrees_with_dopri5_through_flange_contact(table1):
