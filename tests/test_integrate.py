@@ -45,12 +45,12 @@ def periodic_steady_state(params, speed, eta0, wavelength):
     return track, X, omega, x_i
 
 
-@pytest.mark.parametrize("method, rtol, bound", [("dopri5", 1e-9, 1e-6), ("dop853", 1e-11, 1e-8)])
+@pytest.mark.parametrize("method, rtol, bound", [("dopri5", 1e-9, 1e-6), ("dop853", 1e-11, 1e-9)])
 def test_linear_periodic_steady_state(table1, method, rtol, bound):
     """Eq. 2 input on the linear model: the response equals Re(X e^{i w t}) with
     (i w I - A) X = G U from the frequency response. Started on the steady state, so no
-    transient; ``bound`` of the amplitude (global error ~ 10-100 x rtol, in the tens of
-    rounding errors of the 3 mm amplitude for dop853 at rtol 1e-11)."""
+    transient; ``bound`` of the amplitude (global error ~ 10-100 x rtol; measured 1.6e-10 for
+    dopri5 at rtol 1e-9 and 1.3e-13 for dop853 at 1e-11)."""
     speed, eta0, wavelength = 150 / KMH, 0.003, 25.0
     track, X, omega, x_i = periodic_steady_state(table1, speed, eta0, wavelength)
     options = SimulationOptions(speed=speed, duration=3.0, linear=True, rtol=rtol, atol=rtol * 1e-4,
@@ -80,8 +80,8 @@ def test_adaptive_error_follows_tolerance(table1, rtol, method):
 
     At 150 km/h the creep forces' modes (-2400 1/s) put dop853's steps at its stability limit.
     Unbounded, its steps there reach h |lambda| = 24 while the fast modes are quiet, and the
-    continuous extension amplifies their content mid-step: 5e-4 of the response at rtol 1e-8 (scipy's
-    DOP853 gives the same). ``step_bound`` keeps it to h |lambda| <= 5."""
+    continuous extension amplifies their content mid-step: 2.8e-4 of the response at rtol 1e-8 (scipy's
+    DOP853, 5.1e-4). ``step_bound`` keeps it to h |lambda| <= 5 (1.9e-9)."""
     options = SimulationOptions(speed=150 / KMH, duration=2.0, linear=True, rtol=rtol, atol=rtol * 1e-3,
                                 initial={"y_1": 0.004}, method=method)
     result = simulate(table1, options)
