@@ -293,9 +293,10 @@ def figure(all_runs, path=FIGURE_PATH):
         ours = theirs = 0
         for label in dict.fromkeys(run["solver"] for run in runs):
             mine = [run for run in runs if run["solver"] == label and np.isfinite(run["error"])]
-            style, theirs = {"lw": 1.2, "ls": "-", "color": colours(theirs % 20)}, theirs + 1
             if mine and mine[0]["family"] == "railsim":   # railsim's methods: black, one dash pattern each
                 style, ours = {"lw": 2.5, "color": "k", "ls": ("-", "--", ":", "-.")[ours % 4]}, ours + 1
+            else:
+                style, theirs = {"lw": 1.2, "ls": "-", "color": colours(theirs % 20)}, theirs + 1
             ax.loglog([run["seconds"] * 1e3 for run in mine], [run["error"] for run in mine], marker="o", ms=3,
                       label=label, **style)
         ax.axhline(ACCURACY, color="0.5", ls="--", lw=0.8)
@@ -351,10 +352,10 @@ def bench_peers():
                             f"{_describe(railsim)}, {railsim['rhs_calls']} rhs calls x {cost * 1e9:.0f} ns (generated "
                             f"rhs in an njit loop over the reference run's {reference.shape[0]} states)"))
             field = field_cost(case, reference)
+            over_field = railsim["seconds"] / (railsim["rhs_calls"] * field)
             progress(f"periodic: one vector field call (rhs and track input) {field * 1e9:.0f} ns -> overhead "
-                     f"{railsim['seconds'] / (railsim['rhs_calls'] * field):.2f}")
-            rows.append(Row("integrator overhead over the vector field (rhs and track input)",
-                            railsim["seconds"] / (railsim["rhs_calls"] * field), "x",
+                     f"{over_field:.2f}")
+            rows.append(Row("integrator overhead over the vector field (rhs and track input)", over_field, "x",
                             note=f"{railsim['rhs_calls']} calls x {field * 1e9:.0f} ns: the rhs with the four "
                                  "wheelsets' track input, as every peer's field computes it too"))
     path = figure(all_runs)
