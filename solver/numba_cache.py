@@ -44,13 +44,13 @@ VEHICLE_KEY = "__railsim_vehicle__"  # in a kernel module instance's globals: it
 FORM_KEY = "__railsim_kernel_form__"  # and the form its kernels are compiled in, if not the full one
 
 
-KERNEL = re.compile(rb"^\s*@numba\.n?jit\b", re.MULTILINE)  # a line that defines a kernel
+KERNEL = re.compile(rb"^\s*@(numba\.n?jit|intrinsic)\b", re.MULTILINE)  # a line that defines a kernel
 DIGEST = re.compile(r"[0-9a-f]{16}")
 
 
 def source_digest(packages=PACKAGES):
     """sha256 (hex, 16 characters) of every ``*.py`` file below ``packages`` that defines a numba
-    kernel, and of numba's and Python's versions."""
+    kernel or intrinsic, and of numba's and Python's versions."""
     digest = hashlib.sha256(f"numba {numba.__version__} python {sys.version}".encode())
     files = sorted({path.resolve() for package in packages for path in Path(package).rglob("*.py")})
     for path in files:

@@ -24,6 +24,7 @@ import railsim.numba_cache  # noqa: F401  (before the kernels: caches them by so
 from railsim.kernels import vehicle_name, vehicle_of
 
 from railsim.layout import check_parameters, check_state
+from railsim.refcount import borrowed, keep_alive
 from railsim.time.integrate import (A, NOT_FINITE, OUT_OF_RANGE, STEP_TOO_SMALL, SUCCESS, TOO_MANY_STEPS, YAW_LIMIT,
                                     error_norm, stage_state)
 
@@ -102,19 +103,19 @@ def flow(x0, period, v, p, rtol, atol, variational, y_limit, max_steps):
     n_steps : int
     """
     n2 = x0.size
-    u = np.zeros(vehicle.N_INPUTS)
-    K = np.zeros((7, n2))
-    KY = np.zeros((7, n2, n2 + 1))
-    Y = np.zeros((n2, n2 + 1))
+    u_owned, block_owned = np.zeros(vehicle.N_INPUTS), np.zeros((10, n2))
+    KY_owned, Y_owned, stage_Y_owned = np.zeros((7, n2, n2 + 1)), np.zeros((n2, n2 + 1)), np.empty((n2, n2 + 1))
+    J_owned = np.empty((n2, n2))
+    # The loop runs on views that numba does not reference-count (railsim.refcount); their owners
+    # stay in use to the end (keep_alive, and the returned copies).
+    u, p, J, block = borrowed(u_owned), borrowed(p), borrowed(J_owned), borrowed(block_owned)
+    KY, Y, stage_Y = borrowed(KY_owned), borrowed(Y_owned), borrowed(stage_Y_owned)
+    K, x, stage, fv = block[:7], block[7], block[8], block[9]
     for i in range(n2):
         Y[i, i] = 1.0
-    stage_Y = np.empty((n2, n2 + 1))
-    J = np.empty((n2, n2))
-    fv = np.empty(n2)
     # Flat views: the stages of Y are built by the state's own stage sum.
     Y_flat, KY_flat, stage_Y_flat = Y.reshape(Y.size), KY.reshape(7, Y.size), stage_Y.reshape(Y.size)
-    x = x0.copy()
-    stage = np.empty(n2)
+    x[:] = x0
     amplitudes = np.abs(x[WHEELSET_Y])
     t = 0.0
     n_steps = 0
@@ -170,4 +171,5 @@ def flow(x0, period, v, p, rtol, atol, variational, y_limit, max_steps):
             break
         if not (last and step < h):  # a last step cut short says nothing of the step size
             h = _next_step(step, err)
-    return status, x, K[0].copy(), Y[:, :n2].copy(), Y[:, n2].copy(), amplitudes, n_steps
+    keep_alive(u_owned, block_owned, KY_owned, stage_Y_owned, J_owned)
+    return status, x.copy(), K[0].copy(), Y_owned[:, :n2].copy(), Y_owned[:, n2].copy(), amplitudes, n_steps

@@ -57,6 +57,7 @@ from railsim.inputs.track import placement, wheelset_inputs
 from railsim.kernels import PASSIVE, sibling, vehicle_name, vehicle_of
 from railsim.numba_cache import FORM_KEY
 from railsim.layout import check_length, check_parameters, check_state
+from railsim.refcount import borrowed, keep_alive
 
 VEHICLE = vehicle_name(globals())
 vehicle = vehicle_of(globals())  # the generated model this instance runs for (railsim.kernels)
@@ -316,7 +317,9 @@ def _sample(j, t, x, linear, p, v0, accel, kind, coeffs, samples, places, law_ki
 @numba.njit(cache=True)
 def dense_coefficients(x, x_new, K, step, F):
     """dopri5's continuous extension of the step x -> x_new of ``step`` [s]: fill F
-    (N_DENSE, n_states) for ``dense_value``."""
+    (N_DENSE, n_states) for ``dense_value``; D5[1] = 0, so one pass over the states with the
+    others written out."""
+    d0, d2, d3, d4, d5, d6 = D5[0], D5[2], D5[3], D5[4], D5[5], D5[6]
     n2 = x.size
     for i in range(n2):
         delta = x_new[i] - x[i]
@@ -324,10 +327,7 @@ def dense_coefficients(x, x_new, K, step, F):
         F[0, i] = delta
         F[1, i] = slope
         F[2, i] = delta - step * K[6, i] - slope
-        acc = 0.0
-        for r in range(7):
-            acc += D5[r] * K[r, i]
-        F[3, i] = step * acc
+        F[3, i] = step * (d0 * K[0, i] + d2 * K[2, i] + d3 * K[3, i] + d4 * K[4, i] + d5 * K[5, i] + d6 * K[6, i])
 
 
 @numba.njit(cache=True)
@@ -346,30 +346,35 @@ def dense_coefficients_853(x, x_new, K, step, F):
             F[3 + row, i] = step * acc
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy", fastmath={"contract"})
 def dense_value(F, rows, x, theta, step, value, rate):
     """The continuous extension at theta in [0, 1] of a step from x of ``step`` [s] (the first
     ``rows`` rows of F, from ``dense_coefficients`` or ``dense_coefficients_853``): fill ``value``
-    (the state) and ``rate`` (its time derivative)."""
-    for i in range(x.size):
-        y = 0.0
-        dy = 0.0
-        for k in range(rows - 1, -1, -1):  # Horner, from the innermost factor out
-            y += F[k, i]
-            if k % 2 == 0:
-                dy = dy * theta + y
-                y *= theta
-            else:
-                dy = dy * (1.0 - theta) - y
-                y *= 1.0 - theta
-        value[i] = x[i] + y
-        rate[i] = dy / step
+    (the state) and ``rate`` (its time derivative).
+
+    The polynomial is F[0] theta + F[1] theta (1 - theta) + F[2] theta^2 (1 - theta) + ...: row k's
+    weight is the product of k + 1 factors, theta and 1 - theta in turn, updated row by row with
+    its derivative in theta, and each row is one pass over the states (it vectorizes).
+    """
+    weight, slope = 1.0, 0.0
+    value[:] = x
+    rate[:] = 0.0
+    for k in range(rows):
+        if k % 2 == 0:
+            slope, weight = slope * theta + weight, weight * theta
+        else:
+            slope, weight = slope * (1.0 - theta) - weight, weight * (1.0 - theta)
+        w, d = weight, slope / step
+        for i in range(x.size):
+            value[i] += w * F[k, i]
+            rate[i] += d * F[k, i]
 
 
 @numba.njit(cache=True)
 def _run_arrays(t_out, x0, p, law_kind, law):
-    """A run's records (times, states, derivatives, inputs), the inputs' scratch ``u``, the dampers'
-    scratch ``work`` and ``held`` rates, sampled at x0 (each output time after)."""
+    """A run's records (times, states, derivatives, inputs; uninitialised: a run fills the rows it
+    returns as reached), the inputs' scratch ``u``, the dampers' scratch ``work`` and ``held``
+    rates, sampled at x0 (each output time after)."""
     if law_kind >= 0 and not CONTROLLED:
         raise ValueError("a damper law given to the passive time loop (railsim.kernels.passive_integrator)")
     k_out = t_out.size
@@ -378,7 +383,7 @@ def _run_arrays(t_out, x0, p, law_kind, law):
     work = np.zeros((vehicle.N_DAMPERS, WORK_COLUMNS))
     held = np.zeros(vehicle.N_DAMPERS)
     sample_rates(law_kind, law, p, x0, held, work)
-    return (t_out.copy(), np.zeros((k_out, n2)), np.zeros((k_out, n2)), np.zeros((k_out, vehicle.N_INPUTS)), u, work,
+    return (t_out.copy(), np.empty((k_out, n2)), np.empty((k_out, n2)), np.empty((k_out, vehicle.N_INPUTS)), u, work,
             held)
 
 
@@ -449,20 +454,23 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
         raise ValueError("integrate runs dopri5, dop853 and rk4 only (rosenbrock: integrate_rosenbrock)")
     if not max_step > 0.0:
         raise ValueError("max_step must be positive (inf: no bound)")
-    places = placement(kind, coeffs, offsets)
-    times, states, derivatives, inputs, u, work, held = _run_arrays(t_out, x0, p, law_kind, law)
-    k_out = t_out.size
+    times, states, derivatives, inputs, u_owned, work_owned, held_owned = _run_arrays(t_out, x0, p, law_kind, law)
+    places_owned = placement(kind, coeffs, offsets)
     n2 = x0.size
-    K = np.zeros((N_K853, n2))
-    F = np.zeros((N_DENSE853, n2))
-    x = x0.copy()
-    x_new = np.empty(n2)
-    stage = np.empty(n2)
-    f = np.empty(n2)
+    block_owned = np.zeros((N_K853 + N_DENSE853 + 4, n2))
+    switching_owned = np.zeros((2, vehicle.N_WHEELSETS * corners.size))
+    # The loops run on views that numba does not reference-count (railsim.refcount); their owners stay
+    # in use to the end (keep_alive).
+    u, work, held, places = borrowed(u_owned), borrowed(work_owned), borrowed(held_owned), borrowed(places_owned)
+    p, coeffs, samples = borrowed(p), borrowed(coeffs), borrowed(samples)
+    block, switching = borrowed(block_owned), borrowed(switching_owned)
+    K, F = block[:N_K853], block[N_K853:N_K853 + N_DENSE853]
+    x, x_new, stage, f = block[-4], block[-3], block[-2], block[-1]
+    g_old, g_new = switching[0], switching[1]
+    x[:] = x0
+    k_out = t_out.size
     t = t_out[0]
     n_steps = n_rejected = n_fev = 0
-    g_old = np.empty(vehicle.N_WHEELSETS * corners.size)
-    g_new = np.empty(vehicle.N_WHEELSETS * corners.size)
     status, h = _first_sample(t_out, x, linear, p, v0, accel, kind, coeffs, samples, places, law_kind, held, work,
                               u, K[0], states, derivatives, inputs, y_limit, h0)
     n_fev += 1
@@ -498,6 +506,7 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
             _sample(j, t, x, linear, p, v0, accel, kind, coeffs, samples, places, law_kind, law, held, work, u, f,
                     states, derivatives, inputs)
             n_fev += 1
+        keep_alive(u_owned, work_owned, held_owned, places_owned, block_owned, switching_owned)
         return SUCCESS, k_out, times, states, derivatives, inputs, n_steps, n_rejected, n_fev, t, h
 
     sampled = law_kind >= 0  # the vector field changes at every output time: steps end there
@@ -595,6 +604,7 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
             n_fev += 1
             K[0] = f
             j += 1
+    keep_alive(u_owned, work_owned, held_owned, places_owned, block_owned, switching_owned)
     return SUCCESS, k_out, times, states, derivatives, inputs, n_steps, n_rejected, n_fev, t, h
 
 
@@ -714,23 +724,26 @@ def integrate_rosenbrock(t_out, x0, linear, p, v0, accel, kind, coeffs, samples,
     interpolated state: no right-hand side call is spent on output. Flange corners and a damper
     law's samples end steps as in dopri5.
     """
-    places = placement(kind, coeffs, offsets)
-    times, states, derivatives, inputs, u, work, held = _run_arrays(t_out, x0, p, law_kind, law)
+    times, states, derivatives, inputs, u_owned, work_owned, held_owned = _run_arrays(t_out, x0, p, law_kind, law)
+    places_owned = placement(kind, coeffs, offsets)
     k_out = t_out.size
     n2 = x0.size
-    J = np.zeros((n2, n2))
-    R = np.zeros((n2 - vehicle.N_COORDINATES, n2 - vehicle.N_COORDINATES))
-    swaps = np.zeros(n2 - vehicle.N_COORDINATES, dtype=np.int64)
-    scratch = np.zeros(n2 - vehicle.N_COORDINATES)
-    f0, f_new, fi, dfdt = np.empty(n2), np.empty(n2), np.empty(n2), np.empty(n2)
-    U = np.zeros((ROS_STAGES, n2))
-    x = x0.copy()
-    x_new = np.empty(n2)
-    stage = np.empty(n2)
+    nr = n2 - vehicle.N_COORDINATES
+    J_owned, R_owned = np.zeros((n2, n2)), np.zeros((nr, nr))
+    swaps_owned = np.zeros(nr, dtype=np.int64)
+    block_owned = np.zeros((ROS_STAGES + 8, n2))
+    switching_owned = np.zeros((2, vehicle.N_WHEELSETS * corners.size))
+    # Views that numba does not reference-count, as in ``integrate``.
+    u, work, held, places = borrowed(u_owned), borrowed(work_owned), borrowed(held_owned), borrowed(places_owned)
+    p, coeffs, samples = borrowed(p), borrowed(coeffs), borrowed(samples)
+    J, R, swaps, block = borrowed(J_owned), borrowed(R_owned), borrowed(swaps_owned), borrowed(block_owned)
+    U, f0, f_new, fi, dfdt = block[:ROS_STAGES], block[-8], block[-7], block[-6], block[-5]
+    x, x_new, stage, scratch = block[-4], block[-3], block[-2], block[-1][:nr]
+    switching = borrowed(switching_owned)
+    g_old, g_new = switching[0], switching[1]
+    x[:] = x0
     t = t_out[0]
     n_steps = n_rejected = n_fev = 0
-    g_old = np.empty(vehicle.N_WHEELSETS * corners.size)
-    g_new = np.empty(vehicle.N_WHEELSETS * corners.size)
     status, h = _first_sample(t_out, x, linear, p, v0, accel, kind, coeffs, samples, places, law_kind, held, work,
                               u, f0, states, derivatives, inputs, y_limit, h0)
     n_fev += 1
@@ -845,6 +858,8 @@ def integrate_rosenbrock(t_out, x0, linear, p, v0, accel, kind, coeffs, samples,
                     states, derivatives, inputs)
             n_fev += 1
             j += 1
+    keep_alive(u_owned, work_owned, held_owned, places_owned, J_owned, R_owned, swaps_owned, block_owned,
+               switching_owned)
     return SUCCESS, k_out, times, states, derivatives, inputs, n_steps, n_rejected, n_fev, t, h
 
 
