@@ -256,12 +256,18 @@ def field_cost(case, ref_states):
     from railsim.inputs.dampers import no_law, work_array
     from railsim.inputs.track import placement
     from railsim.kernels import passive_integrator
+    from railsim.refcount import borrowed
 
     vector_field = passive_integrator(case.params.vehicle).vector_field
     law_kind = no_law()[0]
 
     @numba.njit
     def loop(times, states, p, v, kind, coeffs, samples, places, rates, work, u, out, calls):
+        # Views without reference counts, as the time loop passes them (railsim.refcount); Python holds
+        # the owners through the call.
+        states, p, coeffs, samples, places = borrowed(states), borrowed(p), borrowed(coeffs), borrowed(samples), \
+            borrowed(places)
+        rates, work, u, out = borrowed(rates), borrowed(work), borrowed(u), borrowed(out)
         acc = 0.0
         m = states.shape[0]
         for k in range(calls):

@@ -3,6 +3,8 @@
 import numba
 import numpy as np
 
+from railsim.refcount import borrowed
+
 from .core import BenchmarkError, Row, best_of, progress
 from .hand_rhs import hand_rhs, max_relative_difference, parameter_vector
 from .states import random_states
@@ -18,6 +20,9 @@ def loop_calling(rhs):
     """An njit loop of ``calls`` rhs evaluations over varying states (same body for both rhs)."""
     @numba.njit
     def loop(states, speeds, inputs, p, out, calls):
+        # Views without reference counts, as the time loops pass them (railsim.refcount); Python holds
+        # the owners through the call.
+        states, inputs, p, out = borrowed(states), borrowed(inputs), borrowed(p), borrowed(out)
         acc = 0.0
         m = states.shape[0]
         for k in range(calls):
