@@ -20,7 +20,7 @@ generate: install
 	PYTHONHASHSEED=0 $(PY) -m railsim.codegen
 
 test: install
-	$(PY) -m pytest -q -n auto --durations=25
+	$(PY) -m pytest -q -n auto --dist loadfile --durations=25
 
 # The benchmarks' peer solvers (the bench extra), installed for make bench only.
 $(VENV)/.bench-installed: $(VENV)/.installed pyproject.toml
