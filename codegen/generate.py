@@ -120,7 +120,12 @@ def build_sources(vehicle="paper"):
         ("rhs", "t, x, v, p, u, out", doc("Fill out (n_x,) with x' of the nonlinear model.", t_doc, state_doc, v_doc, p_doc, u_doc),
          _vector_assignments(f_nonlinear), "out[:] = 0.0", [n_x]),
         ("jacobian", "t, x, v, p, u, out", doc("Fill out (n_x, n_x) with d(x')/dx of the nonlinear model.", t_doc, state_doc, v_doc, p_doc, u_doc),
-         _matrix_assignments(jac_nonlinear), "out[:, :] = 0.0", [n_x, n_x]),
+         [], "out[:, :] = 0.0", [n_x, n_x]),
+        ("jacobian_nonzeros", "t, x, v, p, u, out",
+         doc("Fill the structural nonzeros of out (n_x, n_x) with those of d(x')/dx of the nonlinear\n"
+             "    model; its other entries stay as they are (zero from ``jacobian`` or np.zeros: a loop\n"
+             "    calling it on one array zeroes it once).", t_doc, state_doc, v_doc, p_doc, u_doc),
+         _matrix_assignments(jac_nonlinear), None, [n_x, n_x]),
         ("jacobian_product", "J, Y, out",
          doc("Fill out (n_x, m) with J Y, J filled by ``jacobian``, only its structural nonzeros\n"
              "    multiplied: the variational equations of shooting.", f"J : ndarray, shape ({n_x}, {n_x})",
@@ -175,9 +180,10 @@ def build_sources(vehicle="paper"):
         f"Parameter vector p:\n{parameter_lines}\n"
         f'"""\n'
     )
+    tails = {"jacobian": ["jacobian_nonzeros(t, x, v, p, u, out)"], "jacobian_product": _jacobian_product(jac_nonlinear)}
     body = "\n\n".join(function_source(name, args, fdoc, assignments,
                                        ride_sources if name in ride else sources, zero_fill,
-                                       _jacobian_product(jac_nonlinear) if name == "jacobian_product" else ())
+                                       tails.get(name, ()))
                        for name, args, fdoc, assignments, zero_fill, _ in functions)
     constants = layout.constants(n, len(vector), vector)
     helpers = HELPERS + (TABLE_HELPERS if layout.table_quantities else "")

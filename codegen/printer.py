@@ -165,7 +165,8 @@ def function_source(name, args, docstring, assignments, sources, zero_fill=None,
     sources : dict of sympy.Symbol to str
         Where each free symbol is read from (``"p[4]"``, ``"v"``).
     zero_fill : str, optional
-        Statement run first, e.g. ``"out[:, :] = 0.0"`` for sparse outputs.
+        Statement run first where an entry is zero (``assignments`` lists every entry of ``out``),
+        e.g. ``"out[:, :] = 0.0"`` for sparse outputs; a dense one is written whole without it.
     tail : sequence of str
         Lines run last, indented as given (e.g. a loop reading the assigned locals).
 
@@ -185,7 +186,7 @@ def function_source(name, args, docstring, assignments, sources, zero_fill=None,
             lines.append(f"    {symbol} = {source}")
     for symbol, expr in temporaries:
         lines.append(f"    {symbol} = {printer.doprint(expr)}")
-    if zero_fill:
+    if zero_fill and not (assignments and len(nonzero) == len(assignments)):
         lines.append(f"    {zero_fill}")
     for (target, _), expr in zip(nonzero, reduced):
         lines.append(f"    {target} = {printer.doprint(expr)}")

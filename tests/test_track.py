@@ -11,7 +11,7 @@ from scipy.signal import welch
 
 from railsim.errors import RailsimInputError
 from railsim.inputs.track import (SPECTRA, BumpTrack, FlatTrack, MeasuredTrack, PeriodicTrack, RandomTrack,
-                          alignment_spectrum, make_track, track_deviation, wheelset_deviations)
+                          alignment_spectrum, cos_sin, make_track, track_deviation, wheelset_deviations)
 
 L_HALF, A_HALF = 8.6, 1.28  # Table 1: l, a [m]
 X_WHEELSETS = np.array([L_HALF + A_HALF, L_HALF - A_HALF, -L_HALF + A_HALF, -L_HALF - A_HALF])
@@ -119,6 +119,25 @@ def test_wheelset_deviations_from_an_njit_loop():
     np.testing.assert_allclose(got, track.wheelset_deviations(50.0 * times, X_WHEELSETS),
                                rtol=0, atol=1e-14 * np.max(np.abs(track.samples)))
 
+
+
+@pytest.mark.parametrize("scale", [1.0, 1e3, 1e6, 1e9])
+def test_cos_sin_is_the_library_cos_and_sin_to_one_ulp(scale):
+    # The periodic track's phase in the time loop (table and Taylor polynomials): against the C
+    # library's cos and sin, which are correctly rounded to within an ulp. Within 2.3e-16 (an ulp
+    # of 1) over every range: one a table lookup and reduction cover (|theta| < 6.6e6 rad: a 10 s
+    # run at 400 km/h on a 0.1 m wavelength reaches 7e4), and beyond, where the library's is used.
+    @numba.njit
+    def worst(theta):
+        err = 0.0
+        for t in theta:
+            c, s = cos_sin(t)
+            err = max(err, abs(c - math.cos(t)), abs(s - math.sin(t)))
+        return err
+
+    theta = np.random.default_rng(3).uniform(-scale, scale, 200_000)
+    theta[:64] = np.arange(64) * (2 * math.pi / 64) - 1e-12   # the table's points and their edges
+    assert worst(theta) <= 2.3e-16
 
 def test_sampled_tracks_delay_each_wheelset_by_its_distance(erri_low):
     offsets = erri_low.offsets(X_WHEELSETS)

@@ -7,7 +7,7 @@ request, the variational equations along the same steps:
     Phi' = J(x) Phi,      Phi(0) = I        (the monodromy matrix at t = T)
     s'   = J(x) s + df/dv, s(0)  = 0        (the sensitivity to the speed)
 
-with J from the generated ``jacobian``, J Phi from ``jacobian_product`` (J's
+with J from the generated ``jacobian_nonzeros``, J Phi from ``jacobian_product`` (J's
 structural nonzeros only) and df/dv from ``rhs_speed``. The step
 size is controlled on the state alone (the controller of ``railsim.time.integrate``);
 the variational equations are linear in Phi and s and ride on those steps.
@@ -26,7 +26,7 @@ from railsim.kernels import vehicle_name, vehicle_of
 from railsim.layout import check_parameters, check_state
 from railsim.refcount import borrowed, keep_alive
 from railsim.time.integrate import (A, NOT_FINITE, OUT_OF_RANGE, STEP_TOO_SMALL, SUCCESS, TOO_MANY_STEPS, YAW_LIMIT,
-                                    error_norm, stage_state)
+                                    copy_into, error_norm, stage_state)
 
 VEHICLE = vehicle_name(globals())
 vehicle = vehicle_of(globals())  # the generated model this instance runs for (railsim.kernels)
@@ -49,8 +49,9 @@ def check_flow_arguments(x0, p):
 @numba.njit(cache=True)
 def _variational_rate(x, Y, v, p, u, J, fv, out):
     """out = J(x) Y + [0 | df/dv], shapes (n_states, n_states + 1): the generated product over J's
-    structural nonzeros (``jacobian_product``), then the speed column's forcing; J is scratch."""
-    vehicle.jacobian(0.0, x, v, p, u, J)
+    structural nonzeros (``jacobian_product``), then the speed column's forcing; J is scratch, zero
+    outside the structural nonzeros (``jacobian_nonzeros`` writes only those)."""
+    vehicle.jacobian_nonzeros(0.0, x, v, p, u, J)
     vehicle.jacobian_product(J, Y, out)
     vehicle.rhs_speed(0.0, x, v, p, u, fv)
     for i in range(out.shape[0]):
@@ -65,7 +66,7 @@ def _next_step(step, err):
     return step * min(5.0, max(0.2, 0.9 * err ** -0.2)) if err > 0.0 else 5.0 * step
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, fastmath={"contract"})
 def flow(x0, period, v, p, rtol, atol, variational, y_limit, max_steps):
     """Integrate from x0 over ``period`` at speed v on a straight track.
 
@@ -105,7 +106,7 @@ def flow(x0, period, v, p, rtol, atol, variational, y_limit, max_steps):
     n2 = x0.size
     u_owned, block_owned = np.zeros(vehicle.N_INPUTS), np.zeros((10, n2))
     KY_owned, Y_owned, stage_Y_owned = np.zeros((7, n2, n2 + 1)), np.zeros((n2, n2 + 1)), np.empty((n2, n2 + 1))
-    J_owned = np.empty((n2, n2))
+    J_owned = np.zeros((n2, n2))
     # The loop runs on views that numba does not reference-count (railsim.refcount); their owners
     # stay in use to the end (keep_alive, and the returned copies).
     u, p, J, block = borrowed(u_owned), borrowed(p), borrowed(J_owned), borrowed(block_owned)
@@ -146,10 +147,10 @@ def flow(x0, period, v, p, rtol, atol, variational, y_limit, max_steps):
                 stage_state(x, K, A[s], s, step, stage)
                 stage_state(Y_flat, KY_flat, A[s], s, step, stage_Y_flat)
                 _variational_rate(stage, stage_Y, v, p, u, J, fv, KY[s])
-            Y[:, :] = stage_Y
-            KY[0] = KY[6]
-        x[:] = stage  # the last stage is the 5th-order solution (FSAL)
-        K[0] = K[6]
+            copy_into(Y_flat, stage_Y_flat)
+            copy_into(KY_flat[0], KY_flat[6])
+        copy_into(x, stage)  # the last stage is the 5th-order solution (FSAL)
+        copy_into(K[0], K[6])
         t = period if last else t + step
         n_steps += 1
         for i in range(WHEELSET_Y.size):

@@ -123,17 +123,67 @@ def track_deviation(kind, coeffs, samples, X):
     return 0.0
 
 
+# cos_sin: cos and sin at the nearest of PHASE_POINTS phases k DELTA (a table) turned by the rest
+# |r| <= DELTA / 2 = 0.049 rad, whose cos and sin are Taylor polynomials (to r^8 and r^7: the first
+# terms left out, r^10 / 10! and r^9 / 9!, are below 5e-18). 2 pi / PHASE_POINTS = DELTA_HI + DELTA_LO
+# to about 1e-27 rad, DELTA_HI with 27 significant bits, so k DELTA_HI is exact for |k| < 2^26 (|theta|
+# < PHASE_LIMIT; beyond, the library's cos and sin).
+PHASE_POINTS = 64
+DELTA = 2.0 * math.pi / PHASE_POINTS
+DELTA_HI = math.ldexp(math.floor(math.ldexp(DELTA, 30)), -30)
+PI_LO = 1.2246467991473532e-16  # pi - math.pi: the bits of pi beyond the double
+DELTA_LO = (2.0 * math.pi - PHASE_POINTS * DELTA_HI + 2.0 * PI_LO) / PHASE_POINTS
+PHASE_LIMIT = 2.0 ** 26 * DELTA_HI
+PER_DELTA = PHASE_POINTS / (2.0 * math.pi)
+SIN_TAYLOR = (-1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0)  # of r^3, r^5, r^7
+COS_TAYLOR = (-0.5, 1.0 / 24.0, -1.0 / 720.0, 1.0 / 40320.0)  # of r^2, r^4, r^6, r^8
+
+
+def _phase_table():
+    """cos and sin of 2 pi k / PHASE_POINTS, shape (PHASE_POINTS, 2): the library's at the nearest double
+    a_k, turned by the rest e_k (a first-order term: e_k is below 1e-15 rad)."""
+    table = np.empty((PHASE_POINTS, 2))
+    for k in range(PHASE_POINTS):
+        a = k * DELTA_HI + k * DELTA_LO
+        e = (k * DELTA_HI - a) + k * DELTA_LO
+        table[k] = math.cos(a) - math.sin(a) * e, math.sin(a) + math.cos(a) * e
+    return table
+
+
+PHASE_TABLE = _phase_table()
+
+
+@numba.njit(cache=True, inline="always")
+def cos_sin(theta):
+    """(cos theta, sin theta) within a few units in the last place, for theta [rad] in any range
+    (table and polynomials above: a fifth of the library's sincos in the time loop)."""
+    if not abs(theta) < PHASE_LIMIT:
+        return math.cos(theta), math.sin(theta)
+    k = np.floor(theta * PER_DELTA + 0.5)  # a float (math.floor gives an int)
+    r = (theta - k * DELTA_HI) - k * DELTA_LO
+    # The polynomials in r^2 by pairs of terms (Estrin's scheme): a shorter chain than Horner's.
+    r2 = r * r
+    r4 = r2 * r2
+    sin_r = r + r * r2 * ((SIN_TAYLOR[0] + r2 * SIN_TAYLOR[1]) + r4 * SIN_TAYLOR[2])
+    cos_r = 1.0 + r2 * ((COS_TAYLOR[0] + r2 * COS_TAYLOR[1]) + r4 * (COS_TAYLOR[2] + r2 * COS_TAYLOR[3]))
+    i = int(k) & (PHASE_POINTS - 1)
+    c, s = PHASE_TABLE[i, 0], PHASE_TABLE[i, 1]
+    return c * cos_r - s * sin_r, s * cos_r + c * sin_r
+
+
 @numba.njit(cache=True)
 def placement(kind, coeffs, offsets):
-    """Each wheelset's place on the track for ``wheelset_inputs``, shape (w, 3): its offset [m]
-    and, on the periodic track, cos and sin of its phase 2 pi offset / L (0 otherwise)."""
-    out = np.zeros((offsets.size, 3))
+    """Each wheelset's place on the track for ``wheelset_inputs``, shape (w, 4): its offset [m]
+    and, on the periodic track, cos and sin of its phase 2 pi offset / L and the wavenumber
+    2 pi / L [rad/m] (0 otherwise)."""
+    out = np.zeros((offsets.size, 4))
     for i in range(offsets.size):
         out[i, 0] = offsets[i]
         if kind == TRACK_PERIODIC:
             phase = 2.0 * math.pi * offsets[i] / coeffs[1]
             out[i, 1] = math.cos(phase)
             out[i, 2] = math.sin(phase)
+            out[i, 3] = 2.0 * math.pi / coeffs[1]
     return out
 
 
@@ -142,11 +192,11 @@ def wheelset_inputs(kind, coeffs, samples, places, s, indices, u):
     """u[indices[i]] = eta(s + offset_i) for each wheelset i (``places`` from ``placement``).
 
     On the periodic track the wheelsets' cosines come from one cosine and sine at s by the
-    angle-sum formula (two library calls for any number of wheelsets, not one each).
+    angle-sum formula (``cos_sin`` once for any number of wheelsets, not the library's cos each).
     """
     if kind == TRACK_PERIODIC:
-        theta = 2.0 * math.pi * s / coeffs[1]
-        c, sn = coeffs[0] * math.cos(theta), coeffs[0] * math.sin(theta)
+        c, sn = cos_sin(s * places[0, 3])
+        c, sn = coeffs[0] * c, coeffs[0] * sn
         for i in range(places.shape[0]):
             u[indices[i]] = c * places[i, 1] - sn * places[i, 2]
     else:

@@ -48,6 +48,8 @@ Every size and index (state, inputs, wheelsets, dampers) is the generated
 model's (``railsim.generated.paper``).
 """
 
+import math
+
 import numba
 import numpy as np
 from scipy.integrate._ivp import dop853_coefficients as _dop853
@@ -156,10 +158,20 @@ def next_step(step, err, err_previous, rejected, alpha, beta, max_shrink, max_gr
     if not err > 0.0:
         return step * max_grow
     if err > 1.0:  # rejected: shrink on the error alone
-        return step / min(1.0 / max_shrink, err ** alpha / SAFETY)
-    fac = min(1.0 / max_shrink, max(1.0 / max_grow, err ** alpha / err_previous ** beta / SAFETY))
+        return step / min(1.0 / max_shrink, math.exp(alpha * math.log(err)) / SAFETY)
+    # err^alpha / err_previous^beta, one exp for the two powers
+    fac = min(1.0 / max_shrink, max(1.0 / max_grow,
+                                    math.exp(alpha * math.log(err) - beta * math.log(err_previous)) / SAFETY))
     new = step / fac
     return min(new, step) if rejected else new
+
+
+@numba.njit(cache=True, inline="always")
+def copy_into(out, x):
+    """out[i] = x[i] for every element of the 1-d ``out``: one loop that vectorizes (a slice
+    assignment, ``out[:] = x``, compiles to a scalar loop clamping the source index for broadcasting)."""
+    for i in range(out.size):
+        out[i] = x[i]
 
 
 @numba.njit(cache=True, inline="always")
@@ -184,7 +196,7 @@ def vector_field(t, x, linear, p, v0, accel, kind, coeffs, samples, places, law_
         vehicle.rhs(t, x, v0 + accel * t, p, u, out)
 
 
-@numba.njit(cache=True, error_model="numpy", fastmath={"contract"})
+@numba.njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
 def stage_state(x, K, a, stages, step, out):
     """out = x + step * sum_r a[r] K[r] over the first ``stages`` (1 to 6) rows, in place.
 
@@ -219,7 +231,8 @@ def stage_state(x, K, a, stages, step, out):
 def stage_sum(x, K, a, stages, step, out):
     """``stage_state`` for any number of rows (dop853's 15): out = x + step * sum_r a[r] K[r] over the
     first ``stages`` rows, one pass along each row with a[r] != 0 (it vectorizes)."""
-    out[:] = x
+    for i in range(x.size):
+        out[i] = x[i]
     for r in range(stages):
         c = step * a[r]
         if c != 0.0:
@@ -267,7 +280,7 @@ def error_norm_853(K, x, x_new, step, rtol, atol):
     return err if np.isfinite(err) else 1e10
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _check(x, u, y_limit):
     """SUCCESS, NOT_FINITE, or OUT_OF_RANGE if a wheelset is more than ``y_limit`` [m] off the
     track's centre line (|y_i - eta_i|, eta_i in ``u``) or yawed more than ``YAW_LIMIT``."""
@@ -314,7 +327,7 @@ def _sample(j, t, x, linear, p, v0, accel, kind, coeffs, samples, places, law_ki
     inputs[j] = u
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def dense_coefficients(x, x_new, K, step, F):
     """dopri5's continuous extension of the step x -> x_new of ``step`` [s]: fill F
     (N_DENSE, n_states) for ``dense_value``; D5[1] = 0, so one pass over the states with the
@@ -346,7 +359,7 @@ def dense_coefficients_853(x, x_new, K, step, F):
             F[3 + row, i] = step * acc
 
 
-@numba.njit(cache=True, error_model="numpy", fastmath={"contract"})
+@numba.njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
 def dense_value(F, rows, x, theta, step, value, rate):
     """The continuous extension at theta in [0, 1] of a step from x of ``step`` [s] (the first
     ``rows`` rows of F, from ``dense_coefficients`` or ``dense_coefficients_853``): fill ``value``
@@ -356,10 +369,12 @@ def dense_value(F, rows, x, theta, step, value, rate):
     weight is the product of k + 1 factors, theta and 1 - theta in turn, updated row by row with
     its derivative in theta, and each row is one pass over the states (it vectorizes).
     """
-    weight, slope = 1.0, 0.0
-    value[:] = x
-    rate[:] = 0.0
-    for k in range(rows):
+    weight, slope = theta, 1.0  # row 0's
+    d = 1.0 / step
+    for i in range(x.size):
+        value[i] = x[i] + weight * F[0, i]
+        rate[i] = d * F[0, i]
+    for k in range(1, rows):
         if k % 2 == 0:
             slope, weight = slope * theta + weight, weight * theta
         else:
@@ -401,7 +416,7 @@ def _first_sample(t_out, x, linear, p, v0, accel, kind, coeffs, samples, places,
     return _check(x, u, y_limit), h
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, fastmath={"contract"})
 def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, offsets,
               law_kind, law, rtol, atol, substeps, y_limit, max_steps, corners, h0, max_step):
     """Integrate from t_out[0] and record the state at every output time.
@@ -547,7 +562,7 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
                 stage_state(x, K, A[s], s, step, stage)
                 vector_field(t + C[s] * step, stage, linear, p, v0, accel, kind, coeffs, samples, places,
                              law_kind, held, work, u, K[s])
-            x_new[:] = stage  # stage 7 is evaluated at the 5th-order solution (FSAL)
+            copy_into(x_new, stage)  # stage 7 is evaluated at the 5th-order solution (FSAL)
             n_fev += 6
             err = error_norm(K, x, x_new, step, rtol, atol)
         if err <= 1.0 and corners.size > 0:
@@ -587,9 +602,9 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
                                held, work, inputs[j])
                 j += 1
         t = t_new
-        x[:] = x_new
-        K[0] = K[last_row]
-        g_old[:] = g_new
+        copy_into(x, x_new)
+        copy_into(K[0], K[last_row])
+        copy_into(g_old, g_new)
         n_steps += 1
         if status != SUCCESS:
             return status, j, times, states, derivatives, inputs, n_steps, n_rejected, n_fev, t, h
@@ -602,7 +617,7 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
             _sample(j, t, x, linear, p, v0, accel, kind, coeffs, samples, places, law_kind, law, held, work, u, f,
                     states, derivatives, inputs)
             n_fev += 1
-            K[0] = f
+            copy_into(K[0], f)
             j += 1
     keep_alive(u_owned, work_owned, held_owned, places_owned, block_owned, switching_owned)
     return SUCCESS, k_out, times, states, derivatives, inputs, n_steps, n_rejected, n_fev, t, h
@@ -769,7 +784,7 @@ def integrate_rosenbrock(t_out, x0, linear, p, v0, accel, kind, coeffs, samples,
             if linear:
                 vehicle.state_matrix(v0 + accel * t, p, J)
             else:
-                vehicle.jacobian(t, x, v0 + accel * t, p, u, J)
+                vehicle.jacobian_nonzeros(t, x, v0 + accel * t, p, u, J)  # J starts at zero
             delta = TIME_DERIVATIVE_STEP * max(abs(t), step)
             vector_field(t + delta, x, linear, p, v0, accel, kind, coeffs, samples, places, law_kind, held, work,
                          u, dfdt)
