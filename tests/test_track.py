@@ -120,13 +120,12 @@ def test_wheelset_deviations_from_an_njit_loop():
                                rtol=0, atol=1e-14 * np.max(np.abs(track.samples)))
 
 
-
 @pytest.mark.parametrize("scale", [1.0, 1e3, 1e6, 1e9])
 def test_cos_sin_is_the_library_cos_and_sin_to_one_ulp(scale):
-    # The periodic track's phase in the time loop (table and Taylor polynomials): against the C
-    # library's cos and sin, which are correctly rounded to within an ulp. Within 2.3e-16 (an ulp
-    # of 1) over every range: one a table lookup and reduction cover (|theta| < 6.6e6 rad: a 10 s
-    # run at 400 km/h on a 0.1 m wavelength reaches 7e4), and beyond, where the library's is used.
+    # The periodic track's phase in the time loop (a table and Taylor polynomials) against the C
+    # library's cos and sin, themselves within an ulp of the exact values: within 2.3e-16, an ulp of
+    # 1, where the table and its reduction serve (|theta| < 6.6e6 rad; a 10 s run at 400 km/h on a
+    # 0.1 m wavelength reaches 7e4) and beyond, where the library's own are used.
     @numba.njit
     def worst(theta):
         err = 0.0
@@ -138,6 +137,7 @@ def test_cos_sin_is_the_library_cos_and_sin_to_one_ulp(scale):
     theta = np.random.default_rng(3).uniform(-scale, scale, 200_000)
     theta[:64] = np.arange(64) * (2 * math.pi / 64) - 1e-12   # the table's points and their edges
     assert worst(theta) <= 2.3e-16
+
 
 def test_sampled_tracks_delay_each_wheelset_by_its_distance(erri_low):
     offsets = erri_low.offsets(X_WHEELSETS)

@@ -231,8 +231,7 @@ def stage_state(x, K, a, stages, step, out):
 def stage_sum(x, K, a, stages, step, out):
     """``stage_state`` for any number of rows (dop853's 15): out = x + step * sum_r a[r] K[r] over the
     first ``stages`` rows, one pass along each row with a[r] != 0 (it vectorizes)."""
-    for i in range(x.size):
-        out[i] = x[i]
+    copy_into(out, x)
     for r in range(stages):
         c = step * a[r]
         if c != 0.0:
