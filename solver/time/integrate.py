@@ -321,9 +321,9 @@ def _sample(j, t, x, linear, p, v0, accel, kind, coeffs, samples, places, law_ki
     """Output sample j at a step's end: the controller's new rates, x' with them into ``f``, the record."""
     sample_rates(law_kind, law, p, x, held, work)
     vector_field(t, x, linear, p, v0, accel, kind, coeffs, samples, places, law_kind, held, work, u, f)
-    states[j] = x
-    derivatives[j] = f
-    inputs[j] = u
+    copy_into(states[j], x)
+    copy_into(derivatives[j], f)
+    copy_into(inputs[j], u)
 
 
 @numba.njit(cache=True, inline="always")
@@ -800,7 +800,7 @@ def integrate_rosenbrock(t_out, x0, linear, p, v0, accel, kind, coeffs, samples,
             continue
         for s in range(ROS_STAGES):
             if ROS_AT_START[s]:
-                fi[:] = f0
+                copy_into(fi, f0)
             else:
                 for i in range(n2):
                     acc = x[i]
@@ -855,9 +855,9 @@ def integrate_rosenbrock(t_out, x0, linear, p, v0, accel, kind, coeffs, samples,
                                work, inputs[j])
                 j += 1
         t = t_new
-        x[:] = x_new
-        f0[:] = f_new
-        g_old[:] = g_new
+        copy_into(x, x_new)
+        copy_into(f0, f_new)
+        copy_into(g_old, g_new)
         fresh = False
         n_steps += 1
         if status != SUCCESS:
