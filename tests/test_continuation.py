@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
+from railsim.cycles import continuation
 from railsim.cycles.continuation import ContinuationOptions, Flow, continue_from_hopf, continue_from_orbit
 
 V_H = 2.0  # Hopf "speed"
@@ -202,6 +203,33 @@ def test_hopf_branch_fold(hopf_branch):
     assert abs(fold.orbit.amplitude - FOLD_RADIUS) < 1e-5  # linear in it: ~ fold_tolerance / 4
     assert abs(fold.orbit.period - 2 * np.pi / (OMEGA + B / 2)) < 1e-6  # dT/dr ~ 0.2 times the radius error
     assert hopf_branch.lowest_stable_speed() == pytest.approx(FOLD_SPEED, abs=1e-6)  # the fold is the lowest
+
+
+def test_fold_is_located_superlinearly(monkeypatch):
+    """Regula falsi (Illinois) on dv/ds from the two orbits either side of the fold: superlinear,
+    so a handful of corrections reach |dv/ds| < 1e-6 from a bracket of about 0.1. (Halving the
+    kept end's slope at every iteration, instead of only when one end is kept twice, makes the
+    iterates alternate and shrink by half each time: 12 corrections here.)"""
+    located = {"inside": False, "corrections": 0}
+    locate, correct = continuation._locate_fold, continuation.correct
+
+    def counted_locate(*args):
+        located["inside"] = True
+        try:
+            return locate(*args)
+        finally:
+            located["inside"] = False
+
+    def counted_correct(*args):
+        located["corrections"] += located["inside"]
+        return correct(*args)
+
+    monkeypatch.setattr(continuation, "_locate_fold", counted_locate)
+    monkeypatch.setattr(continuation, "correct", counted_correct)
+    branch = continue_from_hopf(BautinShooting(), np.array([START_RADIUS, 0.0]), 2 * np.pi / OMEGA, V_H,
+                                HOPF_OPTIONS)
+    assert abs(branch.folds[0].orbit.speed - FOLD_SPEED) < 1e-6
+    assert located["corrections"] <= 6  # measured 4
 
 
 def test_hopf_branch_passes_fold_and_ends(hopf_branch):

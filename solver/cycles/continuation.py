@@ -552,12 +552,14 @@ def _is_new(fold, known):
 def _locate_fold(problem, z, tangent, jac, ds, slope_end, arclength, options):
     """The orbit where dv/ds = 0 between z (step 0) and the next orbit (step ds).
 
-    Regula falsi (Illinois) on the step along ``tangent``; None if a
-    correction fails.
+    Regula falsi (Illinois) on the step along ``tangent``: the slope kept
+    from an end is halved only when that end is kept a second time in a row,
+    so that the iteration stays superlinear; None if a correction fails.
     """
     n = z.size - 2
     scale = problem.scale
     a, ga, b, gb = 0.0, tangent[n + 1], ds, slope_end
+    kept = 0  # the end kept by the last iteration: -1 for a, +1 for b
     for _ in range(30):
         target = b - gb * (b - a) / (gb - ga)
         try:
@@ -570,8 +572,12 @@ def _locate_fold(problem, z, tangent, jac, ds, slope_end, arclength, options):
             return _orbit(z_t, flow_t, arclength + target)
         if np.sign(g) == np.sign(gb):
             b, gb = target, g
-            ga /= 2
+            if kept == -1:
+                ga /= 2
+            kept = -1
         else:
             a, ga = target, g
-            gb /= 2
+            if kept == 1:
+                gb /= 2
+            kept = 1
     return None
