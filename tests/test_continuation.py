@@ -232,6 +232,18 @@ def test_fold_is_located_superlinearly(monkeypatch):
     assert located["corrections"] <= 6  # measured 4
 
 
+def test_branch_stopped_at_its_fold_ends_with_the_orbit_past_it():
+    """stop_at_fold: the branch ends at the fold (r^2 = 1/2) with the first orbit beyond it, on the
+    stable side (r^2 > 1/2, multiplier exp(T (2 r^2 - 4 r^4)) < 1), where runs that confirm it start."""
+    branch = continue_from_hopf(BautinShooting(), np.array([START_RADIUS, 0.0]), 2 * np.pi / OMEGA, V_H,
+                                replace(HOPF_OPTIONS, stop_at_fold=True))
+    assert branch.outcome == "fold" and len(branch.folds) == 1
+    last, before = branch.orbits[-1], branch.orbits[-2]
+    assert before.amplitude < FOLD_RADIUS < last.amplitude
+    assert last.stable and not before.stable
+    assert last.speed > FOLD_SPEED
+
+
 def test_hopf_branch_passes_fold_and_ends(hopf_branch):
     """The path goes through the fold onto the stable side and stops at max_amplitude or the range."""
     radii = np.array([o.amplitude for o in hopf_branch.orbits])

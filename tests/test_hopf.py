@@ -94,7 +94,8 @@ def test_subcritical_hopf_fold_below_the_linear_critical_speed(table1, diagram):
     assert fold.bounds_stable
     linear = linear_critical_speed(table1).speed
     nonlinear = diagram.nonlinear_critical_speed
-    # Measured 209.53 km/h with 0.1 mm smoothing, 5.7 km/h below the linear 215.27 km/h.
+    # Measured 209.44 km/h with 0.1 mm smoothing (this branch's fold: 209.53), 5.8 km/h below the
+    # linear 215.27 km/h.
     assert linear - 8 / KMH < nonlinear < linear - 3 / KMH
     # The fold cycle runs in flange contact (clearance 9.1 mm) on the rear bogie's trailing wheelset.
     assert 8.5e-3 < fold.orbit.amplitude < 9.5e-3
@@ -106,7 +107,7 @@ def test_three_methods_agree_on_the_nonlinear_critical_speed(table1, diagram):
     start = max(diagram.hopf_speeds) + 10 / KMH
     brute = brute_force(table1, start)
     slow = ramp(table1, start, 0.02)
-    # Measured: path 209.53, brute 209.36, ramp 208.26 km/h; the ramp lags by the slow passage
+    # Measured: path 209.44, brute 209.36, ramp 208.26 km/h; the ramp lags by the slow passage
     # through the fold (0.7 km/h at this rate). The issue asks for 2 km/h.
     assert abs(brute.speed - path) < 2 / KMH
     assert abs(slow.speed - path) < 2 / KMH
@@ -152,8 +153,10 @@ def test_cli_nonlinear_json(run_cli):
     assert result.exit_code == 0, result.output
     summary = json.loads(result.stdout)
     assert summary["method"] == "path"
-    # The path's answer (0.1 mm smoothing), measured 209.53 km/h; linear 215.27 km/h.
-    assert summary["nonlinear_critical_speed_kmh"] == pytest.approx(209.53, abs=0.05)
+    # The path's answer (0.1 mm smoothing): the fold that ends the second Hopf branch's stable cycles,
+    # 209.437 km/h, 0.09 km/h below the first branch's fold (209.528). Brute force on the same model,
+    # 120 s runs and a 0.02 km/h bracket (make bench), gives 209.443 km/h. Linear: 215.27 km/h.
+    assert summary["nonlinear_critical_speed_kmh"] == pytest.approx(209.44, abs=0.03)
     assert summary["linear_critical_speed_kmh"] == pytest.approx(215.27, abs=0.01)
 
 

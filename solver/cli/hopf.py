@@ -117,7 +117,7 @@ def _widths(text):
               help="Overlay a ramp run at this deceleration [m/s^2]; repeatable (default 0.1 and 0.02).")
 @click.option("--smoothing-study", "study", default=None, metavar="W1,W2,...",
               help="Also the nonlinear critical speed for these flange smoothing widths [m].")
-@click.option("--max-points", type=click.IntRange(10, 5000), default=150, show_default=True,
+@click.option("--max-points", type=click.IntRange(10, 5000), default=400, show_default=True,
               help="Orbits per branch at most.")
 @parameter_options
 def hopf(vmin, vmax, out_dir, smoothing, brute, rates, study, max_points, params_file, assignments):

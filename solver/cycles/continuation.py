@@ -219,7 +219,9 @@ class ContinuationOptions:
         angle of this cosine, so that the path does not jump between
         branches that lie close.
     stop_at_fold : bool
-        End the branch at its first fold next to stable cycles.
+        End the branch at its first fold next to stable cycles, with the
+        first orbit past it (on its stable side, where runs that confirm the
+        fold start).
     """
 
     step: float = 0.3
@@ -499,6 +501,9 @@ def _follow(problem, z, flow, jac, tangent, options, progress):
             if fold is not None:
                 branch.folds.append(Fold(fold, orbit.stable or new.stable))
                 if options.stop_at_fold and branch.folds[-1].bounds_stable:
+                    branch.orbits.append(new)  # the first orbit past the fold, on its stable side
+                    if progress:
+                        progress(new)
                     branch.outcome = "fold"
                     branch.message = f"stopped at the fold at {fold.speed * KMH:.3f} km/h"
                     break

@@ -28,8 +28,10 @@ from railsim.units import KMH
 METHODS = ("path", "brute", "ramp")
 DEFAULT_SMOOTHING = 1e-4  # flange corner rounding for path-following [m]
 DEFAULT_RATE = 0.02  # ramp deceleration [m/s^2]
-PATH_POINTS = 60  # orbits per branch at most when only the nonlinear critical speed is wanted
-CYCLE_POINTS = 400  # the same for the branch through the simulated cycle, which may run far to its fold
+# Orbits per branch at most; each branch runs to its first fold next to stable cycles. Table 1's second
+# Hopf branch needs 156 (two folds of unstable cycles, a stable stretch, then the fold at 209.44 km/h
+# that ends the lowest stable cycles); a simulated cycle's branch may run 90 km/h to its fold.
+BRANCH_POINTS = 400
 CONFIRM_MARGIN = 1 / KMH  # the path's fold is confirmed by runs this far above and below it [m/s]
 CONFIRM_ROUNDS = 3  # simulated cycles that outlive the path's fold followed at most
 LINEAR_TOLERANCE = 0.1 / KMH  # well above linear_critical_speed's bracket (0.01 km/h) [m/s]
@@ -123,10 +125,10 @@ def nonlinear_critical_speed(params, method="path", vmin=None, vmax=None, smooth
     linear = linear_critical_speed(params, vmax=max(LINEAR_CEILING, vmax or 0.0))
     say = progress or (lambda text: None)
     if method == "path":
-        diagram = hopf_diagram(params, vmin, vmax, smoothing, PATH_POINTS, stop_at_fold=True,
+        diagram = hopf_diagram(params, vmin, vmax, smoothing, BRANCH_POINTS, stop_at_fold=True,
                                progress=lambda label, o: say(f"{label}: {o.speed * KMH:.3f} km/h, "
                                                              f"{o.amplitude * 1e3:.2f} mm"),
-                               cycle_points=CYCLE_POINTS, follow_seed=False)
+                               follow_seed=False)
         speed, confirmation = established_speed(params, diagram, say)
         summary = diagram.to_dict()
         details = {key: summary[key] for key in ("hopf_speeds_kmh", "flange_smoothing_m", "folds", "branches")}
@@ -208,7 +210,7 @@ def established_speed(params, diagram, say):
         When the speed is not established, with the reason.
     """
     smoothed = path_parameters(params, diagram.smoothing)
-    options = ContinuationOptions(speed_range=diagram.speed_range, max_points=CYCLE_POINTS, stop_at_fold=True)
+    options = ContinuationOptions(speed_range=diagram.speed_range, max_points=BRANCH_POINTS, stop_at_fold=True)
     seeded = any(item.label == "cycle" for item in diagram.branches)
     if diagram.nonlinear_critical_speed is None and diagram.hunting is not None and not seeded:
         say(f"no stable cycle on the Hopf branches: following the cycle hunting at "
@@ -392,8 +394,8 @@ def smoothing_study(params, widths, vmin=None, vmax=None, progress=None):
     for width in widths:
         if progress:
             progress(f"flange smoothing {width * 1e3:g} mm")
-        diagram = hopf_diagram(path_parameters(exact, width), vmin, vmax, max_points=PATH_POINTS,
-                               stop_at_fold=True, cycle_points=CYCLE_POINTS)
+        diagram = hopf_diagram(path_parameters(exact, width), vmin, vmax, max_points=BRANCH_POINTS,
+                               stop_at_fold=True)
         try:
             speed, reason = established_speed(exact, diagram, progress or (lambda text: None))[0], None
         except NotFound as exc:

@@ -424,7 +424,7 @@ def path_parameters(params, smoothing):
     return params.with_values(flange_smoothing=width)
 
 
-def hopf_diagram(params, vmin=None, vmax=None, smoothing=1e-4, max_points=150, seed=True,
+def hopf_diagram(params, vmin=None, vmax=None, smoothing=1e-4, max_points=400, seed=True,
                  stop_at_fold=False, progress=None, cycle_points=None, follow_seed=True):
     """Follow the limit cycles from every Hopf point in [vmin, vmax], and through the hunting cycle.
 

@@ -389,7 +389,7 @@ def study_contact_hunting(ps, folder, quick):
     from railsim.contact.conicity import equivalent_conicity
     from railsim.contact.geometry import contact_geometry
     from railsim.contact.tables import from_geometry
-    from railsim.cycles.critical import CYCLE_POINTS, established_speed
+    from railsim.cycles.critical import BRANCH_POINTS, established_speed
     from railsim.cycles.hopf import SEED_ABOVE_HOPF, HopfDiagram, hopf_diagram, settled_hunting
     from railsim.cycles.nonlinear import brute_force
     from railsim.linear.stability import linear_critical_speed
@@ -405,7 +405,7 @@ def study_contact_hunting(ps, folder, quick):
         diagram.hunting = settled_hunting(tables, diagram.hunting_start, linear - SEED_ABOVE_HOPF)
         path, confirmation = None, {}
     else:
-        diagram = hopf_diagram(tables, max_points=60, seed=True, stop_at_fold=True, cycle_points=CYCLE_POINTS,
+        diagram = hopf_diagram(tables, max_points=BRANCH_POINTS, seed=True, stop_at_fold=True,
                                follow_seed=False)
         path, confirmation = established_speed(tables, diagram, lambda text: None)
     diagram.brute = brute_force(tables, diagram.seed_speed, initial=diagram.hunting, step=(4.0 if quick else 2.0) / KMH,

@@ -2,10 +2,12 @@
 
 Both methods see the same model: Table 1 with the flange corners rounded by
 0.1 mm. "The same accuracy": the path locates the fold to well under 0.01
-km/h; brute force is given its most accurate setting measured here, 120 s
-runs (near the fold a dying cycle lingers, and shorter runs read it as
-hunting: 30 s runs end 0.15 km/h low, 60 s 0.10, 120 s 0.085) and a 0.02
-km/h final bracket. Its error against the path is printed with it.
+km/h, following every branch to its first fold next to stable cycles (the
+second Hopf branch's, 209.437 km/h, after 156 orbits); brute force is given
+its most accurate setting measured here, 120 s runs (near the fold a dying
+cycle lingers, and shorter runs read it as hunting: against the path's fold,
+30 s runs end 0.06 km/h low, 60 s 0.01, 120 s runs agree within the bracket)
+and a 0.02 km/h final bracket. Its error against the path is printed with it.
 """
 
 import time
@@ -15,8 +17,9 @@ from .core import Row, progress
 DIAGRAM_TARGET_S = 30.0
 RATIO_TARGET = 5.0
 # make bench's figures when the integrator was rebuilt (the full diagram, brute force) [s], and
-# the speed-up asked over them.
+# the speed-up asked over them; that diagram's branches had 150 orbits at most (190 in all).
 BEFORE_S = {"diagram": 8.7, "brute": 10.6}
+BEFORE_POINTS = 150
 SPEEDUP_TARGET = 2.0
 SMOOTHING = 1e-4  # [m]
 BRUTE_RUN_S = 120.0
@@ -40,6 +43,10 @@ def bench_hopf():
     full = time.perf_counter() - start
     orbits = sum(len(b.branch.orbits) for b in diagram.branches)
     progress(f"full diagram: {orbits} orbits on {len(diagram.branches)} branches in {full:.2f} s")
+    start = time.perf_counter()
+    as_before = hopf_diagram(ps, smoothing=SMOOTHING, max_points=BEFORE_POINTS)
+    before_s = time.perf_counter() - start
+    before_orbits = sum(len(b.branch.orbits) for b in as_before.branches)
 
     start = time.perf_counter()
     path = nonlinear_critical_speed(ps, "path", smoothing=SMOOTHING)
@@ -60,8 +67,9 @@ def bench_hopf():
         Row("nonlinear critical speed: brute force / path time", brute_s / path_s, "x", ">=", RATIO_TARGET,
             f"path {path.speed * KMH:.3f} km/h in {path_s:.2f} s; brute force {brute.speed_kmh:.3f} km/h "
             f"({error:+.3f}) in {brute_s:.2f} s, {BRUTE_RUN_S:g} s runs, {BRUTE_BRACKET_KMH} km/h bracket"),
-        Row("Hopf diagram: before the integrator's rebuild / now", BEFORE_S["diagram"] / full, "x", ">=",
-            SPEEDUP_TARGET, f"{BEFORE_S['diagram']:g} s then, {full:.2f} s now"),
+        Row("Hopf diagram: before the integrator's rebuild / now", BEFORE_S["diagram"] / before_s, "x", ">=",
+            SPEEDUP_TARGET, f"{BEFORE_S['diagram']:g} s then, {before_s:.2f} s now, both {BEFORE_POINTS} orbits "
+                            f"per branch at most ({before_orbits} in all)"),
         Row("brute-force critical speed: before the integrator's rebuild / now", BEFORE_S["brute"] / brute_s, "x",
             ">=", SPEEDUP_TARGET, f"{BEFORE_S['brute']:g} s then, {brute_s:.2f} s now"),
     ]
