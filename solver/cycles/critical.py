@@ -29,8 +29,8 @@ METHODS = ("path", "brute", "ramp")
 DEFAULT_SMOOTHING = 1e-4  # flange corner rounding for path-following [m]
 DEFAULT_RATE = 0.02  # ramp deceleration [m/s^2]
 # Orbits per branch at most; each branch runs to its first fold next to stable cycles. Table 1's second
-# Hopf branch needs 156 (two folds of unstable cycles, a stable stretch, then the fold at 209.44 km/h
-# that ends the lowest stable cycles); a simulated cycle's branch may run 90 km/h to its fold.
+# Hopf branch needs 156 (four folds that end no stable cycles, then the fold at 209.44 km/h that ends
+# the lowest stable cycles); a simulated cycle's branch may run 90 km/h to its fold.
 BRANCH_POINTS = 400
 CONFIRM_MARGIN = 1 / KMH  # the path's fold is confirmed by runs this far above and below it [m/s]
 CONFIRM_ROUNDS = 3  # simulated cycles that outlive the path's fold followed at most
