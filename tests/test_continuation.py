@@ -328,3 +328,14 @@ def test_unstable_orbit_start_is_degenerate_when_a_stable_one_is_asked():
     followed = continue_from_orbit(BautinShooting(), start, period, speed,
                                    replace(ORBIT_OPTIONS, max_points=3), both_ways=False)
     assert followed.orbits and not followed.orbits[0].stable  # the same start is followed when allowed
+
+
+def test_doubling_back_is_within_half_a_step_of_an_orbit_before_the_last_three():
+    """Orbits at 0, 1, ..., 5 on a line (scaled units), step 1: a point 0.4 from the first is back on
+    the branch; one 0.4 from the fourth is not (the last three are the path's own neighbours), nor
+    one 0.6 from the first (more than half a step)."""
+    passed = np.column_stack([np.arange(6.0), np.zeros(6)])
+    assert continuation._doubles_back(passed, np.array([0.4, 0.0]), 1.0)
+    assert not continuation._doubles_back(passed, np.array([3.0, 0.4]), 1.0)
+    assert not continuation._doubles_back(passed, np.array([0.0, 0.6]), 1.0)
+    assert not continuation._doubles_back(passed[:3], np.array([0.0, 0.0]), 1.0)  # nothing before the last three

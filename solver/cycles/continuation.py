@@ -472,6 +472,8 @@ def _follow(problem, z, flow, jac, tangent, options, progress):
     arclength = 0.0
     orbit = _orbit(z, flow, arclength)
     branch.orbits.append(orbit)
+    passed = np.empty((options.max_points, z.size))  # the orbits' z / scale, in order
+    passed[0] = z / scale
     if progress:
         progress(orbit)
     ds = options.step
@@ -514,11 +516,12 @@ def _follow(problem, z, flow, jac, tangent, options, progress):
             branch.message = (f"the branch left the speed range {vmin * KMH:g} to {vmax * KMH:g} km/h "
                               f"at {orbit.speed * KMH:.2f} km/h")
             break
-        if _doubles_back(branch.orbits, z, scale, ds):
+        if _doubles_back(passed[:len(branch.orbits)], z / scale, ds):
             branch.outcome = "reversed"
             branch.message = (f"the path doubled back onto orbits it had passed, at {orbit.speed * KMH:.2f} km/h "
                               f"(branches meet or lie close there)")
             break
+        passed[len(branch.orbits)] = z / scale
         branch.orbits.append(orbit)
         if progress:
             progress(orbit)
@@ -534,13 +537,11 @@ def _follow(problem, z, flow, jac, tangent, options, progress):
     return branch
 
 
-def _doubles_back(orbits, z, scale, ds):
-    """True if z lies within half a step of an orbit passed before the last three."""
-    for orbit in orbits[:-3]:
-        previous = np.concatenate([orbit.state, [orbit.period, orbit.speed]])
-        if np.linalg.norm((z - previous) / scale) < 0.5 * ds:
-            return True
-    return False
+def _doubles_back(passed, point, ds):
+    """True if ``point`` (z / scale) lies within half a step of one of ``passed`` (the branch's
+    orbits so far, shape (k, n + 2), scaled alike) before the last three."""
+    earlier = passed[:-3]
+    return bool(earlier.size) and float(np.min(np.sum((earlier - point) ** 2, axis=1))) < (0.5 * ds) ** 2
 
 
 def _is_turning_point(fold, before, after, known):
