@@ -516,12 +516,13 @@ def _follow(problem, z, flow, jac, tangent, options, progress):
             branch.message = (f"the branch left the speed range {vmin * KMH:g} to {vmax * KMH:g} km/h "
                               f"at {orbit.speed * KMH:.2f} km/h")
             break
-        if _doubles_back(passed[:len(branch.orbits)], z / scale, ds):
+        point = z / scale
+        if _doubles_back(passed[:len(branch.orbits)], point, ds):
             branch.outcome = "reversed"
             branch.message = (f"the path doubled back onto orbits it had passed, at {orbit.speed * KMH:.2f} km/h "
                               f"(branches meet or lie close there)")
             break
-        passed[len(branch.orbits)] = z / scale
+        passed[len(branch.orbits)] = point
         branch.orbits.append(orbit)
         if progress:
             progress(orbit)
