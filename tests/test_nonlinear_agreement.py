@@ -72,7 +72,7 @@ def test_branch_stopped_on_its_budget_is_not_an_answer(with_k_oy, brute_speed):
     branch cut at 60 orbits (the old budget) ends near 243 km/h, still stable. That orbit is no answer:
     a run from it still hunts 1 km/h lower, and the cycle is followed from there to its fold."""
     rigid = with_k_oy(1e9)
-    diagram = hopf_diagram(rigid, stop_at_fold=True, max_points=60, cycle_points=60)
+    diagram = hopf_diagram(rigid, stop_at_fold=True, max_points=60)
     assert all(b.branch.outcome == "points" for b in diagram.branches)
     budget_end = diagram.nonlinear_critical_speed  # the old answer: 243.3 km/h
     speed, check = established_speed(rigid, diagram, lambda text: None)

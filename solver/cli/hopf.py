@@ -6,6 +6,7 @@ import click
 
 from railsim.cli.common import NoResult, load_params, parameter_options, speed_ms, status, status_done
 from railsim.cycles.critical import DEFAULT_RATE, DEFAULT_SMOOTHING, NotFound, nonlinear_critical_speed, smoothing_study
+from railsim.cycles.hopf import BRANCH_POINTS
 from railsim.errors import RailsimInputError
 from railsim.output import write_csv
 from railsim.units import KMH
@@ -117,7 +118,7 @@ def _widths(text):
               help="Overlay a ramp run at this deceleration [m/s^2]; repeatable (default 0.1 and 0.02).")
 @click.option("--smoothing-study", "study", default=None, metavar="W1,W2,...",
               help="Also the nonlinear critical speed for these flange smoothing widths [m].")
-@click.option("--max-points", type=click.IntRange(10, 5000), default=400, show_default=True,
+@click.option("--max-points", type=click.IntRange(10, 5000), default=BRANCH_POINTS, show_default=True,
               help="Orbits per branch at most.")
 @parameter_options
 def hopf(vmin, vmax, out_dir, smoothing, brute, rates, study, max_points, params_file, assignments):

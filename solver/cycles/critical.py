@@ -18,7 +18,8 @@ import numpy as np
 
 from railsim.cycles.continuation import ContinuationOptions
 from railsim.errors import NumericalError, RailsimInputError
-from railsim.cycles.hopf import LINEAR_CEILING, SEED_ABOVE_HOPF, cycle_branch, hopf_diagram, hopf_points, path_parameters
+from railsim.cycles.hopf import (BRANCH_POINTS, LINEAR_CEILING, SEED_ABOVE_HOPF, cycle_branch, hopf_diagram, hopf_points,
+                                 path_parameters)
 from railsim.layout import generated, sidecar
 from railsim.cycles.nonlinear import RunFailed, brute_force, check_ramp_size, hunting_run, ramp, step_down
 from railsim.time.simulate import check_adhesion
@@ -28,10 +29,6 @@ from railsim.units import KMH
 METHODS = ("path", "brute", "ramp")
 DEFAULT_SMOOTHING = 1e-4  # flange corner rounding for path-following [m]
 DEFAULT_RATE = 0.02  # ramp deceleration [m/s^2]
-# Orbits per branch at most; each branch runs to its first fold next to stable cycles. Table 1's second
-# Hopf branch needs 156 (four folds that end no stable cycles, then the fold at 209.44 km/h that ends
-# the lowest stable cycles); a simulated cycle's branch may run 90 km/h to its fold.
-BRANCH_POINTS = 400
 CONFIRM_MARGIN = 1 / KMH  # the path's fold is confirmed by runs this far above and below it [m/s]
 CONFIRM_ROUNDS = 3  # simulated cycles that outlive the path's fold followed at most
 LINEAR_TOLERANCE = 0.1 / KMH  # well above linear_critical_speed's bracket (0.01 km/h) [m/s]

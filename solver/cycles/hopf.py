@@ -9,7 +9,7 @@ cycles, is the nonlinear critical speed.
 """
 
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from functools import cache
 
 import numpy as np
@@ -30,6 +30,10 @@ from railsim.units import KMH
 LINEAR_CEILING = 600 / KMH  # the linear critical speed is sought up to this, or the top of the range [m/s]
 HOPF_START_AMPLITUDE = 1e-5  # wheelset displacement of the first orbit next to a Hopf point [m]
 SEED_ABOVE_HOPF = 10 / KMH  # the hunting cycle is sought this far above the highest Hopf point [m/s]
+# Orbits per branch at most; each branch runs to its first fold next to stable cycles. Table 1's second
+# Hopf branch needs 156 (four folds that end no stable cycles, then the fold at 209.44 km/h that ends
+# the lowest stable cycles); a simulated cycle's branch may run 90 km/h to its fold.
+BRANCH_POINTS = 400
 SEED_STEP = 10 / KMH  # where the simulated hunting is not periodic, the next try is this much slower [m/s]
 SEED_TRIES = 12  # speeds tried for a periodic simulated cycle at most
 SEED_RUN = 10.0  # length of each run that settles the simulated cycle at a speed tried [s]
@@ -424,8 +428,8 @@ def path_parameters(params, smoothing):
     return params.with_values(flange_smoothing=width)
 
 
-def hopf_diagram(params, vmin=None, vmax=None, smoothing=1e-4, max_points=400, seed=True,
-                 stop_at_fold=False, progress=None, cycle_points=None, follow_seed=True):
+def hopf_diagram(params, vmin=None, vmax=None, smoothing=1e-4, max_points=BRANCH_POINTS, seed=True,
+                 stop_at_fold=False, progress=None, follow_seed=True):
     """Follow the limit cycles from every Hopf point in [vmin, vmax], and through the hunting cycle.
 
     Parameters
@@ -436,7 +440,8 @@ def hopf_diagram(params, vmin=None, vmax=None, smoothing=1e-4, max_points=400, s
     smoothing : float
         Flange smoothing width for the path [m] (used when the set's own is 0).
     max_points : int
-        Orbits per branch at most.
+        Orbits per branch at most (the simulated cycle's branch too, which may
+        run far before its fold).
     seed : bool
         Also follow the branch through the cycle a simulation settles on at
         the top of the range (or 10 km/h above the highest Hopf point), or
@@ -447,9 +452,6 @@ def hopf_diagram(params, vmin=None, vmax=None, smoothing=1e-4, max_points=400, s
         turn stable there (a subcritical Hopf bifurcation).
     progress : callable, optional
         Called as ``progress(label, orbit)`` after each orbit.
-    cycle_points : int, optional
-        Orbits at most on the branch through the simulated cycle (default
-        ``max_points``): that branch may run far before its fold.
     follow_seed : bool
         With ``seed``, follow the simulated cycle's branch; False settles the
         run (``diagram.hunting``) and leaves following its branch to the
@@ -492,8 +494,7 @@ def hopf_diagram(params, vmin=None, vmax=None, smoothing=1e-4, max_points=400, s
     if seed:
         diagram.hunting = settled_hunting(params, diagram.hunting_start, critical.speed - SEED_ABOVE_HOPF)
         if diagram.hunting is not None and follow_seed:
-            cycle_options = replace(options, max_points=cycle_points or max_points)
-            diagram.branches.append(cycle_branch(params, diagram.hunting, cycle_options, "cycle",
+            diagram.branches.append(cycle_branch(params, diagram.hunting, options, "cycle",
                                                  _labelled(progress, "cycle"), not stop_at_fold))
     diagram.compute_seconds = time.perf_counter() - start_time
     return diagram

@@ -389,8 +389,8 @@ def study_contact_hunting(ps, folder, quick):
     from railsim.contact.conicity import equivalent_conicity
     from railsim.contact.geometry import contact_geometry
     from railsim.contact.tables import from_geometry
-    from railsim.cycles.critical import BRANCH_POINTS, established_speed
-    from railsim.cycles.hopf import SEED_ABOVE_HOPF, HopfDiagram, hopf_diagram, settled_hunting
+    from railsim.cycles.critical import established_speed
+    from railsim.cycles.hopf import BRANCH_POINTS, SEED_ABOVE_HOPF, HopfDiagram, hopf_diagram, settled_hunting
     from railsim.cycles.nonlinear import brute_force
     from railsim.linear.stability import linear_critical_speed
     from railsim.report.plots import hopf_figure
