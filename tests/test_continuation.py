@@ -129,6 +129,23 @@ class FailingShooting(BautinShooting):
         return Flow(False, "step size too small", nan, nan, None, None, np.array([np.nan]))
 
 
+class FlatJacobianShooting(BautinShooting):
+    """The Bautin flow with its monodromy's departure from I divided by FLAT.
+
+    Newton's steps come out about FLAT times too long, as where the
+    distance from 1 of a nearly neutral multiplier is underestimated.
+    """
+
+    FLAT = 2.5
+
+    def flow(self, x0, period, speed, variational):
+        """``BautinShooting.flow`` with the monodromy M replaced by I + (M - I) / FLAT."""
+        flow = super().flow(x0, period, speed, variational)
+        if flow.monodromy is None:
+            return flow
+        return replace(flow, monodromy=np.eye(2) + (flow.monodromy - np.eye(2)) / self.FLAT)
+
+
 def analytic_speed(r):
     """v on the circle of radius r: V_H + r^4 - r^2."""
     return V_H + r ** 4 - r ** 2
@@ -339,3 +356,21 @@ def test_doubling_back_is_within_half_a_step_of_an_orbit_before_the_last_three()
     assert not continuation._doubles_back(passed, np.array([3.0, 0.4]), 1.0)
     assert not continuation._doubles_back(passed, np.array([0.0, 0.6]), 1.0)
     assert not continuation._doubles_back(passed[:3], np.array([0.0, 0.0]), 1.0)  # nothing before the last three
+
+
+def test_backtracking_newton_closes_the_orbit_where_full_steps_overshoot():
+    """At a fixed speed on the stable circle r = 0.9 (radial multiplier exp(T (2 r^2 - 4 r^4)) = 0.42),
+    with a monodromy's departure from I 2.5 times too small, a full step turns a radial error e into
+    about e - 2.5 e = -1.5 e: plain Newton does not converge. Halving the steps that make the
+    residual grow (e - 1.25 e = -0.25 e) reaches the analytic orbit (r, T = 2 pi / (omega + b r^2));
+    the error is of the order of the last step (below the 1e-8 tolerance)."""
+    speed, period = analytic_speed(R_START), 2 * np.pi / (OMEGA + B * R_START ** 2)
+    guess = np.array([R_START + 0.01, 0.0, 1.01 * period, speed])
+    constraint = (np.array([0.0, 0.0, 0.0, 1.0]), speed)  # the speed held
+    options = replace(ORBIT_OPTIONS, max_iterations=60, noise_residual=1e-10)  # the flow is exact to ~1e-11
+    with pytest.raises(continuation.NewtonFailure):
+        continuation.correct(FlatJacobianShooting(), guess, constraint, None, options)
+    z, _, _, iterations = continuation.correct(FlatJacobianShooting(), guess, constraint, None,
+                                               replace(options, backtrack=True))
+    assert z[0] == pytest.approx(R_START, abs=1e-7) and abs(z[1]) < 1e-7
+    assert z[2] == pytest.approx(period, rel=1e-7) and z[3] == speed

@@ -114,8 +114,9 @@ def test_the_cars_path_reaches_its_small_cycles_fold_on_real_profiles(table1):
     that small cycle's fold, confirmed by runs either side and without brute force's help, and meet
     brute force (5 km/h steps, time domain only) within 2 km/h. Measured: path 115.19, brute force
     115.13 km/h (1 km/h steps); before the seeds were settled along the slow direction the path
-    stopped at 201.3 km/h and brute force completed it. (The bogie alone, measured: path 115.44,
-    brute force 115.45 km/h.)"""
+    stopped at 201.3 km/h and brute force completed it, and before Newton from a seed backtracked,
+    brute force completed it in some runs (a seed at 128.3 km/h closed or not with the last bits of
+    its run). (The bogie alone, measured: path 115.44, brute force 115.45 km/h.)"""
     params = table1.with_contact(from_geometry(contact_geometry(), wheel_load=table1["Q"]))
     path = nonlinear_critical_speed(params, "path")
     check = path.details["confirmation"]

@@ -222,6 +222,11 @@ class ContinuationOptions:
         End the branch at its first fold next to stable cycles, with the
         first orbit past it (on its stable side, where runs that confirm the
         fold start).
+    backtrack : bool
+        Newton takes a step that made the residual grow again, shorter
+        (``correct``). Set for an orbit corrected from a simulation; along
+        a branch the predictor is close, and backtracking at the flow's
+        noise would shrink the steps to a crawl.
     """
 
     step: float = 0.3
@@ -237,6 +242,10 @@ class ContinuationOptions:
     fold_tolerance: float = 1e-4
     min_tangent_cosine: float = 0.95
     stop_at_fold: bool = False
+    backtrack: bool = False
+
+
+MIN_SHARE = 1 / 16  # the shortest share of a Newton step tried where the residual grows
 
 
 class NewtonFailure(NumericalError):
@@ -292,6 +301,14 @@ def _flow(problem, z, variational):
 def correct(problem, z_guess, constraint, jac_guess, options):
     """Newton's method on the shooting equations plus one scalar constraint.
 
+    With ``options.backtrack``, a step after which the residual grows
+    (above ``noise_residual``), or the integration fails, overshot: it is
+    taken again from the iterate before it, halved, with a fresh Jacobian
+    there. Where a second Floquet multiplier is near 1 the Jacobian is
+    nearly singular, its smallest singular value no better known than the
+    flow's error, and a full step along that direction can throw the
+    iterate off the orbit.
+
     Parameters
     ----------
     problem : Shooting
@@ -318,24 +335,40 @@ def correct(problem, z_guess, constraint, jac_guess, options):
     z = z_guess.copy()
     jac = jac_guess
     last_norm = last_residual = np.inf
+    base, base_size, share, retry = None, np.inf, 1.0, False  # the last iterate whose residual fell; the step's share
     for iteration in range(1, options.max_iterations + 1):
         fresh = jac is None
-        flow = _flow(problem, z, fresh)
+        try:
+            flow = _flow(problem, z, fresh)
+            residual = np.append(_residual(z[:n], flow, problem.phase_index) / rows, row @ (z / scale) - target)
+            size = np.linalg.norm(residual)
+        except NewtonFailure:
+            if base is None or not options.backtrack:
+                raise
+            size = np.inf
+        if options.backtrack and not retry and base is not None and size > max(base_size, options.noise_residual):
+            if share / 2 < MIN_SHARE:
+                raise NewtonFailure(f"the residual near {z[n + 1] * KMH:.3f} km/h grows after every step, down to "
+                                    f"{share:g} of the Newton step") from None
+            z, jac, last_norm, share, retry = base, None, np.inf, share / 2, True
+            continue
+        share = share if retry else min(1.0, 2 * share)
+        retry = False
         if fresh:
             jac = _jacobian(problem, z[:n], flow)
-        residual = np.append(_residual(z[:n], flow, problem.phase_index) / rows, row @ (z / scale) - target)
-        size = np.linalg.norm(residual)
         if fresh and size < options.noise_residual and size > 0.5 * last_residual:
             # The residual has stopped falling at the integration's noise: where a second
             # multiplier is near 1 the corrections then only amplify that noise.
             return z, flow, jac, iteration
         last_residual = size if fresh else last_residual
+        base, base_size = z.copy(), size
         try:
             step = np.linalg.solve(np.vstack([jac * scale / rows[:, None], row]), -residual)
         except np.linalg.LinAlgError as exc:
             raise NewtonFailure(f"the Newton step near {z[n + 1] * KMH:.3f} km/h has no solution ({exc})") from None
         if not np.all(np.isfinite(step)):
             raise NewtonFailure(f"the Newton step near {z[n + 1] * KMH:.3f} km/h is not finite")
+        step *= share
         norm = np.linalg.norm(step)
         if norm > options.max_correction:  # far from the orbit: a damped step, then a fresh Jacobian
             step *= options.max_correction / norm
@@ -441,7 +474,8 @@ def continue_from_orbit(problem, x0, period, speed, options, progress=None, both
     try:
         z, flow, jac, down = _first_orbit(problem, np.concatenate([x0, [period, speed]]), row,
                                           speed / problem.scale[n + 1],
-                                          replace(options, max_iterations=4 * options.max_iterations), -row)
+                                          replace(options, max_iterations=4 * options.max_iterations, backtrack=True),
+                                          -row)
     except NewtonFailure as failure:
         return Branch(outcome="newton", message=f"the simulated cycle does not close: {failure}")
     first = _orbit(z, flow, 0.0)
