@@ -21,15 +21,18 @@ import numba
 import numpy as np
 
 import railsim.numba_cache  # noqa: F401  (before the kernels: caches them by source digest)
-from railsim.kernels import vehicle_name, vehicle_of
+from railsim.kernels import sibling, vehicle_name, vehicle_of
 
 from railsim.layout import check_parameters, check_state
 from railsim.refcount import borrowed, keep_alive
-from railsim.time.integrate import (A, NOT_FINITE, OUT_OF_RANGE, STEP_TOO_SMALL, SUCCESS, TOO_MANY_STEPS, YAW_LIMIT,
-                                    copy_into, error_norm, stage_state)
+from railsim.time.integrate import A, NOT_FINITE, OUT_OF_RANGE, STEP_TOO_SMALL, SUCCESS, TOO_MANY_STEPS, YAW_LIMIT
 
 VEHICLE = vehicle_name(globals())
 vehicle = vehicle_of(globals())  # the generated model this instance runs for (railsim.kernels)
+# The stage sums and the error norm of this vehicle's time loop, compiled for its state length.
+_integrate = sibling("integrate", globals())
+N_STATES, copy_into, error_norm, stage_state = (_integrate.N_STATES, _integrate.copy_into, _integrate.error_norm,
+                                                _integrate.stage_state)
 N = vehicle.N_COORDINATES
 WHEELSET_Y = vehicle.WHEELSET_LATERAL  # state index of each wheelset's lateral displacement
 WHEELSET_PSI = vehicle.WHEELSET_YAW  # and of its yaw
@@ -135,7 +138,7 @@ def flow(x0, period, v, p, rtol, atol, variational, y_limit, max_steps):
             status = STEP_TOO_SMALL
             break
         for s in range(1, 7):
-            stage_state(x, K, A[s], s, step, stage)
+            stage_state(x, K, A[s], s, step, stage, N_STATES)
             vehicle.rhs(0.0, stage, v, p, u, K[s])
         err = error_norm(K, x, stage, step, rtol, atol)
         if err > 1.0:
@@ -144,8 +147,8 @@ def flow(x0, period, v, p, rtol, atol, variational, y_limit, max_steps):
         if variational:
             # The stages again, for Phi and s, at the stage states of the accepted step.
             for s in range(1, 7):
-                stage_state(x, K, A[s], s, step, stage)
-                stage_state(Y_flat, KY_flat, A[s], s, step, stage_Y_flat)
+                stage_state(x, K, A[s], s, step, stage, N_STATES)
+                stage_state(Y_flat, KY_flat, A[s], s, step, stage_Y_flat, N_STATES * (N_STATES + 1))
                 _variational_rate(stage, stage_Y, v, p, u, J, fv, KY[s])
             copy_into(Y_flat, stage_Y_flat)
             copy_into(KY_flat[0], KY_flat[6])

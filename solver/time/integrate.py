@@ -5,7 +5,10 @@ over a track, the generated nonlinear or linear right-hand side):
 
 - ``dopri5``: Dormand-Prince 5(4) with local extrapolation (FSAL, 6 new stages
   a step) and its continuous extension of order 4 (Hairer, Norsett, Wanner,
-  Solving ODEs I, II.6, "dense output");
+  Solving ODEs I, II.6, "dense output"). Its stage loop, where a run spends its
+  time, takes the track under the wheelsets at all of a step's stage times
+  first (``stage_track``) and evaluates the nonlinear right-hand side inlined
+  (``stage_field``);
 - ``dop853``: Dormand-Prince 8(5,3) (the same book, II.10; the coefficients of
   ``scipy.integrate``'s DOP853), 12 stages a step and its continuous extension
   of order 7 at 3 more stages on the steps that hold an output time, for tight
@@ -45,7 +48,8 @@ centre line, |y_i - eta_i|, or yawed more than ``YAW_LIMIT``), or when the
 step size collapses. Nothing is allocated inside the step loop.
 
 Every size and index (state, inputs, wheelsets, dampers) is the generated
-model's (``railsim.generated.paper``).
+model's (``railsim.generated.paper``), the state's length a constant of the
+compiled loops (``N_STATES``).
 """
 
 import math
@@ -63,6 +67,9 @@ from railsim.refcount import borrowed, keep_alive
 
 VEHICLE = vehicle_name(globals())
 vehicle = vehicle_of(globals())  # the generated model this instance runs for (railsim.kernels)
+# The state's length, a constant of the compiled loops over it: they unroll, without tests for a
+# remainder (dopri5's stage sums run 1.06x faster for it).
+N_STATES = vehicle.N_STATES
 # False in the passive form (``railsim.kernels.passive_integrator``): numba leaves the semi-active
 # dampers' code out of the vector field, which runs faster for it.
 CONTROLLED = globals().get(FORM_KEY) != PASSIVE
@@ -148,22 +155,30 @@ def check_run_arguments(x0, p, offsets):
 
 
 @numba.njit(cache=True)
-def next_step(step, err, err_previous, rejected, alpha, beta, max_shrink, max_grow):
-    """The PI controller: the step [s] to try after one of ``step`` [s] with error norm ``err``.
+def next_step(step, log_err, log_err_previous, rejected, alpha, beta, max_shrink, max_grow):
+    """The PI controller: the step [s] to try after one of ``step`` [s] with error norm exp(``log_err``).
 
-    ``err_previous`` is the norm of the last accepted step; after a rejection (``rejected``:
-    this step, or the one before an accepted one) the step does not grow. The method's constants
-    (ALPHA, BETA, MAX_SHRINK, MAX_GROW or their dop853 values) bound it.
+    ``log_err_previous`` is the log of the norm of the last accepted step (``log_norm``); after a
+    rejection (``rejected``: this step, or the one before an accepted one) the step does not grow.
+    The method's constants (ALPHA, BETA, MAX_SHRINK, MAX_GROW or their dop853 values) bound it.
+    Logs, so that each step takes one log (its own norm's) and one exp.
     """
-    if not err > 0.0:
+    if log_err == -math.inf:
         return step * max_grow
-    if err > 1.0:  # rejected: shrink on the error alone
-        return step / min(1.0 / max_shrink, math.exp(alpha * math.log(err)) / SAFETY)
-    # err^alpha / err_previous^beta, one exp for the two powers
-    fac = min(1.0 / max_shrink, max(1.0 / max_grow,
-                                    math.exp(alpha * math.log(err) - beta * math.log(err_previous)) / SAFETY))
+    if log_err > 0.0:  # rejected: shrink on the error alone
+        return step / min(1.0 / max_shrink, math.exp(alpha * log_err) / SAFETY)
+    fac = min(1.0 / max_shrink, max(1.0 / max_grow, math.exp(alpha * log_err - beta * log_err_previous) / SAFETY))
     new = step / fac
     return min(new, step) if rejected else new
+
+
+LOG_ERR_FLOOR = math.log(1e-4)  # the PI term's floor on the last accepted norm (Hairer & Wanner's)
+
+
+@numba.njit(cache=True, inline="always")
+def log_norm(err):
+    """log(err) for ``next_step`` (-inf at 0)."""
+    return math.log(err) if err > 0.0 else -math.inf
 
 
 @numba.njit(cache=True, inline="always")
@@ -175,12 +190,27 @@ def copy_into(out, x):
 
 
 @numba.njit(cache=True, inline="always")
+def track_inputs(t, v0, accel, kind, coeffs, samples, places, u):
+    """Fill u's track columns with the track under each wheelset at time t [s]: eta(s + offset_i) at
+    s = v0 t + accel t^2 / 2 [m] (``places`` from ``railsim.inputs.track.placement``)."""
+    wheelset_inputs(kind, coeffs, samples, places, v0 * t + 0.5 * accel * t * t, vehicle.TRACK_INPUTS, u)
+
+
+@numba.njit(cache=True, inline="always")
+def stage_track(t, step, nodes, stages, v0, accel, kind, coeffs, samples, places, U):
+    """``track_inputs`` into U[s] at t + nodes[s] step [s] for s = 1 ... stages - 1, all before the
+    stages: the track depends on time alone, and the evaluations, independent of each other, overlap
+    (one in each vector field call waits for its own)."""
+    for s in range(1, stages):
+        track_inputs(t + nodes[s] * step, v0, accel, kind, coeffs, samples, places, U[s])
+
+
+@numba.njit(cache=True, inline="always")
 def vehicle_inputs(t, x, p, v0, accel, kind, coeffs, samples, places, law_kind, rates, work, u):
     """Fill ``u`` (n_inputs,) with the inputs at time t [s] and state x: the track under each
-    wheelset, eta(s + offset_i) at s = v0 t + accel t^2 / 2 [m] (``places`` from
-    ``railsim.inputs.track.placement``), and the semi-active dampers' forces at their held
-    ``rates`` (``railsim.inputs.dampers``; with NO_LAW they stay 0)."""
-    wheelset_inputs(kind, coeffs, samples, places, v0 * t + 0.5 * accel * t * t, vehicle.TRACK_INPUTS, u)
+    wheelset (``track_inputs``) and the semi-active dampers' forces at their held ``rates``
+    (``railsim.inputs.dampers``; with NO_LAW they stay 0)."""
+    track_inputs(t, v0, accel, kind, coeffs, samples, places, u)
     if CONTROLLED:
         damper_inputs(law_kind, rates, p, x, u, work)
 
@@ -196,9 +226,28 @@ def vector_field(t, x, linear, p, v0, accel, kind, coeffs, samples, places, law_
         vehicle.rhs(t, x, v0 + accel * t, p, u, out)
 
 
+# The nonlinear right-hand side compiled into its caller: dopri5's stage loop, its one call site. A call
+# of the compiled function passes some thirty words of arguments (numba's arrays are seven each) and
+# costs 1.25x the inlined body in an njit loop (tests/benchmarks/peers.py measures both).
+_rhs_inline = numba.njit(error_model="numpy", inline="always")(vehicle.rhs.py_func)
+
+
+@numba.njit(cache=True, inline="always")
+def stage_field(t, x, linear, p, v0, accel, law_kind, rates, work, u, out):
+    """``vector_field`` at a dopri5 stage, u's track columns filled before (``stage_track``): the
+    dampers' inputs into u, then the right-hand side into ``out``, the nonlinear one inlined."""
+    if CONTROLLED:
+        damper_inputs(law_kind, rates, p, x, u, work)
+    if linear:
+        vehicle.rhs_linear(t, x, v0 + accel * t, p, u, out)
+    else:
+        _rhs_inline(t, x, v0 + accel * t, p, u, out)
+
+
 @numba.njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
-def stage_state(x, K, a, stages, step, out):
-    """out = x + step * sum_r a[r] K[r] over the first ``stages`` (1 to 6) rows, in place.
+def stage_state(x, K, a, stages, step, out, n):
+    """out = x + step * sum_r a[r] K[r] over the first ``stages`` (1 to 6) rows and the ``n`` elements
+    (``N_STATES`` for a state: a constant the loops unroll over), in place.
 
     One loop per row count, each term written out: a single pass over the elements that
     vectorizes (a loop over the rows inside one over the elements costs 5x as much). Rows from
@@ -206,7 +255,6 @@ def stage_state(x, K, a, stages, step, out):
     least 6 entries.
     """
     c0, c1, c2, c3, c4, c5 = step * a[0], step * a[1], step * a[2], step * a[3], step * a[4], step * a[5]
-    n = x.size
     if stages == 1:
         for i in range(n):
             out[i] = x[i] + c0 * K[0, i]
@@ -235,7 +283,7 @@ def stage_sum(x, K, a, stages, step, out):
     for r in range(stages):
         c = step * a[r]
         if c != 0.0:
-            for i in range(x.size):
+            for i in range(N_STATES):
                 out[i] += c * K[r, i]
 
 
@@ -249,12 +297,12 @@ def error_norm(K, x, x_new, step, rtol, atol):
     """
     e0, e2, e3, e4, e5, e6 = E[0], E[2], E[3], E[4], E[5], E[6]
     err = 0.0
-    for i in range(x.size):
+    for i in range(N_STATES):
         estimate = step * (e0 * K[0, i] + e2 * K[2, i] + e3 * K[3, i] + e4 * K[4, i] + e5 * K[5, i]
                            + e6 * K[6, i])
         ratio = estimate / (atol + rtol * max(abs(x[i]), abs(x_new[i])))
         err += ratio * ratio
-    err = np.sqrt(err / x.size)
+    err = np.sqrt(err / N_STATES)
     return err if np.isfinite(err) else 1e10
 
 
@@ -264,7 +312,7 @@ def error_norm_853(K, x, x_new, step, rtol, atol):
     err5^2 / sqrt(err5^2 + 0.01 err3^2)), RMS over the states scaled as ``error_norm``."""
     e5 = 0.0
     e3 = 0.0
-    for i in range(x.size):
+    for i in range(N_STATES):
         a5 = 0.0
         a3 = 0.0
         for r in range(S853 + 1):
@@ -275,17 +323,26 @@ def error_norm_853(K, x, x_new, step, rtol, atol):
         e3 += (a3 / scale) ** 2
     if e5 == 0.0:
         return 0.0
-    err = abs(step) * e5 / np.sqrt((e5 + 0.01 * e3) * x.size)
+    err = abs(step) * e5 / np.sqrt((e5 + 0.01 * e3) * N_STATES)
     return err if np.isfinite(err) else 1e10
+
+
+@numba.njit(cache=True, fastmath={"reassoc"})
+def _finite(x):
+    """Whether every element of x is finite: x * 0 sums to 0 unless one is inf or nan, a sum in any
+    order (it vectorizes, where a test per element branches on each)."""
+    total = 0.0
+    for k in range(N_STATES):
+        total += x[k] * 0.0
+    return total == 0.0
 
 
 @numba.njit(cache=True, inline="always")
 def _check(x, u, y_limit):
     """SUCCESS, NOT_FINITE, or OUT_OF_RANGE if a wheelset is more than ``y_limit`` [m] off the
     track's centre line (|y_i - eta_i|, eta_i in ``u``) or yawed more than ``YAW_LIMIT``."""
-    for k in range(x.size):
-        if not np.isfinite(x[k]):
-            return NOT_FINITE
+    if not _finite(x):
+        return NOT_FINITE
     for i in range(vehicle.N_WHEELSETS):
         if abs(x[vehicle.WHEELSET_LATERAL[i]] - u[vehicle.TRACK_INPUTS[i]]) > y_limit:
             return OUT_OF_RANGE
@@ -332,8 +389,7 @@ def dense_coefficients(x, x_new, K, step, F):
     (N_DENSE, n_states) for ``dense_value``; D5[1] = 0, so one pass over the states with the
     others written out."""
     d0, d2, d3, d4, d5, d6 = D5[0], D5[2], D5[3], D5[4], D5[5], D5[6]
-    n2 = x.size
-    for i in range(n2):
+    for i in range(N_STATES):
         delta = x_new[i] - x[i]
         slope = step * K[0, i] - delta
         F[0, i] = delta
@@ -346,7 +402,7 @@ def dense_coefficients(x, x_new, K, step, F):
 def dense_coefficients_853(x, x_new, K, step, F):
     """dop853's continuous extension of the step x -> x_new of ``step`` [s], its 3 extra stages in
     K[13:16]: fill F (N_DENSE853, n_states) for ``dense_value``."""
-    for i in range(x.size):
+    for i in range(N_STATES):
         delta = x_new[i] - x[i]
         F[0, i] = delta
         F[1, i] = step * K[0, i] - delta
@@ -370,7 +426,7 @@ def dense_value(F, rows, x, theta, step, value, rate):
     """
     weight, slope = theta, 1.0  # row 0's
     d = 1.0 / step
-    for i in range(x.size):
+    for i in range(N_STATES):
         value[i] = x[i] + weight * F[0, i]
         rate[i] = d * F[0, i]
     for k in range(1, rows):
@@ -379,7 +435,7 @@ def dense_value(F, rows, x, theta, step, value, rate):
         else:
             slope, weight = slope * (1.0 - theta) - weight, weight * (1.0 - theta)
         w, d = weight, slope / step
-        for i in range(x.size):
+        for i in range(N_STATES):
             value[i] += w * F[k, i]
             rate[i] += d * F[k, i]
 
@@ -391,8 +447,10 @@ def _run_arrays(t_out, x0, p, law_kind, law):
     rates, sampled at x0 (each output time after)."""
     if law_kind >= 0 and not CONTROLLED:
         raise ValueError("a damper law given to the passive time loop (railsim.kernels.passive_integrator)")
+    if x0.size != N_STATES:
+        raise ValueError("x0 is not of the vehicle's state length (check_run_arguments checks it)")
     k_out = t_out.size
-    n2 = x0.size
+    n2 = N_STATES
     u = np.zeros(vehicle.N_INPUTS)
     work = np.zeros((vehicle.N_DAMPERS, WORK_COLUMNS))
     held = np.zeros(vehicle.N_DAMPERS)
@@ -415,7 +473,7 @@ def _first_sample(t_out, x, linear, p, v0, accel, kind, coeffs, samples, places,
     return _check(x, u, y_limit), h
 
 
-@numba.njit(cache=True, fastmath={"contract"})
+@numba.njit(cache=True, fastmath={"contract"}, error_model="numpy")
 def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, offsets,
               law_kind, law, rtol, atol, substeps, y_limit, max_steps, corners, h0, max_step):
     """Integrate from t_out[0] and record the state at every output time.
@@ -470,14 +528,15 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
         raise ValueError("max_step must be positive (inf: no bound)")
     times, states, derivatives, inputs, u_owned, work_owned, held_owned = _run_arrays(t_out, x0, p, law_kind, law)
     places_owned = placement(kind, coeffs, offsets)
-    n2 = x0.size
+    n2 = N_STATES
     block_owned = np.zeros((N_K853 + N_DENSE853 + 4, n2))
+    stage_inputs_owned = np.zeros((6, vehicle.N_INPUTS))  # dopri5's stage inputs (stage_track)
     switching_owned = np.zeros((2, vehicle.N_WHEELSETS * corners.size))
     # The loops run on views that numba does not reference-count (railsim.refcount); their owners stay
     # in use to the end (keep_alive).
     u, work, held, places = borrowed(u_owned), borrowed(work_owned), borrowed(held_owned), borrowed(places_owned)
     p, coeffs, samples = borrowed(p), borrowed(coeffs), borrowed(samples)
-    block, switching = borrowed(block_owned), borrowed(switching_owned)
+    block, switching, U = borrowed(block_owned), borrowed(switching_owned), borrowed(stage_inputs_owned)
     K, F = block[:N_K853], block[N_K853:N_K853 + N_DENSE853]
     x, x_new, stage, f = block[-4], block[-3], block[-2], block[-1]
     g_old, g_new = switching[0], switching[1]
@@ -520,18 +579,20 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
             _sample(j, t, x, linear, p, v0, accel, kind, coeffs, samples, places, law_kind, law, held, work, u, f,
                     states, derivatives, inputs)
             n_fev += 1
-        keep_alive(u_owned, work_owned, held_owned, places_owned, block_owned, switching_owned)
+        keep_alive(u_owned, work_owned, held_owned, places_owned, block_owned, switching_owned, stage_inputs_owned)
         return SUCCESS, k_out, times, states, derivatives, inputs, n_steps, n_rejected, n_fev, t, h
 
     sampled = law_kind >= 0  # the vector field changes at every output time: steps end there
     dop = method == DOP853
+    # the inputs at t + step once a step's stages are done (the track under the wheelsets there)
+    u_end = u if dop else U[5]
     if dop:
         last_row, rows = S853, N_DENSE853  # the stage at the new state; the continuous extension's rows
         alpha, beta, max_shrink, max_grow = ALPHA853, BETA853, MAX_SHRINK853, MAX_GROW853
     else:
         last_row, rows = 6, N_DENSE
         alpha, beta, max_shrink, max_grow = ALPHA, BETA, MAX_SHRINK, MAX_GROW
-    err_previous = 1e-4
+    log_err_previous = LOG_ERR_FLOOR
     rejected = False
     forced = 0.0  # > 0: the next step's length, ending on a flange corner [s]
     _switching(x, u, corners, g_old)
@@ -557,15 +618,16 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
             n_fev += S853
             err = error_norm_853(K, x, x_new, step, rtol, atol)
         else:
+            stage_track(t, step, C, 6, v0, accel, kind, coeffs, samples, places, U)  # the last two share t + step
             for s in range(1, 7):
-                stage_state(x, K, A[s], s, step, stage)
-                vector_field(t + C[s] * step, stage, linear, p, v0, accel, kind, coeffs, samples, places,
-                             law_kind, held, work, u, K[s])
+                stage_state(x, K, A[s], s, step, stage, N_STATES)
+                stage_field(t + C[s] * step, stage, linear, p, v0, accel, law_kind, held, work, U[min(s, 5)],
+                            K[s])
             copy_into(x_new, stage)  # stage 7 is evaluated at the 5th-order solution (FSAL)
             n_fev += 6
             err = error_norm(K, x, x_new, step, rtol, atol)
         if err <= 1.0 and corners.size > 0:
-            _switching(x_new, u, corners, g_new)  # u holds the track under the wheelsets at t + step
+            _switching(x_new, u_end, corners, g_new)
             theta = _crossing(g_old, g_new)
             if EVENT_SLIVER < theta < 1.0 - EVENT_SLIVER:
                 # a flange corner inside the step (not within a sliver of either end): retry
@@ -575,12 +637,12 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
                 continue
         if err > 1.0:
             n_rejected += 1
-            h = next_step(step, err, err_previous, True, alpha, beta, max_shrink, max_grow)
+            h = next_step(step, log_norm(err), log_err_previous, True, alpha, beta, max_shrink, max_grow)
             rejected = True
             forced = 0.0
             continue
         t_new = target if last else t + step
-        status = _check(x_new, u, y_limit)  # u: the inputs at t + step (the last stage's)
+        status = _check(x_new, u_end, y_limit)
         if not sampled:
             first = True
             while j < k_out and t_out[j] <= t_new:
@@ -608,8 +670,9 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
         if status != SUCCESS:
             return status, j, times, states, derivatives, inputs, n_steps, n_rejected, n_fev, t, h
         if forced == 0.0 and not (last and step < h):  # a step cut short says nothing of the step size
-            h = next_step(step, err, err_previous, rejected, alpha, beta, max_shrink, max_grow)
-            err_previous = max(err, 1e-4)
+            log_err = log_norm(err)
+            h = next_step(step, log_err, log_err_previous, rejected, alpha, beta, max_shrink, max_grow)
+            log_err_previous = max(log_err, LOG_ERR_FLOOR)
         rejected = False
         forced = 0.0
         if sampled and last:  # the controller's sample: new rates, and x' with them for the next step
@@ -618,7 +681,7 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
             n_fev += 1
             copy_into(K[0], f)
             j += 1
-    keep_alive(u_owned, work_owned, held_owned, places_owned, block_owned, switching_owned)
+    keep_alive(u_owned, work_owned, held_owned, places_owned, block_owned, switching_owned, stage_inputs_owned)
     return SUCCESS, k_out, times, states, derivatives, inputs, n_steps, n_rejected, n_fev, t, h
 
 
@@ -741,7 +804,7 @@ def integrate_rosenbrock(t_out, x0, linear, p, v0, accel, kind, coeffs, samples,
     times, states, derivatives, inputs, u_owned, work_owned, held_owned = _run_arrays(t_out, x0, p, law_kind, law)
     places_owned = placement(kind, coeffs, offsets)
     k_out = t_out.size
-    n2 = x0.size
+    n2 = N_STATES
     nr = n2 - vehicle.N_COORDINATES
     J_owned, R_owned = np.zeros((n2, n2)), np.zeros((nr, nr))
     swaps_owned = np.zeros(nr, dtype=np.int64)
@@ -881,7 +944,7 @@ def integrate_rosenbrock(t_out, x0, linear, p, v0, accel, kind, coeffs, samples,
 def _hermite(x, x_new, f0, f_new, step, theta, out, rate):
     """The cubic Hermite interpolant of a step of ``step`` [s] (Hairer, Norsett, Wanner I, II.6, eq. 6.7)
     at theta in [0, 1] into ``out``, and its time derivative into ``rate`` (f0 and f_new at the ends)."""
-    for i in range(x.size):
+    for i in range(N_STATES):
         delta = x_new[i] - x[i]
         inner = (1.0 - 2.0 * theta) * delta + (theta - 1.0) * step * f0[i] + theta * step * f_new[i]
         out[i] = x[i] + theta * delta + theta * (theta - 1.0) * inner

@@ -28,8 +28,10 @@ timed); the runs are interleaved (one run of each solver in turn at a setting)
 and each time is the median of REPEATS runs, of one only where a run takes
 longer than SLOW_RUN_S. Rows: railsim's time / the fastest peer's, each solver
 taking its fastest run with max |dy_1| <= ACCURACY, on both cases; railsim's
-time / (its rhs calls x one rhs call's cost) on the periodic case, and the same over one call of its
-vector field (the rhs with the track input, which every peer's field computes too).
+time / (its rhs calls x one rhs call's cost) on the periodic case, and for information the same over
+one evaluation of the rhs compiled into the loop (dopri5's stage loop inlines it, which saves the
+call) and over one call of its vector field (the rhs with the track input, which every peer's field
+computes too).
 """
 
 import time
@@ -224,8 +226,11 @@ def fastest_accurate(runs):
     return best
 
 
-def rhs_cost(case, ref_states):
-    """Seconds per call of the generated rhs in an njit loop over the reference run's states."""
+def rhs_cost(case, ref_states, inlined=False):
+    """Seconds per call of the generated rhs in an njit loop over the reference run's states: called,
+    or compiled into the loop (``inlined``, as dopri5's stage loop has it, ``integrate.stage_field``)."""
+    import numba
+
     from railsim.generated.paper import N_INPUTS, TRACK_INPUTS, rhs
 
     t_out = case.t_out()
@@ -233,7 +238,9 @@ def rhs_cost(case, ref_states):
     for i, offset in enumerate(case.offsets):
         inputs[:, TRACK_INPUTS[i]] = case.track.deviation(case.speed * t_out + offset)
     states, out, p = np.ascontiguousarray(ref_states), np.empty(ref_states.shape[1]), case.p()
-    return _seconds_per_call(loop_calling(rhs), (states, np.full(t_out.size, case.speed), inputs, p, out))
+    loop = loop_calling(numba.njit(error_model="numpy", inline="always")(rhs.py_func), error_model="numpy") \
+        if inlined else loop_calling(rhs)
+    return _seconds_per_call(loop, (states, np.full(t_out.size, case.speed), inputs, p, out))
 
 
 def _seconds_per_call(loop, args):
@@ -357,6 +364,13 @@ def bench_peers():
             rows.append(Row("integrator_overhead_over_rhs", overhead, "x", "<=", OVERHEAD_TARGET,
                             f"{_describe(railsim)}, {railsim['rhs_calls']} rhs calls x {cost * 1e9:.0f} ns (generated "
                             f"rhs in an njit loop over the reference run's {reference.shape[0]} states)"))
+            inlined = rhs_cost(case, reference, inlined=True)
+            over_inlined = railsim["seconds"] / (railsim["rhs_calls"] * inlined)
+            progress(f"periodic: one rhs evaluation inlined in the loop {inlined * 1e9:.0f} ns -> overhead "
+                     f"{over_inlined:.2f}")
+            rows.append(Row("integrator overhead over the rhs inlined in a loop", over_inlined, "x",
+                            note=f"{railsim['rhs_calls']} calls x {inlined * 1e9:.0f} ns: the rhs compiled into "
+                                 "the njit loop, as into dopri5's stage loop, without the cost of a call"))
             field = field_cost(case, reference)
             over_field = railsim["seconds"] / (railsim["rhs_calls"] * field)
             progress(f"periodic: one vector field call (rhs and track input) {field * 1e9:.0f} ns -> overhead "

@@ -16,9 +16,10 @@ RTOL = 1e-10         # two writings of the same equations agree to rounding
 TARGET = 1.5         # generated / hand
 
 
-def loop_calling(rhs):
-    """An njit loop of ``calls`` rhs evaluations over varying states (same body for both rhs)."""
-    @numba.njit
+def loop_calling(rhs, error_model="python"):
+    """An njit loop of ``calls`` rhs evaluations over varying states (same body for both rhs); an rhs
+    compiled inline takes the loop's ``error_model`` (the generated one needs "numpy")."""
+    @numba.njit(error_model=error_model)
     def loop(states, speeds, inputs, p, out, calls):
         # Views without reference counts, as the time loops pass them (railsim.refcount); Python holds
         # the owners through the call.
