@@ -364,20 +364,15 @@ def bench_peers():
             rows.append(Row("integrator_overhead_over_rhs", overhead, "x", "<=", OVERHEAD_TARGET,
                             f"{_describe(railsim)}, {railsim['rhs_calls']} rhs calls x {cost * 1e9:.0f} ns (generated "
                             f"rhs in an njit loop over the reference run's {reference.shape[0]} states)"))
-            inlined = rhs_cost(case, reference, inlined=True)
-            over_inlined = railsim["seconds"] / (railsim["rhs_calls"] * inlined)
-            progress(f"periodic: one rhs evaluation inlined in the loop {inlined * 1e9:.0f} ns -> overhead "
-                     f"{over_inlined:.2f}")
-            rows.append(Row("integrator overhead over the rhs inlined in a loop", over_inlined, "x",
-                            note=f"{railsim['rhs_calls']} calls x {inlined * 1e9:.0f} ns: the rhs compiled into "
-                                 "the njit loop, as into dopri5's stage loop, without the cost of a call"))
-            field = field_cost(case, reference)
-            over_field = railsim["seconds"] / (railsim["rhs_calls"] * field)
-            progress(f"periodic: one vector field call (rhs and track input) {field * 1e9:.0f} ns -> overhead "
-                     f"{over_field:.2f}")
-            rows.append(Row("integrator overhead over the vector field (rhs and track input)", over_field, "x",
-                            note=f"{railsim['rhs_calls']} calls x {field * 1e9:.0f} ns: the rhs with the four "
-                                 "wheelsets' track input, as every peer's field computes it too"))
+            for label, per_call, what in (
+                    ("the rhs inlined in a loop", rhs_cost(case, reference, inlined=True),
+                     "the rhs compiled into the njit loop, as into dopri5's stage loop, without the cost of a call"),
+                    ("the vector field (rhs and track input)", field_cost(case, reference),
+                     "the rhs with the four wheelsets' track input, as every peer's field computes it too")):
+                over = railsim["seconds"] / (railsim["rhs_calls"] * per_call)
+                progress(f"periodic: {label}, {per_call * 1e9:.0f} ns a call -> overhead {over:.2f}")
+                rows.append(Row(f"integrator overhead over {label}", over, "x",
+                                note=f"{railsim['rhs_calls']} calls x {per_call * 1e9:.0f} ns: {what}"))
     path = figure(all_runs)
     progress(f"wrote {path.relative_to(ROOT)}; {time.perf_counter() - start:.0f} s in all")
     return rows
