@@ -336,10 +336,11 @@ def correct(problem, z_guess, constraint, jac_guess, options):
     jac = jac_guess
     last_norm = last_residual = np.inf
     base, base_size, share, retry = None, np.inf, 1.0, False  # the last iterate whose residual fell; the step's share
+    base_flow = reuse = None  # base's flow where it has the monodromy; the one to take again on a retry
     for iteration in range(1, options.max_iterations + 1):
         fresh = jac is None
         try:
-            flow = _flow(problem, z, fresh)
+            flow = reuse if reuse is not None else _flow(problem, z, fresh)
             residual = np.append(_residual(z[:n], flow, problem.phase_index) / rows, row @ (z / scale) - target)
             size = np.linalg.norm(residual)
         except NewtonFailure:
@@ -350,8 +351,9 @@ def correct(problem, z_guess, constraint, jac_guess, options):
             if share / 2 < MIN_SHARE:
                 raise NewtonFailure(f"the residual near {z[n + 1] * KMH:.3f} km/h grows after every step, down to "
                                     f"{share:g} of the Newton step") from None
-            z, jac, last_norm, share, retry = base, None, np.inf, share / 2, True
+            z, jac, last_norm, share, retry, reuse = base, None, np.inf, share / 2, True, base_flow
             continue
+        reuse = None
         share = share if retry else min(1.0, 2 * share)
         retry = False
         if fresh:
@@ -361,7 +363,7 @@ def correct(problem, z_guess, constraint, jac_guess, options):
             # multiplier is near 1 the corrections then only amplify that noise.
             return z, flow, jac, iteration
         last_residual = size if fresh else last_residual
-        base, base_size = z.copy(), size
+        base, base_size, base_flow = z.copy(), size, flow if fresh else None
         try:
             step = np.linalg.solve(np.vstack([jac * scale / rows[:, None], row]), -residual)
         except np.linalg.LinAlgError as exc:
