@@ -36,7 +36,8 @@ Studies
 Errors
     ``RailsimInputError`` (a ValueError: bad input, naming the argument),
     ``NumericalError`` (a RuntimeError: a method could not establish its result,
-    e.g. ``SimulationFailed``), both ``RailsimError``.
+    e.g. ``SimulationFailed``), both ``RailsimError``; ``RailsimWarning`` (valid input that
+    changes nothing, e.g. a parameter in a set's file that the vehicle does not use).
 
 Importing railsim is fast: each name loads its module on first use.
 """
@@ -66,6 +67,7 @@ _API = {
     "KMH": "railsim.units", "kmh_to_ms": "railsim.units", "ms_to_kmh": "railsim.units",
     "RailsimError": "railsim.errors", "RailsimInputError": "railsim.errors", "ParameterError": "railsim.errors",
     "RailsimOutputError": "railsim.errors", "NumericalError": "railsim.errors", "SimulationFailed": "railsim.errors",
+    "RailsimWarning": "railsim.errors",
 }
 __all__ = sorted(_API)
 

@@ -6,6 +6,9 @@ arguments (``speed must be > 0 m/s, got -3.0``), the command line its flags.
 
 - `RailsimInputError` (a ``ValueError``): the caller can fix it. The command
   line exits with status 2.
+- `RailsimWarning` (a ``UserWarning``): input that is valid but does nothing, e.g. a parameter in a
+  set's file that the vehicle's equations do not use. The command line shows it as one
+  ``railsim: warning:`` line on stderr.
 - `NumericalError` (a ``RuntimeError``): the input is valid but a method
   could not establish its result (a run diverged, no Hopf point, Newton did
   not converge, no critical speed found). The command line exits with
@@ -33,6 +36,11 @@ class RailsimInputError(RailsimError, ValueError):
 
     def __reduce__(self):
         return type(self), (str(self), self.argument)
+
+
+class RailsimWarning(UserWarning):
+    """Valid input that changes nothing (a parameter the vehicle does not use, an option that
+    does not apply)."""
 
 
 class RailsimOutputError(RailsimInputError):

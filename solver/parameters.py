@@ -8,8 +8,11 @@ model's unit for that name. Parameters with a default (``f11 = chi * Q``,
 """
 
 import difflib
+import functools
 import math
 import tomllib
+import warnings
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -18,7 +21,7 @@ import numpy as np
 
 from railsim.model.parameters import COORDINATE_MINIMUM, KIND_RANGES, SPEED_RANGE
 
-from railsim.errors import ParameterError, RailsimInputError
+from railsim.errors import ParameterError, RailsimInputError, RailsimWarning
 from railsim.layout import DEFAULT_VEHICLE, form_for, sidecar, vehicle_of_form, vehicles
 from railsim.units import KMH
 
@@ -68,13 +71,13 @@ class ParameterSet:
 
     def __post_init__(self):
         base = vehicle_of_form(self.vehicle)
-        values = _validated(self.given, self.name, base)
+        values = _validated(self.given, self.name, base, self.sources)
         if (values["contact_tables"] == 1.0) != (self.contact is not None):
             raise ParameterError([f"contact_tables = {values['contact_tables']:g}: it is set with the tables "
                                   "themselves; attach them with ParameterSet.with_contact"])
         form = form_for(base, values)
         if form != base:
-            values = _validated(self.given, self.name, form)
+            values = _validated(self.given, self.name, form, self.sources)
         object.__setattr__(self, "vehicle", form)
         object.__setattr__(self, "values", values)
 
@@ -91,6 +94,7 @@ class ParameterSet:
         """A new set with some values replaced (validated; defaults re-derived). On contact tables
         whose creep coefficients come from Hertz and Kalker at the wheel load, a new Q remakes them
         (``ContactTables.rebuilt``)."""
+        _check_overrides(overrides)
         given = {**self.given, **{k: _as_float(k, v) for k, v in overrides.items()}}
         sources = {**self.sources, **dict.fromkeys(overrides, "override")}
         new = ParameterSet(self.name, self.title, self.source, given, sources, self.vehicle, self.contact)
@@ -114,8 +118,20 @@ class ParameterSet:
         return sidecar()["parameters"][name]["unit"]
 
 
+def _check_overrides(overrides, argument="overrides"):
+    """Refuse overrides that are not a mapping of names, and overrides of recorded parameters
+    (they would change nothing)."""
+    if not isinstance(overrides, Mapping) or not all(isinstance(k, str) for k in overrides):
+        raise RailsimInputError(f"{argument} = {overrides!r}: expected a dict of parameter name -> value, "
+                                "e.g. {'k_oy': 1e6}", argument)
+    recorded = sorted(set(overrides) & recorded_parameters())
+    if recorded:
+        raise ParameterError([f"parameter '{name}' is recorded only: no vehicle's equations use it, so an "
+                              "override changes nothing; leave it out" for name in recorded])
+
+
 def _as_float(name, value):
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise ParameterError([f"parameter '{name}' = {value!r} is not a number; expected a finite number "
                               f"in {sidecar()['parameters'].get(name, {}).get('unit', 'SI units')}"])
     return float(value)
@@ -127,6 +143,51 @@ def _unknown(name):
     close = (swapped + [k for k in difflib.get_close_matches(name, known, n=3, cutoff=0.5) if k not in swapped])[:3]
     hint = f"; did you mean {', '.join(close)}?" if close else "; run `railsim params` for the list"
     return f"unknown parameter '{name}'{hint}"
+
+
+def used_parameters(vehicle=DEFAULT_VEHICLE, given=()):
+    """The parameters some equation of ``vehicle`` (any of its forms) uses.
+
+    A factor of a default (``chi`` of ``f11 = chi * Q``) counts while a parameter it defaults is not
+    in ``given``.
+
+    Returns
+    -------
+    set of str
+    """
+    used = set(_in_equations(vehicle_of_form(vehicle)))
+    for name, rule in sidecar()["defaults"].items():
+        if isinstance(rule, list) and name in used and name not in given:
+            used |= set(rule)
+    return used
+
+
+@functools.cache
+def _in_equations(vehicle):
+    variants = sidecar(vehicle)["variants"]
+    return frozenset(sidecar(vehicle)["parameter_vector"]).union(
+        *(set(sidecar(form)["parameter_vector"]) | set(needs) for form, needs in variants.items()))
+
+
+@functools.cache
+def recorded_parameters():
+    """The parameters no vehicle's equations use (``I_ox``, ``chi_s``, ``v_max``): a set may hold
+    them for the record. frozenset of str."""
+    return frozenset(sidecar()["parameters"]).difference(*(used_parameters(name) for name in vehicles()))
+
+
+def unused_parameters(given, vehicle=DEFAULT_VEHICLE):
+    """The names in ``given`` that are known parameters but neither used by ``vehicle``'s equations nor
+    recorded ones; list of str."""
+    meta, used = sidecar()["parameters"], used_parameters(vehicle, given) | recorded_parameters()
+    return [name for name in given if name in meta and name not in used]
+
+
+def _unused(name, vehicle):
+    users = [other for other in vehicles() if name in used_parameters(other)]
+    return (f"parameter '{name}' is not used by vehicle '{vehicle}'"
+            + (f" (only by {', '.join(users)})" if users else "") + ": no term of its equations has it, so its "
+            "value changes nothing")
 
 
 def _range_problem(name, value, meta, on_mass_diagonal):
@@ -174,13 +235,19 @@ def check_speed(speed, what="speed"):
     return float(speed)
 
 
-def _validated(given, set_name, vehicle=DEFAULT_VEHICLE):
-    """Check every given value, add the defaults; raise one ParameterError with every problem."""
+def _validated(given, set_name, vehicle=DEFAULT_VEHICLE, sources=None):
+    """Check every given value, add the defaults; raise one ParameterError with every problem.
+
+    A value the vehicle's equations do not use is refused unless ``sources`` says it comes from a
+    file (which `load_parameter_set` warns of): an override of it would change nothing.
+    """
     meta, defaults = sidecar()["parameters"], sidecar()["defaults"]
     on_mass_diagonal = set(sidecar(vehicle)["mass_parameters"])
     problems = [_unknown(name) if name not in meta else _range_problem(name, value, meta, on_mass_diagonal)
                 for name, value in given.items()]
-    problems = [p for p in problems if p]
+    problems = [p for p in problems if p] + [f"{_unused(name, vehicle_of_form(vehicle))}; leave it out"
+                                             for name in unused_parameters(given, vehicle)
+                                             if (sources or {}).get(name, "override") == "override"]
     values = {k: v for k, v in given.items() if k in meta}
     for name, default in defaults.items():
         if name in given:
@@ -280,7 +347,14 @@ def load_parameter_set(path_or_name=None, overrides=None, vehicle=None):
     RailsimInputError
         An unreadable or malformed file, or invalid values (every problem listed).
     """
+    if path_or_name is not None and not isinstance(path_or_name, (str, Path)):
+        raise RailsimInputError(f"path_or_name = {path_or_name!r}: expected a built-in set's name "
+                                f"({', '.join(BUILTIN_SETS)}) or a TOML file's path", "path_or_name")
+    _check_overrides({} if overrides is None else overrides)
     if vehicle is not None:
+        if not isinstance(vehicle, str):
+            raise RailsimInputError(f"vehicle = {vehicle!r}: expected a vehicle's name, one of "
+                                    f"{', '.join(vehicles())}", "vehicle")
         vehicle_of_form(vehicle)  # a known vehicle or form, else the message naming them
     if path_or_name is None:
         key = DEFAULT_SET if vehicle is None else sidecar(vehicle)["parameter_sets"][0]
@@ -301,6 +375,9 @@ def load_parameter_set(path_or_name=None, overrides=None, vehicle=None):
                                 f"give a set for '{vehicle}' (its own: {sidecar(vehicle)['parameter_sets'][0]})",
                                 "vehicle")
     given, sources = parse_parameter_table(data, origin)
+    if key not in BUILTIN_SETS:
+        for name in unused_parameters(given, declared):
+            warnings.warn(f"{origin}: {_unused(name, declared)}", RailsimWarning, stacklevel=2)
     for name, value in (overrides or {}).items():
         given[name] = _as_float(name, value)
         sources[name] = "override"

@@ -4,10 +4,11 @@ import functools
 import math
 import re
 import sys
+import warnings
 
 import click
 
-from railsim.errors import NumericalError, RailsimInputError
+from railsim.errors import NumericalError, RailsimInputError, RailsimWarning
 from railsim.model.parameters import SPEED_RANGE
 from railsim.layout import DEFAULT_VEHICLE
 from railsim.parameters import BUILTIN_SETS, load_parameter_set
@@ -29,7 +30,10 @@ class RailsimGroup(click.Group):
 
     def invoke(self, ctx):
         try:
-            return super().invoke(ctx)
+            with warnings.catch_warnings():
+                warnings.simplefilter("always", RailsimWarning)
+                warnings.showwarning = _show_warning
+                return super().invoke(ctx)
         except RailsimInputError as exc:
             raise InputProblem(in_cli_terms(str(exc))) from None
         except NumericalError as exc:
@@ -40,6 +44,14 @@ class RailsimGroup(click.Group):
             if _caused_by_interrupt(exc):
                 raise click.Abort() from None
             raise
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None):
+    """A `RailsimWarning` as one ``railsim: warning:`` line on stderr; any other as Python shows it."""
+    if issubclass(category, RailsimWarning):
+        click.echo(f"railsim: warning: {in_cli_terms(str(message))}", err=True)
+    else:
+        sys.stderr.write(warnings.formatwarning(message, category, filename, lineno, line))
 
 
 def _caused_by_interrupt(exc, depth=100):
