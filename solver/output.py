@@ -1,10 +1,12 @@
 """Output files written whole or not at all, with the user's umask, into folders checked first."""
 
 import csv
+import errno
 import io
 import os
 import secrets
 import tempfile
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -24,6 +26,11 @@ def _umask():
     mask = os.umask(0o022)
     os.umask(mask)
     return mask
+
+
+def plain_file_mode():
+    """The mode a plain ``open`` gives a new file: 0666 less the umask (``mkstemp``'s files are 0600)."""
+    return 0o666 & ~_umask()
 
 
 def check_writable_folder(folder, what):
@@ -89,6 +96,18 @@ def check_output_folder(folder, what="output folder"):
     return folder
 
 
+def _write_error(path, exc, outcome="nothing was written"):
+    """The one-line RailsimOutputError of a write of ``path`` the system refused with ``exc`` (an OSError).
+
+    ``outcome`` says what is left; a full disk also gets its fix. The error keeps ``exc`` as
+    ``os_error``, so that `write_together` words it once for a file written among others.
+    """
+    fix = ": free some space on its disk or choose another folder, and run again" if exc.errno == errno.ENOSPC else ""
+    error = RailsimOutputError(f"cannot write '{path}' ({exc.strerror or exc}); {outcome}{fix}")
+    error.os_error = exc
+    return error
+
+
 def atomic_write(path, write):
     """Call ``write(file_object)`` on a temporary file, then move it to ``path``.
 
@@ -107,10 +126,10 @@ def atomic_write(path, write):
         fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
         with os.fdopen(fd, "wb") as handle:
             write(handle)
-        os.chmod(tmp, 0o666 & ~_umask())
+        os.chmod(tmp, plain_file_mode())
         os.replace(tmp, path)
     except OSError as exc:
-        raise RailsimOutputError(f"cannot write '{path}' ({exc.strerror or exc}); nothing was written") from None
+        raise _write_error(path, exc) from None
     finally:
         if tmp is not None and Path(tmp).exists():
             Path(tmp).unlink()
@@ -135,9 +154,10 @@ def write_together(jobs):
     Raises
     ------
     RailsimOutputError
-        If one cannot be written; no target has then been changed.
+        If one cannot be written, in one line naming it (a full disk: with the fix); no target
+        has then been changed, unless a move into place fails after others (the line names them).
     """
-    staged = []
+    staged, moved = [], []
     try:
         for path, write in jobs:
             path = Path(path)
@@ -146,14 +166,50 @@ def write_together(jobs):
             write(temporary)
         for temporary, path in staged:
             os.replace(temporary, path)
+            moved.append(str(path))
     except (OSError, RailsimOutputError) as exc:
-        detail = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
-        detail = detail.replace(str(temporary), str(path))
-        raise RailsimOutputError(f"cannot write '{path}' ({detail}); none of the outputs was written") from None
+        # a move that fails after others (rare: all are renames in place) leaves those written
+        outcome = f"only {', '.join(moved)} written" if moved else "none of the outputs was written"
+        failure = exc if isinstance(exc, OSError) else getattr(exc, "os_error", None)
+        if failure is not None:
+            raise _write_error(path, failure, outcome) from None
+        detail = str(exc).replace(str(temporary), str(path))
+        raise RailsimOutputError(f"cannot write '{path}' ({detail}); {outcome}") from None
     finally:
         for temporary, _ in staged:
             temporary.unlink(missing_ok=True)
     return [path for _, path in staged]
+
+
+@contextmanager
+def output_folder(folder):
+    """Make ``folder`` (already checked by `check_output_folder`) for the writes in the ``with`` block.
+
+    A folder this call makes is removed again if the block fails (its files are written
+    together, `write_together`, so none is left in it); one that existed is left as it was.
+
+    Raises
+    ------
+    RailsimOutputError
+        If the folder cannot be made.
+    """
+    folder = Path(folder)
+    try:
+        folder.mkdir()
+        made = True
+    except FileExistsError:
+        made = False
+    except OSError as exc:
+        raise _write_error(folder, exc) from None
+    try:
+        yield folder
+    except BaseException:
+        if made:
+            try:
+                folder.rmdir()
+            except OSError:  # not empty: something else wrote into it meanwhile
+                pass
+        raise
 
 
 def write_arrays(path, arrays):

@@ -74,21 +74,19 @@ def comfort(speed, duration, track, damper_text, alpha, f_max, c_min, c_max, c_s
     summary = {name: assessment for name, (_, assessment) in runs.items()}
     document = summary[laws[0].name] if len(laws) == 1 else {"dampers": summary}
     if folder is not None:
-        from railsim.output import atomic_write
+        from railsim.output import atomic_write, output_folder, write_together
         from railsim.report.plots import comfort_figure, save_figure
 
         figure = comfort_figure(runs, floor, title=f"Carbody lateral acceleration at {speed:g} km/h, "
                                                     f"parameter set {ps.name}")
-        from railsim.output import write_together
-
-        folder.mkdir(exist_ok=True)
         text = json.dumps(document, indent=2) + "\n"
         table = csv_text(*comfort_table(runs, floor))
-        write_together([
-            (folder / "comfort.json", lambda path: atomic_write(path, lambda h: h.write(text.encode()))),
-            (folder / "accelerations.csv", lambda path: atomic_write(path, lambda h: h.write(table.encode()))),
-            (folder / "comfort.png", lambda path: save_figure(figure, path)),
-        ])
+        with output_folder(folder):
+            write_together([
+                (folder / "comfort.json", lambda path: atomic_write(path, lambda h: h.write(text.encode()))),
+                (folder / "accelerations.csv", lambda path: atomic_write(path, lambda h: h.write(table.encode()))),
+                (folder / "comfort.png", lambda path: save_figure(figure, path)),
+            ])
     if as_json:
         click.echo(json.dumps(document, indent=2))
         return

@@ -126,7 +126,7 @@ def hopf(vmin, vmax, out_dir, smoothing, brute, rates, study, max_points, params
     from railsim.cycles.critical import established_speed, start_speed
     from railsim.cycles.hopf import hopf_diagram
     from railsim.cycles.nonlinear import brute_force, check_ramp_size, ramp
-    from railsim.output import atomic_write
+    from railsim.output import atomic_write, output_folder, write_together
     from railsim.report.plots import hopf_figure, save_figure
 
     folder = _out_folder(out_dir)
@@ -170,15 +170,17 @@ def hopf(vmin, vmax, out_dir, smoothing, brute, rates, study, max_points, params
     summary["smoothing_study"] = studied
     summary["parameter_set"] = ps.name
     figure = hopf_figure(diagram, None if ps.contact is not None else ps["delta_fl"], ramps, title=f"Hopf diagram, parameter set {ps.name}")
-    folder.mkdir(exist_ok=True)
     rows = diagram.rows()
-    write_csv(folder / "hopf.csv", list(rows[0]), rows)
-    atomic_write(folder / "hopf.json", lambda h: h.write((json.dumps(summary, indent=2) + "\n").encode()))
-    save_figure(figure, folder / "hopf.png")
+    text = json.dumps(summary, indent=2) + "\n"
+    jobs = [(folder / "hopf.csv", lambda path: write_csv(path, list(rows[0]), rows)),
+            (folder / "hopf.json", lambda path: atomic_write(path, lambda h: h.write(text.encode()))),
+            (folder / "hopf.png", lambda path: save_figure(figure, path))]
     if studied:
-        rows = [{"width_m": r["width_m"], "nonlinear_critical_speed_kmh": r["nonlinear_critical_speed_kmh"]}
-                for r in studied]
-        write_csv(folder / "smoothing.csv", list(rows[0]), rows)
+        speeds = [{"width_m": r["width_m"], "nonlinear_critical_speed_kmh": r["nonlinear_critical_speed_kmh"]}
+                  for r in studied]
+        jobs.append((folder / "smoothing.csv", lambda path: write_csv(path, list(speeds[0]), speeds)))
+    with output_folder(folder):
+        write_together(jobs)
     click.echo(f"wrote {folder}/hopf.csv, hopf.json, hopf.png{', smoothing.csv' if studied else ''}")
     click.echo(f"linear critical speed {diagram.linear_critical_speed * KMH:.2f} km/h; nonlinear (path, "
                f"smoothing {diagram.smoothing * 1e3:g} mm): "

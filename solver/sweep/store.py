@@ -28,6 +28,7 @@ from datetime import datetime, timezone
 from pathlib import Path
 
 from railsim.errors import RailsimInputError, RailsimOutputError
+from railsim.output import plain_file_mode
 
 FORMAT = "railsim-sweep-1"
 IDENTITY_KEYS = ("model_sha256", "codegen_sha256", "parameter_set", "base_parameters_sha256",
@@ -452,6 +453,7 @@ def _create(path, meta):
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     os.close(fd)
     try:
+        os.chmod(tmp, plain_file_mode())  # SQLite gives its -wal and -shm files the store's mode
         with _writing(path):
             connection = _connect(tmp)
             try:
