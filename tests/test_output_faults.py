@@ -204,3 +204,18 @@ def test_a_move_that_fails_after_another_says_which_was_written(tmp_path, monkey
     message = str(caught.value)
     assert f"cannot write '{second}'" in message and f"only {first} written" in message
     assert "none of the outputs" not in message and names(tmp_path) == ["a.csv"]
+
+
+def test_comfort_failing_late_makes_no_folder(run_cli, tmp_path, monkeypatch):
+    """A verdict the tolerance check does not establish (exit 3), found after the runs: no folder."""
+    import railsim.cli.comfort
+    from railsim.errors import SimulationFailed
+
+    def flipped(*args, **kwargs):
+        raise SimulationFailed("with the passive damper the verdict uic518_ok changes with the tolerances")
+
+    monkeypatch.setattr(railsim.cli.comfort, "tolerance_check", flipped)
+    out = tmp_path / "ride"
+    result = run_cli(*COMFORT[:-1], "--out", out)  # with the tolerance check
+    assert result.exit_code == 3, result.output
+    assert "changes with the tolerances" in result.stderr and names(tmp_path) == []
