@@ -54,7 +54,14 @@ def test_semi_axes_satisfy_the_hertz_relations(a_curv, b_curv):
 
 
 def test_no_hertzian_contact_for_a_non_positive_relative_curvature():
-    a, b = hertz_ellipse([1.0, 1.0], [2.0, -0.5], 50e3)
+    # The caller's curvature <= 0 is refused; along a contact geometry (the private path that
+    # contact_creep_table takes) such a contact is NaN, no Hertzian ellipse.
+    from railsim.contact.hertz import _semi_axes
+    from railsim.errors import RailsimInputError
+
+    with pytest.raises(RailsimInputError, match="b_curvature = -0.5"):
+        hertz_ellipse([1.0, 1.0], [2.0, -0.5], 50e3)
+    a, b = _semi_axes(np.array([1.0, 1.0]), np.array([2.0, -0.5]), 50e3, effective_modulus())
     assert np.isfinite(a[0]) and np.isnan(a[1]) and np.isnan(b[1])
 
 

@@ -38,9 +38,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from railsim.checks import positive
 from railsim.errors import RailsimInputError
 
 QUADRATURE_NODES = 4000
+# The most |Δr| a wheelset can have at a lateral displacement y: each wheel's rolling radius
+# changes at most as fast as the tangent of its contact angle (below 80 degrees) and by no more
+# than its flange height; DR_OFFSET allows an asymmetric pair's Δr at y = 0.
+DR_PER_Y = 12.0    # 2 tan(80 degrees) = 11.3
+DR_OFFSET = 0.001  # m
+DR_MAX = 0.06      # m
 
 
 @dataclass(frozen=True)
@@ -93,16 +100,18 @@ class DeltaR:
     """
 
     def __init__(self, y, delta_r):
-        y, dr = np.asarray(y, dtype=float), np.asarray(delta_r, dtype=float)
+        y, dr = _numbers(y, "y", "Δr table"), _numbers(delta_r, "delta_r", "Δr table")
         if y.ndim != 1 or y.shape != dr.shape or y.size < 3:
-            raise RailsimInputError("Δr table: expected y and delta_r of the same length, at least 3 values")
+            raise RailsimInputError("Δr table: expected y and delta_r of the same length, at least 3 values", "y")
         if not (np.all(np.isfinite(y)) and np.all(np.isfinite(dr))):
             k = int(np.nonzero(~(np.isfinite(y) & np.isfinite(dr)))[0][0])
-            raise RailsimInputError(f"Δr table: row {k + 1} is not finite (y {y[k]!r}, delta_r {dr[k]!r})")
+            raise RailsimInputError(f"Δr table: row {k + 1} is not finite (y {y[k] * 1e3:g} mm, delta_r "
+                                    f"{dr[k] * 1e3:g} mm)", "delta_r")
         if np.any(np.diff(y) <= 0):
             k = int(np.nonzero(np.diff(y) <= 0)[0][0])
             raise RailsimInputError(f"Δr table: y must increase strictly; row {k + 2} ({y[k + 1] * 1e3:g} mm) "
-                                    f"follows {y[k] * 1e3:g} mm")
+                                    f"follows {y[k] * 1e3:g} mm", "y")
+        _check_plausible(y, dr)
         self.y, self.dr = y, dr
         self.slope = np.diff(dr) / np.diff(y)
         self.S = np.concatenate(([0.0], np.cumsum(0.5 * (dr[1:] + dr[:-1]) * np.diff(y))))
@@ -118,8 +127,39 @@ class DeltaR:
         return self.S[k] + self.dr[k] * t + 0.5 * self.slope[k] * t * t
 
 
+def _numbers(values, name, where):
+    """``values`` as a float array, or RailsimInputError naming ``name``."""
+    try:
+        array = np.asarray(values)
+    except (TypeError, ValueError):  # a ragged list
+        array = None
+    if array is None or array.dtype.kind not in "iuf":
+        raise RailsimInputError(f"{where}: {name} = {values!r:.60} is not an array of numbers", name)
+    return array.astype(float)
+
+
+def _check_plausible(y, dr):
+    """Refuse a Δr table no wheelset could have: too large for its y, or of the wrong sign."""
+    bound = np.minimum(DR_PER_Y * np.abs(y) + DR_OFFSET, DR_MAX)
+    over = np.nonzero(np.abs(dr) > bound)[0]
+    if over.size:
+        k = int(over[0])
+        raise RailsimInputError(f"Δr table: delta_r {dr[k] * 1e3:.6g} mm at y {y[k] * 1e3:.6g} mm; no wheelset has "
+                                f"more than {bound[k] * 1e3:.3g} mm there ({DR_PER_Y:g} |y| + {DR_OFFSET * 1e3:g} mm, "
+                                f"at most {DR_MAX * 1e3:g} mm: a rolling radius changes at most as the tangent of "
+                                "the contact angle, and by no more than the flange height); are the values in the "
+                                "stated units (m in the API, mm in a file)?", "delta_r")
+    slope = float(np.polyfit(y, dr, 1)[0])
+    if slope < 0:
+        raise RailsimInputError(f"Δr table: delta_r falls as y rises (least-squares slope {slope:.4g}); "
+                                "Δr = r_L - r_R is positive for y > 0 (y positive to the left, the left wheel "
+                                "toward its flange): is the table's sign reversed?", "delta_r")
+
+
 def parse_amplitudes(text):
     """``"START:STOP:STEP"`` in mm -> amplitudes [m] (STOP included when on the grid)."""
+    if not isinstance(text, str):
+        raise RailsimInputError(f"amplitudes {text!r}: expected a text START:STOP:STEP in mm", "amplitudes")
     try:
         start, stop, step = (float(v) for v in text.split(":"))
     except ValueError:
@@ -150,17 +190,16 @@ def equivalent_conicity(y, delta_r, amplitudes, method="integration", e0=0.75, r
     -------
     ConicityCurve
     """
+    if method not in ("integration", "regression"):
+        raise RailsimInputError(f"method {method!r}: expected 'integration' or 'regression'", "method")
+    e0, r0 = positive(e0, "e0", "m", kind="a length"), positive(r0, "r0", "m", kind="a radius")
     table = DeltaR(y, delta_r)
-    amplitudes = np.atleast_1d(np.asarray(amplitudes, dtype=float))
-    if np.any(~np.isfinite(amplitudes)) or np.any(amplitudes <= 0):
-        raise RailsimInputError("amplitudes must be finite and > 0 m")
-    if not (e0 > 0 and r0 > 0):
-        raise RailsimInputError(f"e0 {e0:g} m, r0 {r0:g} m: expected both > 0")
+    amplitudes = np.atleast_1d(_numbers(amplitudes, "amplitudes", "equivalent conicity"))
+    if amplitudes.ndim != 1 or np.any(~np.isfinite(amplitudes)) or np.any(amplitudes <= 0):
+        raise RailsimInputError("amplitudes must be a list of finite numbers > 0 m", "amplitudes")
     if method == "integration":
         return _integration(table, amplitudes, e0, r0)
-    if method == "regression":
-        return _regression(table, amplitudes)
-    raise RailsimInputError(f"method '{method}': expected integration or regression")
+    return _regression(table, amplitudes)
 
 
 def _regression(table, amplitudes):
@@ -257,8 +296,11 @@ def read_delta_r(path):
         3 rows, or magnitudes that suggest metres.
     """
     import csv
+    import os
     from pathlib import Path
 
+    if not isinstance(path, (str, os.PathLike)):
+        raise RailsimInputError(f"delta_r file {path!r}: expected a file path", "path")
     path = Path(path)
     if not path.is_file():
         raise RailsimInputError(f"delta_r file '{path}': no such file")

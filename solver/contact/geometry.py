@@ -27,12 +27,14 @@ The result is a `ContactGeometry`: plain arrays on a uniform y grid, which
 later work passes to generated code as tables of w = y - eta.
 """
 
+import os
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from railsim.checks import in_range
-from railsim.contact.profiles import Profile, gauge_point, parse_inclination, read_profile
+from railsim.checks import in_range, number, positive
+from railsim.contact.profiles import (MEASURING_CIRCLE_TO_FLANGE_BACK, Profile, gauge_point, parse_inclination,
+                                      read_profile)
 from railsim.errors import NumericalError, RailsimInputError
 
 DEFAULT_GAUGE = 1.435          # m, measured 14 mm below the top of the rails
@@ -41,6 +43,10 @@ DEFAULT_RADIUS = 0.46          # m, nominal rolling radius at the measuring circ
 GAUGE_DEPTH = 0.014            # m
 SECOND_CONTACT_SEPARATION = 0.002  # m along the wheel profile
 MAX_SLOPE = 20.0  # rail slope bound for interpolation (87 degrees; contact angles stay below 80)
+FLANGE_HEIGHT = 0.010  # m above the measuring circle, where a flange's thickness is measured (EN 15313)
+FLANGE_ANGLE = 0.5     # rad: a contact angle above this is on the flange
+MEMORY_LIMIT = 4e9     # bytes: the most the contact search's arrays may take
+SEARCH_BYTES = 80      # bytes of those arrays per (position, wheel sample) pair searched (measured: 10 doubles)
 
 
 @dataclass(frozen=True)
@@ -192,7 +198,7 @@ class ContactGeometry:
                 "e0_mm": self.e0 * 1e3, "delta_r_slope_within_1mm": float(slope),
                 "half_slope_within_1mm": float(slope / 2),
                 "max_contact_angle_rad": float(np.nanmax(np.maximum(self.angle_left, self.angle_right)))}
-        flange = self.y[(self.angle_left > 0.5)]
+        flange = self.y[(self.angle_left > FLANGE_ANGLE)]
         info["flange_contact_from_y_mm"] = float(flange.min() * 1e3) if flange.size else None
         info["two_point_y_mm"] = [float(v) for v in self.y[self.two_point] * 1e3]
         jumps = self.y[self.jump_left | self.jump_right] * 1e3
@@ -230,6 +236,10 @@ def prepare_profiles(wheel, rail, rail_inclination=None, units=None, rail_mirror
     -------
     (Profile, Profile)
     """
+    for name, value in (("wheel", wheel), ("rail", rail)):
+        if not isinstance(value, (str, os.PathLike, Profile)):
+            raise RailsimInputError(f"{name} = {value!r:.60}: expected a built-in profile name, a file path or a "
+                                    "Profile", name)
     if not isinstance(wheel, Profile):
         wheel = read_profile(wheel, "wheel", units)
     if not isinstance(rail, Profile):
@@ -286,19 +296,27 @@ def contact_geometry(wheel="S1002", rail="UIC60-1:40", *, rail_inclination=None,
     NumericalError
         If the wheel cannot be placed on the rail at some y (it leaves the rail head).
     """
-    wheel, rail = prepare_profiles(wheel, rail, rail_inclination, units, rail_mirror)
-    in_range(gauge, "gauge", 1.0, 2.0, "m (1.435 for standard gauge)")
-    in_range(flange_back, "flange_back", 0.9, 1.9, "m (1.360 for standard gauge)")
-    in_range(radius, "radius", 0.2, 0.8, "m (0.46 for a 920 mm wheel)")
-    in_range(y_max, "y_max", 1e-4, 0.04, "m")
-    in_range(step, "step", 1e-6, y_max, "m")
+    if not isinstance(rail_mirror, (bool, np.bool_)):
+        raise RailsimInputError(f"rail_mirror {rail_mirror!r}: expected True or False", "rail_mirror")
+    gauge, flange_back, radius = _pair_lengths(gauge, flange_back, radius)
+    y_max = in_range(number(y_max, "y_max", "m"), "y_max", 1e-4, 0.04, "m")
+    step = in_range(number(step, "step", "m"), "step", 1e-6, y_max, "m")
+    two_point_tolerance = in_range(number(two_point_tolerance, "two_point_tolerance", "m"), "two_point_tolerance",
+                                   0.0, 0.005, "m")
+    jump_threshold = in_range(number(jump_threshold, "jump_threshold", "m"), "jump_threshold", 1e-5, 0.05, "m")
+    sample_step = in_range(positive(sample_step, "sample_step", "m", kind="a spacing"), "sample_step", 0.0, 5e-4,
+                           "m (2e-5 by default)")
     n_half = round(y_max / step)
     if abs(n_half * step - y_max) > 1e-9 * y_max:
         raise RailsimInputError(f"y_max {y_max:g} m is not a multiple of step {step:g} m; "
-                                "choose a step that divides it")
+                                "choose a step that divides it", "step")
+    wheel, rail = prepare_profiles(wheel, rail, rail_inclination, units, rail_mirror)
+    _check_size(wheel, 2 * n_half + 1, sample_step)
+    _check_clearance(wheel, gauge, flange_back)
     y = np.round(step * np.arange(-n_half, n_half + 1), 12)  # no float noise in the grid's values
 
     side = _Side(wheel, rail, gauge, flange_back, radius, sample_step, y_max)
+    centre = _centred_contact(side, gauge, flange_back)
     roll = _solve_roll(side, y)
     left, right = side.contact(y, roll), side.contact(-y, -roll)
     # The global check of the windowed solution: a minimum outside a window penetrates there.
@@ -318,7 +336,6 @@ def contact_geometry(wheel="S1002", rail="UIC60-1:40", *, rail_inclination=None,
         bad = y[~(left["inside"] & right["inside"])]
         raise NumericalError(f"the wheel runs off its profile's or the rail's end at y = {bad[0] * 1e3:.3g} mm; "
                              "give longer profiles or a smaller y range")
-    centre = side.contact(np.zeros(1), np.zeros(1))
     z = centre["gap"][0] - left["gap"]  # the wheelset rises (from the centred position) until the gap closes
     e0 = float(centre["y_track"][0])
 
@@ -347,6 +364,101 @@ def contact_geometry(wheel="S1002", rail="UIC60-1:40", *, rail_inclination=None,
         second_gap_left=left["second_gap"] - left["gap"], second_gap_right=right["second_gap"] - right["gap"],
         jump_left=jumps(left["s_wheel"]), jump_right=jumps(right["s_wheel"]),
         radius=radius, gauge=gauge, flange_back=flange_back, e0=e0, wheel=wheel, rail=rail)
+
+
+def check_fit(wheel="S1002", rail="UIC60-1:40", gauge=DEFAULT_GAUGE, flange_back=DEFAULT_FLANGE_BACK,
+              radius=DEFAULT_RADIUS):
+    """Refuse a wheelset that does not fit the track, as `contact_geometry` does before its work.
+
+    The wheelset's width across its flanges (the flange-back spacing and twice the wheel's
+    flange thickness, `flange_thickness`) must be less than the gauge, and the centred wheelset
+    must touch its rails on the treads.
+
+    Parameters
+    ----------
+    wheel, rail : Profile
+        As `prepare_profiles` gives them.
+    gauge, flange_back, radius : float
+        [m], as for `contact_geometry`.
+
+    Raises
+    ------
+    RailsimInputError
+        Naming the gauge, the flange-back spacing and the flange clearance.
+    """
+    gauge, flange_back, radius = _pair_lengths(gauge, flange_back, radius)
+    _check_clearance(wheel, gauge, flange_back)
+    _centred_contact(_Side(wheel, rail, gauge, flange_back, radius, 2e-5, 0.0), gauge, flange_back)
+
+
+def flange_thickness(wheel, height=FLANGE_HEIGHT):
+    """The wheel's flange thickness [m]: from the flange back (70 mm inboard of the measuring circle)
+    to the flange face ``height`` above the measuring circle; None for a wheel without such a flange."""
+    s, dr = wheel.lateral, wheel.vertical
+    tip = int(np.argmax(dr))
+    below = np.nonzero(dr[tip:] < height)[0]  # from the flange tip toward the tread
+    if dr[tip] < height or below.size == 0:
+        return None
+    k = tip + below[0]
+    s_face = s[k - 1] + (s[k] - s[k - 1]) * (dr[k - 1] - height) / (dr[k - 1] - dr[k])
+    return MEASURING_CIRCLE_TO_FLANGE_BACK + float(s_face)
+
+
+def _pair_lengths(gauge, flange_back, radius):
+    """Gauge, flange-back spacing and rolling radius [m], checked."""
+    return (in_range(number(gauge, "gauge", "m"), "gauge", 1.0, 2.0, "m (1.435 for standard gauge)"),
+            in_range(number(flange_back, "flange_back", "m"), "flange_back", 0.9, 1.9,
+                     "m (1.360 for standard gauge)"),
+            in_range(number(radius, "radius", "m"), "radius", 0.2, 0.8, "m (0.46 for a 920 mm wheel)"))
+
+
+def _fit_terms(gauge, flange_back):
+    return f"gauge {gauge * 1e3:g} mm, flange back {flange_back * 1e3:g} mm"
+
+
+def _check_clearance(wheel, gauge, flange_back):
+    """Refuse a wheelset wider across its flanges than the gauge."""
+    thickness = flange_thickness(wheel)
+    if thickness is None:  # a wheel without a flange: nothing to clear
+        return
+    across = flange_back + 2 * thickness
+    clearance = gauge - across
+    if clearance > 0:
+        return
+    tip = flange_back / 2 + MEASURING_CIRCLE_TO_FLANGE_BACK + float(wheel.lateral[np.argmax(wheel.vertical)])
+    where = ("its flange tips would stand on the rail heads" if tip > gauge / 2 else
+             "its flanges would cut into the rails' gauge faces")
+    raise RailsimInputError(
+        f"{_fit_terms(gauge, flange_back)}: flange clearance {clearance * 1e3:.1f} mm; the wheelset is "
+        f"{across * 1e3:.1f} mm across its flanges ({wheel.name}: {thickness * 1e3:.1f} mm thick, "
+        f"{FLANGE_HEIGHT * 1e3:g} mm above the measuring circle), {-clearance * 1e3:.1f} mm more than the gauge, so "
+        f"{where}; give a gauge above {across * 1e3:.1f} mm or a flange-back spacing below "
+        f"{(gauge - 2 * thickness) * 1e3:.1f} mm (1435 and 1360 for standard gauge)", "gauge")
+
+
+def _centred_contact(side, gauge, flange_back):
+    """The contact of the centred wheelset (a dict of `_Side.contact`); refused off the treads."""
+    centre = side.contact(np.zeros(1), np.zeros(1))
+    angle, s_wheel = float(centre["angle"][0]), float(centre["s_wheel"][0])
+    if not centre["inside"][0] or angle > FLANGE_ANGLE:
+        place = (f"on the flanges (contact angle {angle:.2f} rad)" if angle > FLANGE_ANGLE else
+                 "at the ends of the profiles")
+        raise RailsimInputError(f"{_fit_terms(gauge, flange_back)}: the centred wheelset touches its rails {place}, "
+                                f"{s_wheel * 1e3:.1f} mm from the measuring circle, not on the treads; give a "
+                                "wider gauge or a smaller flange-back spacing (1435 and 1360 for standard gauge)",
+                                "gauge")
+    return centre
+
+
+def _check_size(wheel, positions, sample_step):
+    """Refuse a search whose arrays would not fit in memory, naming their size."""
+    samples = float(np.hypot(np.diff(wheel.lateral), np.diff(wheel.vertical)).sum()) / sample_step
+    need = SEARCH_BYTES * samples * max(2 * positions / 5, 128)
+    if need > MEMORY_LIMIT:
+        raise RailsimInputError(f"contact geometry of {positions} positions on {samples:.3g} wheel samples "
+                                f"(sample_step {sample_step:g} m) needs about {need / 1e9:.3g} GB of memory, more than "
+                                f"the limit of {MEMORY_LIMIT / 1e9:g} GB; give a larger sample_step, step or a "
+                                "smaller y_max", "sample_step")
 
 
 class _Side:

@@ -49,6 +49,7 @@ import math
 
 import numpy as np
 
+from railsim.checks import in_range, number, positive
 from railsim.contact.linear_theory import C33_ROWS
 from railsim.errors import RailsimInputError
 
@@ -103,11 +104,44 @@ KALKER_SOURCE = ("J.J. Kalker, Three-dimensional Elastic Bodies in Rolling Conta
                  "as in CONTACT (Vollebregt & Kalker, Apache-2.0), m_hertz.f90, linrol")
 
 
+YOUNG_RANGE = (1e9, 1e12)       # Pa: plastics to the stiffest metals
+WHEEL_LOAD_RANGE = (100.0, 1e6)  # N per wheel
+
+
 def effective_modulus(young=YOUNG, poisson=POISSON, young2=None, poisson2=None):
     """E* of two bodies [Pa]: 1/E* = (1 - nu1^2)/E1 + (1 - nu2^2)/E2 (same material by default)."""
-    young2 = young if young2 is None else young2
-    poisson2 = poisson if poisson2 is None else poisson2
+    young, poisson = _material(young, poisson)
+    young2, poisson2 = _material(young if young2 is None else young2, poisson if poisson2 is None else poisson2,
+                                 "young2", "poisson2")
     return 1.0 / ((1 - poisson ** 2) / young + (1 - poisson2 ** 2) / young2)
+
+
+def _material(young, poisson, young_name="young", poisson_name="poisson"):
+    """Young's modulus [Pa] and Poisson's ratio, checked."""
+    return (in_range(number(young, young_name, "Pa"), young_name, *YOUNG_RANGE, "Pa (2.1e11 for steel)"),
+            _poisson(poisson, poisson_name))
+
+
+def _poisson(value, name="poisson"):
+    return in_range(number(value, name), name, 0.0, 0.5, "(Poisson's ratio; 0.28 for steel)")
+
+
+def _array(values, name, allow_nan=False):
+    """``values`` as a float array of numbers > 0 (NaN allowed with ``allow_nan``), else RailsimInputError."""
+    try:
+        raw = np.asarray(values)
+    except (TypeError, ValueError):  # a ragged list
+        raw = None
+    if raw is None or raw.dtype.kind not in "iuf":
+        raise RailsimInputError(f"{name} = {values!r:.60}: expected a number or an array of numbers", name)
+    array = raw.astype(float)
+    ok = (array > 0) & np.isfinite(array)
+    if allow_nan:
+        ok |= np.isnan(array)
+    if not np.all(ok):
+        value = float(array[~ok].flat[0])
+        raise RailsimInputError(f"{name} = {value:g}: expected finite values > 0", name)
+    return array
 
 
 def hertz_ellipse(a_curvature, b_curvature, normal_force, young=YOUNG, poisson=POISSON):
@@ -125,13 +159,26 @@ def hertz_ellipse(a_curvature, b_curvature, normal_force, young=YOUNG, poisson=P
     Returns
     -------
     a, b : ndarray
-        Semi-axes along x and y [m], shape of the broadcast inputs. NaN where A or B <= 0
-        (no Hertzian contact: a conformal or concave pair).
+        Semi-axes along x and y [m], shape of the broadcast inputs.
+
+    Raises
+    ------
+    RailsimInputError
+        A curvature <= 0 (no Hertzian contact: a conformal or concave pair), a force <= 0, a
+        material constant out of range, or values that are not numbers.
     """
-    A, B, N = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (a_curvature, b_curvature, normal_force)))
-    if np.any(N <= 0) or not np.all(np.isfinite(N)):
-        raise RailsimInputError("normal_force must be finite and > 0 N")
-    e_star = effective_modulus(young, poisson)
+    curvatures = (_array(a_curvature, "a_curvature"), _array(b_curvature, "b_curvature"))
+    return _semi_axes(*curvatures, _array(normal_force, "normal_force"), effective_modulus(young, poisson))
+
+
+def _semi_axes(a_curvature, b_curvature, normal_force, e_star):
+    """`hertz_ellipse` of checked arrays; NaN where A or B is not > 0 (no Hertzian contact)."""
+    try:
+        A, B, N = np.broadcast_arrays(a_curvature, b_curvature, normal_force)
+    except ValueError:
+        raise RailsimInputError(f"a_curvature, b_curvature and normal_force of shapes {np.shape(a_curvature)}, "
+                                f"{np.shape(b_curvature)} and {np.shape(normal_force)}: expected shapes that "
+                                "broadcast together", "normal_force") from None
     a, b = np.full(A.shape, np.nan), np.full(A.shape, np.nan)
     for index in np.ndindex(A.shape):
         if A[index] > 0 and B[index] > 0 and np.isfinite(A[index] + B[index]):
@@ -186,9 +233,11 @@ def kalker_coefficients(a_over_b, poisson=POISSON):
         ``C11``, ``C22``, ``C23``, ``C33`` (dimensionless), shape of ``a_over_b``; NaN where a/b is
         NaN, and C33 NaN where a/b > 50 (see the module docstring).
     """
-    if not 0.0 <= poisson <= 0.5:
-        raise RailsimInputError(f"poisson {poisson:g}: expected Poisson's ratio from 0 to 0.5")
-    ratio = np.asarray(a_over_b, dtype=float)
+    return _coefficients(_array(a_over_b, "a_over_b"), _poisson(poisson))
+
+
+def _coefficients(ratio, poisson):
+    """`kalker_coefficients` of a checked ratio (NaN where it is NaN)."""
     out = {name: np.full(ratio.shape, np.nan) for name in ("C11", "C22", "C23", "C33")}
     weights = _poisson_weights(poisson)
     for index in np.ndindex(ratio.shape):
@@ -245,7 +294,7 @@ def creep_coefficients(a, b, shear_modulus=None, poisson=POISSON, young=YOUNG):
     Parameters
     ----------
     a, b : array_like
-        Semi-axes in the rolling and lateral directions [m].
+        Semi-axes in the rolling and lateral directions [m], > 0 (NaN: no contact, NaN out).
     shear_modulus : float, optional
         G [Pa]; default E / (2 (1 + nu)).
 
@@ -254,10 +303,11 @@ def creep_coefficients(a, b, shear_modulus=None, poisson=POISSON, young=YOUNG):
     dict of str to ndarray
         ``f11``, ``f22``, ``f23``, ``f33`` and the ``C11``, ``C22``, ``C23``, ``C33`` used.
     """
-    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
-    g_mod = young / (2 * (1 + poisson)) if shear_modulus is None else shear_modulus
+    a, b = _array(a, "a", allow_nan=True), _array(b, "b", allow_nan=True)
+    young, poisson = _material(young, poisson)
+    g_mod = young / (2 * (1 + poisson)) if shear_modulus is None else positive(shear_modulus, "shear_modulus", "Pa")
     with np.errstate(invalid="ignore", divide="ignore"):
-        c = kalker_coefficients(a / b, poisson)
+        c = _coefficients(a / b, poisson)
     ab = a * b
     return {"f11": g_mod * ab * c["C11"], "f22": g_mod * ab * c["C22"], "f23": g_mod * ab ** 1.5 * c["C23"],
             "f33": g_mod * ab ** 2 * c["C33"], **c}
@@ -283,12 +333,18 @@ def contact_creep_table(geometry, wheel_load, young=YOUNG, poisson=POISSON):
         ``f23_{side}`` [N m], ``f33_{side}`` [N m^2] for side in left, right. NaN where the contact
         is not Hertzian (B <= 0).
     """
-    if not (np.isfinite(wheel_load) and wheel_load > 0):
-        raise RailsimInputError(f"wheel_load {wheel_load:g}: expected the vertical load per wheel in N, > 0")
+    from railsim.contact.geometry import ContactGeometry
+
+    if not isinstance(geometry, ContactGeometry):
+        raise RailsimInputError(f"geometry {geometry!r:.60}: expected a ContactGeometry (contact_geometry(...))",
+                                "geometry")
+    wheel_load = in_range(number(wheel_load, "wheel_load", "N"), "wheel_load", *WHEEL_LOAD_RANGE,
+                          "N (the vertical load per wheel)")
+    e_star = effective_modulus(young, poisson)
     out = {}
     for side in ("left", "right"):
         normal = wheel_load / np.cos(getattr(geometry, f"angle_{side}"))
-        a, b = hertz_ellipse(getattr(geometry, f"a_{side}"), getattr(geometry, f"b_{side}"), normal, young, poisson)
+        a, b = _semi_axes(getattr(geometry, f"a_{side}"), getattr(geometry, f"b_{side}"), normal, e_star)
         f = creep_coefficients(a, b, poisson=poisson, young=young)
         out.update({f"normal_{side}": normal, f"a_{side}": a, f"b_{side}": b,
                     **{f"{name}_{side}": f[name] for name in ("f11", "f22", "f23", "f33")}})

@@ -30,6 +30,7 @@ changes nothing and it is never inclined twice.
 
 import hashlib
 import math
+import os
 import re
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -54,6 +55,8 @@ MIN_POINTS = 10
 # Plausible lateral extents of a profile, in metres: a rail head is some 60-80 mm wide, a wheel
 # profile 120-150 mm; far outside this band the unit stated for the file is wrong.
 EXTENT_RANGE = (0.02, 0.40)
+MIN_HEAD_SIDE = 0.010  # m: a rail head falls on both sides of its top; this much profile at least each side
+TOP_OFFSET = 0.002     # m: a top this far off the head's middle tells its field side (inclined rails)
 
 
 @dataclass(frozen=True)
@@ -186,17 +189,21 @@ def parse_inclination(value):
     """An inclination as a tangent, from a number or "none", "1:20", "1:40", "1:N"."""
     if value is None:
         return 0.0
-    if isinstance(value, (int, float)):
+    if isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool):
         if not (math.isfinite(value) and 0 <= value <= 0.2):
-            raise RailsimInputError(f"rail inclination {value!r}: expected a tangent from 0 to 0.2 (1:40 is 0.025)")
+            raise RailsimInputError(f"rail inclination {float(value):g}: expected a tangent from 0 to 0.2 "
+                                    "(1:40 is 0.025)", "inclination")
         return float(value)
-    text = str(value).strip().lower()
+    if not isinstance(value, str):
+        raise RailsimInputError(f"rail inclination {value!r}: expected none, 1:20, 1:40 or a tangent",
+                                "inclination")
+    text = value.strip().lower()
     if text in INCLINATIONS:
         return INCLINATIONS[text]
     match = re.fullmatch(r"1:(\d+(?:\.\d*)?)", text)
     if match and float(match.group(1)) >= 5:
         return 1 / float(match.group(1))
-    raise RailsimInputError(f"rail inclination '{value}': expected none, 1:20 or 1:40")
+    raise RailsimInputError(f"rail inclination '{value}': expected none, 1:20 or 1:40", "inclination")
 
 
 def format_inclination(tangent):
@@ -238,7 +245,16 @@ def read_profile(source, kind=None, units=None, inclination=None, mirror=False):
         A missing or malformed file: too few points, NaN, a lateral coordinate that turns back,
         magnitudes that suggest the wrong unit, a wheel without a flange.
     """
-    name = str(source)
+    if not isinstance(source, (str, os.PathLike)):
+        raise RailsimInputError(f"profile source {source!r}: expected a built-in name "
+                                f"({', '.join(BUILTIN_PROFILES)}) or a file path", "source")
+    if kind not in (None, "wheel", "rail"):
+        raise RailsimInputError(f"profile kind {kind!r}: expected 'wheel' or 'rail'", "kind")
+    if units not in (None, "mm", "m"):
+        raise RailsimInputError(f"profile units {units!r}: expected mm or m", "units")
+    if not isinstance(mirror, (bool, np.bool_)):
+        raise RailsimInputError(f"mirror {mirror!r}: expected True or False", "mirror")
+    name = os.fspath(source)
     if name in BUILTIN_PROFILES:
         file, builtin_kind, own = BUILTIN_PROFILES[name]
         if kind is not None and kind != builtin_kind:
@@ -256,7 +272,7 @@ def read_profile(source, kind=None, units=None, inclination=None, mirror=False):
     except OSError as exc:
         raise RailsimInputError(f"profile '{path}': cannot read it ({exc.strerror})") from None
     if suffix in (".prw", ".prr"):
-        file_kind, lateral, vertical, notes = _parse_simpack(text, path)
+        file_kind, lateral, vertical, notes, unit = _parse_simpack(text, path)
         if kind is not None and kind != file_kind:
             raise RailsimInputError(f"profile '{path}': a SIMPACK {file_kind} profile (its header's type), given "
                                     f"as the {kind}; swap the wheel and rail profiles")
@@ -267,24 +283,20 @@ def read_profile(source, kind=None, units=None, inclination=None, mirror=False):
         if kind is None:
             raise RailsimInputError(f"profile '{path}': say whether it is a wheel or a rail profile")
         lateral, vertical = _parse_csv(text, path)
-        scale = {"mm": 1e-3, "m": 1.0}.get(units or "mm")
-        if scale is None:
-            raise RailsimInputError(f"profile units '{units}': expected mm or m")
-        lateral, vertical = lateral * scale, vertical * scale
+        unit = (units or "mm", {"mm": 1e-3, "m": 1.0}[units or "mm"])
+        lateral, vertical = lateral * unit[1], vertical * unit[1]
         notes = [f"CSV in {units or 'mm'}"]
         # The vertical axis: a rail's ends lie below its top, a wheel's flange tip beyond its tread.
         if _points_up(kind, vertical):
             vertical = -vertical
             notes.append("vertical axis read as pointing up")
-    lateral, vertical = _checked_points(lateral, vertical, path, units)
+    lateral, vertical = _checked_points(lateral, vertical, path, units, unit)
     if kind == "wheel":
-        profile = _oriented_wheel(lateral, vertical, path, notes)
+        profile = _oriented_wheel(lateral, vertical, path, notes, unit)
     else:
         own = _known_inclination(text) if inclination is None else parse_inclination(inclination)
         profile = Profile("rail", lateral, -vertical, path.name, str(path), own, tuple(notes))
-        if mirror:
-            profile = profile.mirrored()
-        profile = _checked_rail(replace(profile, vertical=profile.vertical - profile.vertical.max()))
+        profile = _checked_rail(_oriented_rail(_head_checked(profile, unit), mirror))
     return profile
 
 
@@ -366,7 +378,8 @@ def _parse_simpack(text, path):
     if header.get("mirror.z", "0").startswith("1"):
         z = -z
         notes.append("mirror.z applied")
-    return kind, y / factor, z / factor, notes
+    unit = {1000.0: "mm", 1.0: "m"}.get(factor, f"file units (1/{factor:g} m)")
+    return kind, y / factor, z / factor, notes, (unit, 1 / factor)
 
 
 def _parse_csv(text, path):
@@ -406,15 +419,25 @@ def _points_up(kind, vertical):
     return bool(np.all(ends < finite.max()) and np.all(ends - finite.min() < finite.max() - ends))
 
 
-def _checked_points(lateral, vertical, path, units):
-    """Points in file order, checked; returned with the lateral coordinate ascending."""
+def _checked_points(lateral, vertical, path, units, unit):
+    """Points in file order, checked; returned with the lateral coordinate ascending.
+
+    ``unit`` is the file's (name, metres per unit): messages show the file's own values and
+    number its points as it does.
+    """
+    name, size = unit
+
+    def shown(value):
+        return f"{value / size:.6g} {name}"
+
     n = lateral.size
     if n < MIN_POINTS:
         raise RailsimInputError(f"profile '{path}': {n} points; at least {MIN_POINTS} are needed to describe a profile")
     bad = np.nonzero(~(np.isfinite(lateral) & np.isfinite(vertical)))[0]
     if bad.size:
-        raise RailsimInputError(f"profile '{path}': point {bad[0] + 1} is not a finite number "
-                                f"({lateral[bad[0]]!r}, {vertical[bad[0]]!r}); remove or fix it")
+        k = bad[0]
+        raise RailsimInputError(f"profile '{path}': point {k + 1} is not a finite number "
+                                f"({lateral[k] / size:g}, {vertical[k] / size:g}); remove or fix it")
     extent = float(lateral.max() - lateral.min())
     low, high = EXTENT_RANGE
     if not low <= extent <= high:
@@ -424,29 +447,31 @@ def _checked_points(lateral, vertical, path, units):
         else:
             hint = ("the values look like millimetres: state --units mm" if units == "m" else
                     "the profile is too wide to be a wheel or rail profile")
-        raise RailsimInputError(f"profile '{path}': lateral extent {extent * 1e3:.4g} mm; expected "
-                                f"{low * 1e3:g} to {high * 1e3:g} mm; {hint}")
-    step = np.diff(lateral)
-    if np.all(step <= 0):
-        lateral, vertical, step = lateral[::-1], vertical[::-1], -step[::-1]
-        order = "descending"
-    else:
-        order = "ascending"
+        raise RailsimInputError(f"profile '{path}': lateral extent {shown(extent)}; expected "
+                                f"{shown(low)} to {shown(high)}; {hint}")
+    # The profile's direction is that from its first point to its last; the first point against
+    # it is named, as the file numbers it.
+    direction = 1.0 if lateral[-1] >= lateral[0] else -1.0
+    step = direction * np.diff(lateral)
     back = np.nonzero(step < 0)[0]
     if back.size:
         k = back[0] + 1
+        order = "ascending" if direction > 0 else "descending"
         raise RailsimInputError(f"profile '{path}': the lateral coordinate turns back at point {k + 1} "
-                                f"({lateral[k] * 1e3:.6g} mm after {lateral[k - 1] * 1e3:.6g} mm); it must be "
-                                f"monotone ({order} here) along the profile")
+                                f"({shown(lateral[k])} after {shown(lateral[k - 1])}); it must be "
+                                f"monotone ({order} here, from the first point to the last) along the profile")
     same = np.nonzero((step == 0) & (np.diff(vertical) == 0))[0]
     if same.size:
         raise RailsimInputError(f"profile '{path}': points {same[0] + 1} and {same[0] + 2} are the same point; "
                                 "remove the duplicate")
+    if direction < 0:
+        lateral, vertical = lateral[::-1], vertical[::-1]
     return lateral, vertical
 
 
-def _oriented_wheel(lateral, dr, path, notes):
+def _oriented_wheel(lateral, dr, path, notes, unit):
     """The wheel with its flange at negative s and dr = 0 at the measuring circle (s = 0)."""
+    name, size = unit
     tip = int(np.argmax(dr))
     middle = 0.5 * (lateral.min() + lateral.max())
     if lateral[tip] > middle:  # the flange is on the positive side: the profile is drawn for the other side
@@ -455,15 +480,57 @@ def _oriented_wheel(lateral, dr, path, notes):
     inner = float(lateral.min())
     if not -0.080 <= inner <= -0.060 or lateral.max() <= 0:
         raise RailsimInputError(
-            f"wheel profile '{path}': its inner end is at {inner * 1e3:.4g} mm from the lateral origin; the origin "
-            f"must be the measuring circle, {MEASURING_CIRCLE_TO_FLANGE_BACK * 1e3:g} mm outboard of the flange "
-            "back (shift the lateral coordinates so that the back of the flange is at -70 mm)")
+            f"wheel profile '{path}': its inner end is at {inner / size:.4g} {name} from the lateral origin; the "
+            f"origin must be the measuring circle, {MEASURING_CIRCLE_TO_FLANGE_BACK * 1e3:g} mm outboard of the "
+            "flange back (shift the lateral coordinates so that the back of the flange is at -70 mm)")
     flange = dr.max() - np.interp(0.0, lateral, dr)
     if not 0.015 <= flange <= 0.045:
-        raise RailsimInputError(f"wheel profile '{path}': flange height {flange * 1e3:.3g} mm above the measuring "
-                                "circle; expected 15 to 45 mm (is it a wheel profile, in the stated units?)")
+        raise RailsimInputError(f"wheel profile '{path}': flange height {flange / size:.3g} {name} above the "
+                                "measuring circle; expected 15 to 45 mm (is it a wheel profile, in the stated units?)")
     dr = dr - np.interp(0.0, lateral, dr)
     return Profile("wheel", lateral, dr, path.name, str(path), 0.0, tuple(notes))
+
+
+def _head_checked(rail, unit):
+    """The rail with its top at h = 0, refused unless its surface falls on both sides of the top (a head)."""
+    name, size = unit
+    rail = replace(rail, vertical=rail.vertical - rail.vertical.max())
+    s_top = float(rail.lateral[np.argmax(rail.vertical)])
+    sides = (s_top - rail.lateral[0], rail.lateral[-1] - s_top)
+    if min(sides) < MIN_HEAD_SIDE:
+        end = rail.lateral[0] if sides[0] < sides[1] else rail.lateral[-1]
+        raise RailsimInputError(f"rail profile '{rail.source}': its highest point ({s_top / size:.6g} {name}) lies "
+                                f"{min(sides) / size:.3g} {name} from its end at {end / size:.6g} {name}; a rail "
+                                f"head falls on both sides of its top, over {MIN_HEAD_SIDE * 1e3:g} mm at least "
+                                "(is it a rail profile? a wheel given as the rail?)")
+    return rail
+
+
+def _field_side(rail):
+    """+1 if the rail's field side is at positive s, -1 if at negative s, 0 where its shape cannot tell.
+
+    An inclined head's top lies off the middle of its head, 14 mm below the top, toward the field
+    side (some 7 mm at 1:40); an upright, symmetric head does not tell its sides apart.
+    """
+    try:
+        middle = 0.5 * (gauge_point(rail) - gauge_point(rail.mirrored()))
+    except RailsimInputError:  # a side that does not reach the gauge depth
+        return 0
+    offset = float(rail.lateral[np.argmax(rail.vertical)]) - middle
+    return 0 if abs(offset) < TOP_OFFSET else int(np.sign(offset))
+
+
+def _oriented_rail(rail, mirror):
+    """The rail with its gauge face at negative s: by the shape of an inclined head, else by ``mirror``."""
+    side = _field_side(rail)
+    if side > 0 and mirror:
+        raise RailsimInputError(f"rail profile '{rail.source}': its gauge face is already at negative lateral "
+                                "coordinates (the top of its inclined head lies toward positive ones, its field "
+                                "side); leave out --rail-mirror", "mirror")
+    if side < 0:
+        return replace(rail.mirrored(), notes=rail.notes + ("mirrored: gauge face put toward the track centre (the "
+                                                            "top of an inclined head lies toward its field side)",))
+    return rail.mirrored() if mirror else rail
 
 
 def _checked_rail(rail):

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.interpolate import PchipInterpolator
 
+from railsim.checks import in_range, number
 from railsim.errors import RailsimInputError
 from railsim.layout import DEFAULT_VEHICLE, sidecar
 
@@ -126,6 +127,17 @@ class ContactTables:
         return 0.5 * (self.slope_at_centre("r_left") - self.slope_at_centre("r_right"))
 
 
+def check_tables(value, argument="tables"):
+    """``value`` if it is `ContactTables` (or None, the cones), else RailsimInputError naming ``argument``.
+
+    For callers that take tables, as ``ParameterSet.with_contact``.
+    """
+    if value is None or isinstance(value, ContactTables):
+        return value
+    raise RailsimInputError(f"{argument} = {value!r:.60}: expected contact tables (railsim.contact.tables."
+                            "from_geometry(contact_geometry(...), wheel_load=...)) or None", argument)
+
+
 def from_geometry(geometry, wheel_load=None, creep=None, young=None, poisson=None):
     """Contact tables of a `railsim.contact.geometry.ContactGeometry`.
 
@@ -139,10 +151,24 @@ def from_geometry(geometry, wheel_load=None, creep=None, young=None, poisson=Non
         Constant lateral and longitudinal creep coefficients [N] instead (e.g. a parameter set's
         f11 and f33), for a comparison with the constant-conicity model.
 
+    young, poisson : float, optional
+        Elastic constants for Hertz and Kalker (default steel, see `railsim.contact.hertz`).
+
     Returns
     -------
     ContactTables
     """
+    from railsim.contact.geometry import ContactGeometry
+
+    if not isinstance(geometry, ContactGeometry):
+        raise RailsimInputError(f"geometry {geometry!r:.60}: expected a ContactGeometry (contact_geometry(...))",
+                                "geometry")
+    if creep is not None:
+        if isinstance(creep, (str, bytes)) or not hasattr(creep, "__len__") or len(creep) != 2:
+            raise RailsimInputError(f"creep {creep!r:.60}: expected two numbers, the lateral and longitudinal "
+                                    "creep coefficients in N", "creep")
+        creep = tuple(in_range(number(c, "creep", "N"), "creep", 1e3, 1e9, "N (a creep coefficient)")
+                      for c in creep)
     centre = int(np.argmin(np.abs(geometry.y)))
     rolling = 0.5 * (geometry.r_left[centre] + geometry.r_right[centre])
     values = {"r_left": geometry.r_left - rolling, "r_right": geometry.r_right - rolling,
