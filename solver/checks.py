@@ -57,3 +57,18 @@ def problem(check, *args, **kwargs):
     except RailsimInputError as exc:
         return str(exc)
     return None
+
+
+def instance(value, types, name, expected):
+    """``value`` if it is an instance of ``types``, else RailsimInputError ``"{name} = {value!r}:
+    expected {expected}"`` (``expected`` in words: ``"a track (railsim.make_track(...))"``)."""
+    if not isinstance(value, types):
+        raise RailsimInputError(f"{name} = {value!r}: expected {expected}", name)
+    return value
+
+
+def parameter_set(value, name="params"):
+    """``value`` if it is a `ParameterSet`, else RailsimInputError naming ``load_parameter_set``."""
+    from railsim.parameters import ParameterSet
+
+    return instance(value, ParameterSet, name, "a ParameterSet (railsim.load_parameter_set())")

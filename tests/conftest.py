@@ -26,6 +26,6 @@ def run_cli():
     runner = CliRunner()
 
     def run(*args):
-        return runner.invoke(cli, [str(a) for a in args], catch_exceptions=False)
+        return runner.invoke(cli, [str(a) for a in args], catch_exceptions=False, prog_name="railsim")
 
     return run

@@ -102,3 +102,69 @@ def test_parameter_set_arguments_of_the_wrong_type(call, argument):
     with pytest.raises(RailsimInputError) as caught:
         call()
     assert caught.value.argument == argument
+
+
+@pytest.mark.parametrize("args, names", [
+    (("simulate", "--bogus"), ("railsim simulate", "--bogus", "railsim simulate -h")),
+    (("--bogus",), ("railsim:", "--bogus", "railsim -h")),
+    (("nosuch",), ("No such command 'nosuch'",)),
+    (("simulate", "--speed", "x", "--duration", 1), ("'--speed'", "'x'")),
+    (("simulate", "--duration", 1), ("Missing option '--speed'",)),
+    (("sweep", "plot", "--bogus"), ("railsim sweep plot", "--bogus")),
+])
+def test_a_usage_error_is_one_line(run_cli, args, names):
+    """Every error of the command line is one `railsim: error:` line (click's usage, hint, blank
+    line and error before); the line names the command and its help."""
+    result = run_cli(*args)
+    assert result.exit_code == 2
+    lines = result.stderr.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("railsim: error: "), result.stderr
+    assert all(name in lines[0] for name in names), lines[0]
+
+
+def test_railsim_alone_prints_its_help(run_cli):
+    result = run_cli()
+    assert "Commands:" in result.output and "railsim: error" not in result.output
+
+
+@pytest.mark.parametrize("args, advice", [
+    (("critical-speed", "--model", "paper-contact"), "give --model paper --contact"),
+    (("eig", "--speed", 100, "--model", "paper-yaw-dampers-series-contact"),
+     "`railsim eig` runs on cones of conicity lam only: give --model paper-yaw-dampers-series"),
+])
+def test_a_contact_form_by_name_says_how_to_run_on_profiles(run_cli, args, advice):
+    """`railsim models` lists paper-contact as a form; its tables come from --contact, so the name
+    alone is advice in flags, not in Python (ParameterSet.with_contact)."""
+    result = run_cli(*args)
+    assert result.exit_code == 2 and advice in result.stderr and "with_contact" not in result.stderr
+
+
+@pytest.mark.parametrize("rtol, message", [
+    ("1e-15", "--rtol 1e-15: expected a relative tolerance from 1e-14"),
+    ("5e-14", "give --rtol >= 1e-13 or --no-error-check"),
+])
+def test_a_tolerance_the_error_check_cannot_check_is_refused_before_the_run(run_cli, rtol, message):
+    """The error check's companion runs 10 x tighter; below 1e-14 rounding (2.2e-16 per operation,
+    over thousands of steps) dominates, so the check would compare noise (it printed "at most 0 ...
+    no motion" for a moving wheelset)."""
+    result = run_cli("simulate", "--speed", 100, "--duration", 1, "--rtol", rtol)
+    assert result.exit_code == 2 and message in result.stderr
+    with pytest.raises(RailsimInputError, match="relative tolerance from 1e-14"):
+        railsim.SimulationOptions(speed=30.0, duration=1.0, rtol=1e-15)
+
+
+OPTIONS = {"speed": 50.0, "duration": 0.1}
+
+
+@pytest.mark.parametrize("call, argument", [
+    (lambda ps: railsim.simulate(ps, None), "options"),
+    (lambda ps: railsim.simulate("table1", railsim.SimulationOptions(**OPTIONS)), "params"),
+    (lambda ps: railsim.simulate(ps, railsim.SimulationOptions(**OPTIONS), track="periodic"), "track"),
+    (lambda ps: railsim.simulate(ps, railsim.SimulationOptions(**OPTIONS), damper="skyhook"), "damper"),
+    (lambda ps: railsim.SimulationOptions(**OPTIONS, initial=[1, 2]), None),
+    (lambda ps: railsim.SimulationOptions(**OPTIONS, initial={"y_1": "a"}), None),
+])
+def test_simulate_arguments_of_the_wrong_type(table1, call, argument):
+    with pytest.raises(RailsimInputError) as caught:
+        call(table1)
+    assert caught.value.argument == argument

@@ -24,9 +24,20 @@ class InputProblem(click.ClickException):
         click.echo(f"railsim: error: {self.format_message()}", err=True)
 
 
+_HELP = getattr(click.exceptions, "NoArgsIsHelpError", ())  # click >= 8.2: a group called with no arguments
+
+
 class RailsimGroup(click.Group):
     """Turns the library's errors into the command line's: bad input exits 2 (``InputProblem``), a
     result a method could not establish exits 3 (``NoResult``), Ctrl-C anywhere is click's Abort."""
+
+    def make_context(self, info_name, args, parent=None, **extra):
+        try:
+            return super().make_context(info_name, args, parent, **extra)
+        except _HELP:  # `railsim` alone prints its help
+            raise
+        except click.UsageError as exc:
+            raise _one_line(exc) from None
 
     def invoke(self, ctx):
         try:
@@ -34,6 +45,10 @@ class RailsimGroup(click.Group):
                 warnings.simplefilter("always", RailsimWarning)
                 warnings.showwarning = _show_warning
                 return super().invoke(ctx)
+        except _HELP:
+            raise
+        except click.UsageError as exc:
+            raise _one_line(exc) from None
         except RailsimInputError as exc:
             raise InputProblem(in_cli_terms(str(exc))) from None
         except NumericalError as exc:
@@ -44,6 +59,13 @@ class RailsimGroup(click.Group):
             if _caused_by_interrupt(exc):
                 raise click.Abort() from None
             raise
+
+
+def _one_line(usage_error):
+    """click's usage error (usage, hint, blank line, error) as one `InputProblem` line naming the help."""
+    ctx = usage_error.ctx
+    command = ctx.command_path if ctx is not None else "railsim"
+    return InputProblem(f"{command}: {usage_error.format_message().rstrip('.')} (see `{command} -h`)")
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None):
@@ -108,12 +130,34 @@ def load_params(params_file, assignments, any_vehicle=False):
     paper's own studies) one for another vehicle than the paper's car is refused (exit 2).
     """
     overrides = dict(parse_assignment(text) for text in assignments)
-    ps = load_parameter_set(params_file, overrides, click.get_current_context().meta.get("railsim.model"))
+    ctx = click.get_current_context()
+    model = ctx.meta.get("railsim.model")
+    if model is not None:
+        _refuse_contact_form(model, ctx)
+    ps = load_parameter_set(params_file, overrides, model)
     if not any_vehicle and ps.vehicle != DEFAULT_VEHICLE:
         command = click.get_current_context().command_path
         raise InputProblem(f"--model {ps.vehicle}: `{command}` runs the paper's car only (it reproduces the "
                            "paper's studies); every other command runs every model")
     return ps
+
+
+def _refuse_contact_form(model, ctx):
+    """A vehicle's form on contact tables is chosen by ``--contact``, which brings the tables; the form's
+    name alone has none."""
+    from railsim.layout import sidecar, vehicle_of_form
+
+    base = vehicle_of_form(model)
+    if "contact_tables" not in sidecar(base)["variants"].get(model, ()):
+        return
+    base_form = next((f for f, needs in sidecar(base)["variants"].items()
+                      if set(needs) == set(sidecar(base)["variants"][model]) - {"contact_tables"}), base)
+    if any(p.name == "on_tables" for p in ctx.command.params):
+        how = f"give --model {base_form} --contact (with --wheel, --rail, ... for the profiles)"
+    else:
+        how = f"`{ctx.command_path}` runs on cones of conicity lam only: give --model {base_form}"
+    raise InputProblem(f"--model {model}: that is vehicle '{base}' on contact tables of real profiles, which "
+                       f"--contact computes; {how}")
 
 
 def speed_ms(kmh, option="--speed"):
@@ -148,6 +192,8 @@ CLI_WORDING = (
     (r"^duration (.*) at sample_rate ", r"--duration \1 at --sample-rate "),
     (r"or use scheduler=None \(this machine's cores\)", "or leave --scheduler out to use this machine's cores"),
     (r"^amplitudes '", "--amplitudes '"),
+    (r"^rtol = ", "--rtol "),
+    (r"give rtol >= (\S+) or run without the error check", r"give --rtol >= \1 or --no-error-check"),
     (r"^delta_r file '", "--delta-r '"),
     (r"swap the wheel and rail profiles", "swap --wheel and --rail"),
     (r"sweep it on contact tables \(ParameterSet.with_contact\(from_geometry\(\.\.\.\)\)\)",

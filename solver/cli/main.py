@@ -234,7 +234,8 @@ def simulate(speed, final_speed, duration, track, linear, method, rtol, atol, sa
     from railsim.output import check_output_path, write_together
     from railsim.report.plots import response_figure, save_figure, wheelset_figure
     from railsim.time.results import EXPORT_BYTES_PER_SAMPLE, PLOT_BYTES_PER_SAMPLE, SUFFIXES
-    from railsim.time.simulate import SimulationOptions, check_memory, check_runnable, failure_advice, result_bytes_per_sample
+    from railsim.time.simulate import (SimulationOptions, check_error_checkable, check_memory, check_runnable,
+                                       failure_advice, result_bytes_per_sample)
     from railsim.time.simulate import simulate as run
     if out_file:
         check_output_path(out_file, SUFFIXES)
@@ -264,6 +265,8 @@ def simulate(speed, final_speed, duration, track, linear, method, rtol, atol, sa
         initial=dict(parse_assignment(a, "--initial") for a in initial))
     track = build_track(**track)
     check_runnable(ps, options)
+    if error_check:
+        check_error_checkable(options)
     held = 1 + len(compare) + (1 if error_check else 0)  # results in memory at once
     check_memory(options.sample_count(), result_bytes_per_sample(held)
                  + (EXPORT_BYTES_PER_SAMPLE if out_file else 0) + (PLOT_BYTES_PER_SAMPLE if plot_file else 0),

@@ -3,14 +3,16 @@
 import math
 import signal
 import threading
+from collections.abc import Mapping
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 
 
-from railsim.inputs.dampers import no_law
+from railsim.inputs.dampers import DamperLaw, no_law
 from railsim.units import KMH
+from railsim import checks
 from railsim.checks import number, positive, problem
 from railsim.errors import RailsimInputError
 from railsim.kernels import kernels, passive_integrator
@@ -19,6 +21,7 @@ from railsim.linear.matrices import state_matrix
 from railsim.layout import DEFAULT_VEHICLE, coordinates, generated, sidecar, wheelset_positions
 from railsim.time.results import SimulationResult
 from railsim.inputs.track import FlatTrack
+from railsim.inputs.track import _Track as Track  # the base of every track make_track builds
 
 METHODS = {"dopri5": 0, "rk4": 1, "rosenbrock": 2, "dop853": 3}
 AUTO = "auto"  # the default: dopri5, dop853 or rosenbrock, by ``choose_method``
@@ -108,15 +111,19 @@ class SimulationOptions:
         elif not problems and round(self.duration * self.sample_rate) < 1:
             problems.append(f"duration {self.duration:g} s is shorter than one output interval "
                             f"(sample rate {self.sample_rate:g} Hz); run longer or sample faster")
-        if isinstance(self.rtol, float) and self.rtol >= 1:
-            problems.append(f"rtol = {self.rtol:g}: expected a relative tolerance below 1, e.g. 1e-6")
+        if isinstance(self.rtol, float) and not TIGHTEST_RTOL <= self.rtol < 1:
+            problems.append(f"rtol = {self.rtol:g}: expected a relative tolerance from {TIGHTEST_RTOL:g} (below it "
+                            "rounding dominates the error estimate) to below 1, e.g. 1e-6")
         if self.method not in (AUTO, *METHODS):
             problems.append(f"method '{self.method}': expected one of {', '.join((AUTO, *METHODS))}")
         if not (isinstance(self.substeps, int) and self.substeps >= 1):
             problems.append(f"substeps = {self.substeps!r}: expected an integer >= 1")
-        for name, value in self.initial.items():  # the names are the vehicle's: `initial_state` checks them
-            if not math.isfinite(value):
-                problems.append(f"initial value {name} = {value}: expected a finite number")
+        if not isinstance(self.initial, Mapping) or not all(isinstance(k, str) for k in self.initial):
+            problems.append(f"initial = {self.initial!r}: expected a dict of coordinate or velocity name -> "
+                            "value, e.g. {'y_1': 0.005}")
+        else:  # the names are the vehicle's: `initial_state` checks them
+            problems.extend(problem(number, value, f"initial value {name}") for name, value in self.initial.items())
+        problems = [p for p in problems if p]
         if problems:
             raise RailsimInputError("; ".join(problems))
 
@@ -289,9 +296,8 @@ def check_error(params, options, result, track=None, damper=None):
         substeps = 2 * result.fixed_step["substeps"]
         companion, how = replace(options, substeps=substeps), f"rk4 at {substeps} steps per sample"
     else:
+        check_error_checkable(options)
         rtol, atol = options.rtol / ERROR_CHECK_FACTOR, options.atol / ERROR_CHECK_FACTOR
-        if rtol < TIGHTEST_RTOL:
-            return ErrorCheck(established=True, companion=f"none: rtol {options.rtol:g} is at the floor")
         companion, how = replace(options, rtol=rtol, atol=atol), f"rtol {rtol:.3g}, atol {atol:.3g}"
     other = simulate(params, companion, track, damper=damper)
     names = coordinates(params.vehicle)
@@ -305,6 +311,22 @@ def check_error(params, options, result, track=None, damper=None):
     return ErrorCheck(established=bool(error[k] <= allowance[k]), companion=how, coordinate=names[k],
                       error=float(error[k]), scale=float(scale[k]),
                       time=float(result.time[int(np.argmax(difference[:, k]))]))
+
+
+def check_error_checkable(options):
+    """Refuse, before any run, tolerances too tight for `check_error`'s companion run.
+
+    Raises
+    ------
+    RailsimInputError
+        rtol below ``ERROR_CHECK_FACTOR`` x ``TIGHTEST_RTOL``: the companion would run below the
+        floor where rounding dominates, and could not estimate the error.
+    """
+    floor = ERROR_CHECK_FACTOR * TIGHTEST_RTOL
+    if options.method != "rk4" and options.rtol < floor * (1 - 1e-12):
+        raise RailsimInputError(f"rtol = {options.rtol:g} with the error check: its companion run "
+                                f"{ERROR_CHECK_FACTOR:g} x tighter would be below {TIGHTEST_RTOL:g}, where rounding "
+                                f"dominates; give rtol >= {floor:g} or run without the error check", "rtol")
 
 
 def failure_advice(result):
@@ -580,6 +602,12 @@ def simulate(params, options, track=None, progress=None, damper=None):
     KeyboardInterrupt
         On Ctrl-C (SIGINT), at the end of the chunk of simulated time it came in.
     """
+    checks.parameter_set(params)
+    checks.instance(options, SimulationOptions, "options", "SimulationOptions(speed=..., duration=...)")
+    if track is not None:
+        checks.instance(track, Track, "track", "a track (railsim.make_track(kind, ...)) or None")
+    if damper is not None:
+        checks.instance(damper, DamperLaw, "damper", "a DamperLaw (railsim.DamperLaw(name)) or None")
     vehicle, model = params.vehicle, generated(params.vehicle)
     if track is None:
         track = FlatTrack()
