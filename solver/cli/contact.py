@@ -15,6 +15,16 @@ from railsim.checks import in_range
 from railsim.errors import RailsimInputError
 
 FIGURE_SUFFIXES = (".png", ".pdf", ".svg")
+PAIR_OPTIONS = ("wheel", "rail", "rail_inclination", "gauge", "flange_back", "radius", "units", "rail_mirror")
+
+
+def given_options(names):
+    """The flags, among the parameters ``names`` of the running command, given on the command line."""
+    from click.core import ParameterSource
+
+    ctx = click.get_current_context()
+    return [f"--{name.replace('_', '-')}" for name in names
+            if ctx.get_parameter_source(name) not in (None, ParameterSource.DEFAULT)]
 
 
 def profile_pair_options(command):
@@ -43,10 +53,9 @@ def profile_pair_options(command):
                      help="The rail file's lateral axis points to the track centre (gauge face at positive "
                           "lateral coordinates): mirror it. Wheels are oriented by their flange."),
     ]
-    names = ("wheel", "rail", "rail_inclination", "gauge", "flange_back", "radius", "units", "rail_mirror")
-
     def gathered(*args, **kwargs):
-        kwargs["pair"] = {name: kwargs.pop(name) for name in names}
+        kwargs["pair"] = {name: kwargs.pop(name) for name in PAIR_OPTIONS}
+        kwargs["pair"]["given"] = given_options(PAIR_OPTIONS)
         return command(*args, **kwargs)
 
     gathered = functools.update_wrapper(gathered, command)
@@ -92,12 +101,13 @@ def _write(jobs, quiet_stdout=False):
 @click.option("--json", "as_json", is_flag=True, help="Print JSON.")
 def profile(pair, plot_file, as_json):
     """Read, check and describe a wheel and rail profile pair (and plot it)."""
-    from railsim.contact.geometry import prepare_profiles
+    from railsim.contact.geometry import check_fit, prepare_profiles
 
     _, plot = _outputs(None, (), plot_file)
     args = _geometry_arguments(pair)
     wheel, rail = prepare_profiles(args["wheel"], args["rail"], args["rail_inclination"], args["units"],
                                    args["rail_mirror"])
+    check_fit(wheel, rail, args["gauge"], args["flange_back"], args["radius"])
     info = {"wheel": wheel.summary(), "rail": rail.summary(), "gauge_mm": args["gauge"] * 1e3,
             "flange_back_mm": args["flange_back"] * 1e3, "radius_m": args["radius"]}
     if as_json:
@@ -253,11 +263,11 @@ def conicity(pair, delta_r_file, amplitudes, ymax, out_file, plot_file, as_json)
 
     out, plot = _outputs(out_file, (".csv",), plot_file)
     amps = parse_amplitudes(amplitudes)
-    given = [f"--{name.replace('_', '-')}" for name in ("wheel", "rail", "rail_inclination", "units")
-             if pair[name] is not None] + (["--rail-mirror"] if pair["rail_mirror"] else [])
     if delta_r_file:
+        given = [flag for flag in pair["given"] if flag != "--radius"] + given_options(["ymax"])
         if given:
-            raise RailsimInputError(f"--delta-r and {', '.join(given)}: give either a Δr table or a profile pair")
+            raise RailsimInputError(f"--delta-r and {', '.join(given)}: give either a Δr table or a profile pair "
+                                    "(--radius, r0, is the table's too)")
         y, delta_r = read_delta_r(delta_r_file)
         e0, r0 = 0.75, in_range(pair["radius"], "--radius", 0.2, 0.8, "m")
         source = f"Δr table {delta_r_file}"
@@ -289,6 +299,11 @@ def conicity(pair, delta_r_file, amplitudes, ymax, out_file, plot_file, as_json)
         click.echo(f"tan(gamma_e) at 3 mm: {_cell(at3['integration'])} (regression {_cell(at3['regression'])})")
     for message in messages:
         click.echo(f"railsim: {message}", err=True)
+    if not np.isfinite(integration.conicity).any():
+        from railsim.cli.common import NoResult
+
+        raise NoResult("no equivalent conicity established at any amplitude asked for; give smaller --amplitudes"
+                       + ("" if delta_r_file else " or a larger --ymax"))
     jobs = []
     if out:
         rows = np.column_stack([amps * 1e3, integration.conicity, regression.conicity, integration.centre * 1e3,
@@ -351,7 +366,15 @@ def with_contact(ps, contact, say=None):
     if contact["tables"] and contact["conicity_at"] is not None:
         raise RailsimInputError("give --contact (the tables) or --conicity-at (an equivalent cone), not both")
     if not contact["tables"] and contact["conicity_at"] is None:
+        given = contact["pair"]["given"]
+        if given:
+            raise RailsimInputError(f"{', '.join(given)}: profile options without --contact or --conicity-at do "
+                                    "nothing (the wheelsets run on cones of conicity lam); add one of them or leave "
+                                    "the profile options out")
         return ps
+    if contact["conicity_at"] is not None and ps.sources.get("lam") == "override":
+        raise RailsimInputError(f"--set lam={ps.given['lam']:g} and --conicity-at {contact['conicity_at']:g}: "
+                                "--conicity-at sets lam to the profile pair's equivalent conicity; give one of them")
     geometry = contact_geometry(**_geometry_arguments(contact["pair"]))
     if contact["tables"]:
         return ps.with_contact(from_geometry(geometry, wheel_load=ps["Q"]))

@@ -195,7 +195,7 @@ def equivalent_conicity(y, delta_r, amplitudes, method="integration", e0=0.75, r
     e0, r0 = positive(e0, "e0", "m", kind="a length"), positive(r0, "r0", "m", kind="a radius")
     table = DeltaR(y, delta_r)
     amplitudes = np.atleast_1d(_numbers(amplitudes, "amplitudes", "equivalent conicity"))
-    if amplitudes.ndim != 1 or np.any(~np.isfinite(amplitudes)) or np.any(amplitudes <= 0):
+    if amplitudes.ndim != 1 or not amplitudes.size or np.any(~np.isfinite(amplitudes)) or np.any(amplitudes <= 0):
         raise RailsimInputError("amplitudes must be a list of finite numbers > 0 m", "amplitudes")
     if method == "integration":
         return _integration(table, amplitudes, e0, r0)

@@ -181,7 +181,7 @@ class ContactGeometry:
         if wheel_load is not None:
             from railsim.contact import hertz
 
-            creep = hertz.contact_creep_table(self, wheel_load, young or hertz.YOUNG,
+            creep = hertz.contact_creep_table(self, wheel_load, hertz.YOUNG if young is None else young,
                                               hertz.POISSON if poisson is None else poisson)
             columns.update({f"{f}_{side}": creep[f"{f}_{side}"] for f in ("f11", "f22", "f23", "f33")
                             for side in ("left", "right")})
@@ -241,15 +241,25 @@ def prepare_profiles(wheel, rail, rail_inclination=None, units=None, rail_mirror
             raise RailsimInputError(f"{name} = {value!r:.60}: expected a built-in profile name, a file path or a "
                                     "Profile", name)
     if not isinstance(wheel, Profile):
-        wheel = read_profile(wheel, "wheel", units)
+        wheel = _read(wheel, "wheel", units)
     if not isinstance(rail, Profile):
-        rail = read_profile(rail, "rail", units, mirror=rail_mirror)
+        rail = _read(rail, "rail", units, rail_mirror)
     if wheel.kind != "wheel" or rail.kind != "rail":
         raise RailsimInputError(f"wheel profile {wheel.name} is a {wheel.kind}, rail profile {rail.name} a "
                                 f"{rail.kind}; give a wheel and a rail")
     if rail_inclination is not None:
-        rail = rail.inclined(parse_inclination(rail_inclination))
+        rail = rail.inclined(parse_inclination(rail_inclination, "rail_inclination"))
     return wheel, rail
+
+
+def _read(source, kind, units, mirror=False):
+    """`read_profile` of the ``kind`` argument: its errors about the file name that argument."""
+    try:
+        return read_profile(source, kind, units, mirror=mirror)
+    except RailsimInputError as exc:
+        if exc.argument in (None, "source"):
+            exc.argument = kind
+        raise
 
 
 def contact_geometry(wheel="S1002", rail="UIC60-1:40", *, rail_inclination=None, gauge=DEFAULT_GAUGE,

@@ -135,6 +135,8 @@ def _array(values, name, allow_nan=False):
     if raw is None or raw.dtype.kind not in "iuf":
         raise RailsimInputError(f"{name} = {values!r:.60}: expected a number or an array of numbers", name)
     array = raw.astype(float)
+    if array.size == 0:
+        raise RailsimInputError(f"{name} = {values!r:.60}: expected at least one value", name)
     ok = (array > 0) & np.isfinite(array)
     if allow_nan:
         ok |= np.isnan(array)

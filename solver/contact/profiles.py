@@ -185,25 +185,25 @@ class Profile:
         return info
 
 
-def parse_inclination(value):
-    """An inclination as a tangent, from a number or "none", "1:20", "1:40", "1:N"."""
+def parse_inclination(value, name="inclination"):
+    """An inclination as a tangent, from a number or "none", "1:20", "1:40", "1:N" (``name``: the
+    argument, for the message)."""
     if value is None:
         return 0.0
     if isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool):
         if not (math.isfinite(value) and 0 <= value <= 0.2):
-            raise RailsimInputError(f"rail inclination {float(value):g}: expected a tangent from 0 to 0.2 "
-                                    "(1:40 is 0.025)", "inclination")
+            raise RailsimInputError(f"{name} {float(value):g}: expected a tangent from 0 to 0.2 "
+                                    "(1:40 is 0.025)", name)
         return float(value)
     if not isinstance(value, str):
-        raise RailsimInputError(f"rail inclination {value!r}: expected none, 1:20, 1:40 or a tangent",
-                                "inclination")
+        raise RailsimInputError(f"{name} {value!r}: expected none, 1:20, 1:40 or a tangent", name)
     text = value.strip().lower()
     if text in INCLINATIONS:
         return INCLINATIONS[text]
     match = re.fullmatch(r"1:(\d+(?:\.\d*)?)", text)
     if match and float(match.group(1)) >= 5:
         return 1 / float(match.group(1))
-    raise RailsimInputError(f"rail inclination '{value}': expected none, 1:20 or 1:40", "inclination")
+    raise RailsimInputError(f"{name} '{value}': expected none, 1:20 or 1:40", name)
 
 
 def format_inclination(tangent):
@@ -265,7 +265,7 @@ def read_profile(source, kind=None, units=None, inclination=None, mirror=False):
     if not path.is_file():
         known = ", ".join(BUILTIN_PROFILES)
         raise RailsimInputError(f"profile '{source}': no such file and no built-in profile of that name "
-                                f"(built-in: {known})")
+                                f"(built-in: {known})", "source")
     suffix = path.suffix.lower()
     try:
         text = path.read_text(errors="replace")

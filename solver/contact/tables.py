@@ -169,6 +169,10 @@ def from_geometry(geometry, wheel_load=None, creep=None, young=None, poisson=Non
                                     "creep coefficients in N", "creep")
         creep = tuple(in_range(number(c, "creep", "N"), "creep", 1e3, 1e9, "N (a creep coefficient)")
                       for c in creep)
+    from railsim.contact import hertz
+
+    young, poisson = hertz.YOUNG if young is None else young, hertz.POISSON if poisson is None else poisson
+    hertz.effective_modulus(young, poisson)  # checks both
     centre = int(np.argmin(np.abs(geometry.y)))
     rolling = 0.5 * (geometry.r_left[centre] + geometry.r_right[centre])
     values = {"r_left": geometry.r_left - rolling, "r_right": geometry.r_right - rolling,
@@ -180,10 +184,7 @@ def from_geometry(geometry, wheel_load=None, creep=None, young=None, poisson=Non
         values.update({f"f_lateral_{s}": lateral * ones for s in ("left", "right")})
         values.update({f"f_longitudinal_{s}": longitudinal * ones for s in ("left", "right")})
     elif wheel_load is not None:
-        from railsim.contact import hertz
-
-        table = hertz.contact_creep_table(geometry, wheel_load, young or hertz.YOUNG,
-                                          hertz.POISSON if poisson is None else poisson)
+        table = hertz.contact_creep_table(geometry, wheel_load, young, poisson)
         for side in ("left", "right"):
             values[f"f_lateral_{side}"], values[f"f_longitudinal_{side}"] = table[f"f22_{side}"], table[f"f11_{side}"]
     else:
