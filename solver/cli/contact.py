@@ -51,7 +51,8 @@ def profile_pair_options(command):
                      help="Units of CSV profile files (default mm; SIMPACK files state their own)."),
         click.option("--rail-mirror", is_flag=True,
                      help="The rail file's lateral axis points to the track centre (gauge face at positive "
-                          "lateral coordinates): mirror it. Wheels are oriented by their flange."),
+                          "lateral coordinates): mirror it. Needed only for an upright, symmetric head: an "
+                          "inclined head is oriented by its shape, as wheels are by their flange."),
     ]
     def gathered(*args, **kwargs):
         kwargs["pair"] = {name: kwargs.pop(name) for name in PAIR_OPTIONS}

@@ -233,7 +233,8 @@ def read_profile(source, kind=None, units=None, inclination=None, mirror=False):
         for the shipped inclined UIC60, recognised by its content).
     mirror : bool
         Reverse the file's lateral axis (a rail drawn with its gauge face at positive lateral
-        coordinates). Wheels are oriented by their flange and need no flag.
+        coordinates). Wheels are oriented by their flange and need no flag; an inclined rail head
+        by its shape (its top lies toward its field side), and a flag contradicting it is refused.
 
     Returns
     -------
