@@ -72,3 +72,17 @@ def parameter_set(value, name="params"):
     from railsim.parameters import ParameterSet
 
     return instance(value, ParameterSet, name, "a ParameterSet (railsim.load_parameter_set())")
+
+
+def callback(value, name="progress", call="progress(...)"):
+    """``value`` if it is callable or None, else RailsimInputError (``call`` shows how it is called)."""
+    if value is not None and not callable(value):
+        raise RailsimInputError(f"{name} = {value!r}: expected a function {call} or None", name)
+    return value
+
+
+def flag(value, name):
+    """``value`` as a bool if it is one (numpy's too), else RailsimInputError: None, 0 and "yes" are not."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise RailsimInputError(f"{name} = {value!r}: expected True or False", name)
+    return bool(value)

@@ -37,8 +37,8 @@ def vehicles():
 
 def check_vehicle(vehicle):
     """``vehicle`` if it is generated (a vehicle or a form of one), else RailsimInputError naming the vehicles."""
-    if vehicle not in _forms():
-        raise RailsimInputError(f"vehicle '{vehicle}' is not a model railsim has; expected one of "
+    if not isinstance(vehicle, str) or vehicle not in _forms():
+        raise RailsimInputError(f"vehicle {vehicle!r} is not a model railsim has; expected one of "
                                 f"{', '.join(vehicles())}", "vehicle")
     return vehicle
 
@@ -93,7 +93,7 @@ def sidecar(vehicle=DEFAULT_VEHICLE):
 
 def coordinates(vehicle=DEFAULT_VEHICLE):
     """The coordinate names in docs/model.md's order, tuple of length n."""
-    return tuple(sidecar(vehicle)["coordinates"])
+    return tuple(sidecar(check_vehicle(vehicle))["coordinates"])
 
 
 def bodies(vehicle=DEFAULT_VEHICLE):

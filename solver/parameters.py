@@ -107,6 +107,9 @@ class ParameterSet:
     def with_contact(self, tables):
         """A new set whose wheelsets run on contact tables (``railsim.contact.tables.ContactTables``,
         real profiles) instead of cones of conicity lam; None goes back to the cones."""
+        from railsim.contact.tables import check_tables
+
+        check_tables(tables)
         given = {k: v for k, v in self.given.items() if k != "contact_tables"}
         sources = {k: v for k, v in self.sources.items() if k != "contact_tables"}
         if tables is not None:

@@ -1,13 +1,24 @@
 """Speeds: m/s inside railsim, km/h where people read them (the command line, tables, figures)."""
 
+import numpy as np
+
+from railsim.errors import RailsimInputError
+
 KMH = 3.6  # km/h per m/s
 
 
 def kmh_to_ms(kmh):
     """A speed in km/h -> m/s (float or ndarray)."""
-    return kmh / KMH
+    return _numeric(kmh, "kmh") / KMH
 
 
 def ms_to_kmh(ms):
     """A speed in m/s -> km/h (float or ndarray)."""
-    return ms * KMH
+    return _numeric(ms, "ms") * KMH
+
+
+def _numeric(value, name):
+    """``value`` if it is a number or an array of numbers (booleans and text are not), else RailsimInputError."""
+    if isinstance(value, (bool, np.bool_, str, bytes)) or np.asarray(value).dtype.kind not in "iuf":
+        raise RailsimInputError(f"{name} = {value!r}: expected a speed, a number or an array of numbers", name)
+    return value

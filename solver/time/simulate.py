@@ -19,6 +19,7 @@ from railsim.kernels import kernels, passive_integrator
 from railsim.time.integrate import DOP853_RADIUS, NOT_FINITE, OUT_OF_RANGE, STATUS_TEXT, SUCCESS, YAW_LIMIT
 from railsim.linear.matrices import state_matrix
 from railsim.layout import DEFAULT_VEHICLE, coordinates, generated, sidecar, wheelset_positions
+from railsim.parameters import check_speed
 from railsim.time.results import SimulationResult
 from railsim.inputs.track import FlatTrack
 from railsim.inputs.track import _Track as Track  # the base of every track make_track builds
@@ -102,6 +103,9 @@ class SimulationOptions:
             problems.append(problem(positive, getattr(self, name), name, units.get(name, "")))
         problems.append(problem(number, self.acceleration, "acceleration", "m/s^2"))
         problems = [p for p in problems if p]
+        if not problems:
+            problems.append(problem(check_speed, self.speed))
+        problems.append(problem(checks.flag, self.linear, "linear"))
         if not problems and self.speed + self.acceleration * self.duration <= 0:
             problems.append(f"the speed falls to {KMH * (self.speed + self.acceleration * self.duration):g} km/h "
                             f"by the end of the run; expected it to stay > 0 (shorten the run or the deceleration)")
@@ -114,9 +118,9 @@ class SimulationOptions:
         if isinstance(self.rtol, float) and not TIGHTEST_RTOL <= self.rtol < 1:
             problems.append(f"rtol = {self.rtol:g}: expected a relative tolerance from {TIGHTEST_RTOL:g} (below it "
                             "rounding dominates the error estimate) to below 1, e.g. 1e-6")
-        if self.method not in (AUTO, *METHODS):
-            problems.append(f"method '{self.method}': expected one of {', '.join((AUTO, *METHODS))}")
-        if not (isinstance(self.substeps, int) and self.substeps >= 1):
+        if not isinstance(self.method, str) or self.method not in (AUTO, *METHODS):
+            problems.append(f"method {self.method!r}: expected one of {', '.join((AUTO, *METHODS))}")
+        if isinstance(self.substeps, bool) or not (isinstance(self.substeps, int) and self.substeps >= 1):
             problems.append(f"substeps = {self.substeps!r}: expected an integer >= 1")
         if not isinstance(self.initial, Mapping) or not all(isinstance(k, str) for k in self.initial):
             problems.append(f"initial = {self.initial!r}: expected a dict of coordinate or velocity name -> "
@@ -608,6 +612,7 @@ def simulate(params, options, track=None, progress=None, damper=None):
         checks.instance(track, Track, "track", "a track (railsim.make_track(kind, ...)) or None")
     if damper is not None:
         checks.instance(damper, DamperLaw, "damper", "a DamperLaw (railsim.DamperLaw(name)) or None")
+    checks.callback(progress, call="progress(t_done, t_total)")
     vehicle, model = params.vehicle, generated(params.vehicle)
     if track is None:
         track = FlatTrack()
