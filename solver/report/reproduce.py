@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
+from railsim import checks
 from railsim.output import write_csv
 from railsim.units import KMH
 
@@ -467,8 +468,11 @@ def reproduce(folder, params=None, quick=False, progress=None):
     from railsim.output import check_output_folder
     from railsim.parameters import load_parameter_set
 
+    checks.instance(folder, (str, Path), "folder", "a folder's path (str or Path)")
+    ps = load_parameter_set() if params is None else checks.parameter_set(params)
+    quick = checks.flag(quick, "quick")
+    checks.callback(progress, call="progress(text)")
     folder = check_output_folder(folder, "folder")
-    ps = load_parameter_set() if params is None else params
     folder.mkdir(exist_ok=True)
     start = time.perf_counter()
     outcomes = run_studies(ps, folder, quick, progress)
