@@ -64,12 +64,14 @@ def root_locus(params, speeds):
     """Eigenvalues of the linear model over ``speeds`` [m/s] (each > 0) and the linear critical speed
     in their range; returns a `RootLocus`."""
     from railsim.layout import bodies
-    from railsim.linear.stability import linear_critical_speed
+    from railsim.checks import parameter_set
+    from railsim.linear.stability import check_speeds, linear_critical_speed
     from railsim.linear.stability import root_locus as eigenvalues_over
 
-    speeds = np.asarray(speeds, dtype=float)
-    if speeds.ndim != 1 or speeds.size < 2:
-        raise RailsimInputError(f"speeds: expected at least two speeds in m/s, got {speeds!r}", "speeds")
+    parameter_set(params)
+    speeds = check_speeds(speeds)
+    if speeds.size < 2:
+        raise RailsimInputError(f"speeds: expected at least two speeds in m/s, got {speeds.size}", "speeds")
     values, dominant = eigenvalues_over(params, speeds)
     names = np.array(list(bodies(params.vehicle)))
     critical = linear_critical_speed(params, vmin=float(speeds.min()), vmax=float(speeds.max()))
@@ -114,7 +116,7 @@ class SweepResult:
 
 
 def parameter_sweep(params, grid, quantities=("linear",), method="path", log=(), workers=None, scheduler=None,
-                    store=None, restart=False, progress=None):
+                    store=None, restart=False, progress=None, max_points=None):
     """Compute ``quantities`` at every point of a full-factorial grid around ``params``.
 
     Parameters
@@ -141,26 +143,45 @@ def parameter_sweep(params, grid, quantities=("linear",), method="path", log=(),
     restart : bool
         Discard a store's points from another sweep or model version instead of refusing it.
     progress : callable(computed, total, row), optional
+    max_points : int, optional
+        Grid points at most (default ``railsim.sweep.grid.MAX_POINTS``, 100,000): a larger grid is
+        refused, with its size and what it would take, unless allowed here.
 
     Returns
     -------
     SweepResult
         Failed points are kept with their reasons (`SweepResult.failed`).
+
+    Raises
+    ------
+    RailsimInputError
+        Before any worker starts: a wrong argument (naming it), a grid larger than ``max_points``.
     """
-    from railsim.sweep.grid import make_grid
-    from railsim.sweep.run import SweepSpec, check_scheduler, make_runner, run_sweep, sweep_meta
+    import os
+
+    from railsim.checks import callback, flag, instance, parameter_set
+    from railsim.linear.stability import check_count
+    from railsim.sweep.grid import MAX_POINTS, check_size, make_grid
+    from railsim.sweep.quantities import point_cost
+    from railsim.sweep.run import (SweepSpec, check_names, check_quantities, check_scheduler, check_workers,
+                                   make_runner, run_sweep, sweep_meta)
     from railsim.sweep.store import Store
 
-    if not isinstance(grid, dict) or not grid:
-        raise RailsimInputError(f"grid: expected a dict of parameter name -> values, got {grid!r}", "grid")
-    axes = {}
-    for name, values in grid.items():
-        values = np.unique(np.asarray(values, dtype=float).ravel())
-        if values.size == 0 or not np.all(np.isfinite(values)):
-            raise RailsimInputError(f"grid['{name}']: expected finite values, got {grid[name]!r}", "grid")
-        axes[name] = tuple(float(v) for v in values)
-    spec = SweepSpec(params, make_grid(axes, log, params), tuple(quantities), method)
+    parameter_set(params)
+    check_quantities(quantities, method)
+    log = check_names(log, "log", "('k_oy',)")
+    check_workers(workers)
     check_scheduler(scheduler, workers if scheduler not in (None, "local") else None)
+    if store is not None:
+        instance(store, (str, os.PathLike), "store", "a file path (str or pathlib.Path) or None")
+    flag(restart, "restart")
+    callback(progress, call="progress(computed, total, row)")
+    max_points = MAX_POINTS if max_points is None else check_count(max_points, "max_points")
+    uniques = _grid_values(grid)
+    cost = point_cost(quantities, method)
+    check_size([v.size for v in uniques.values()], list(uniques), max_points, cost)  # before the values are made
+    axes = {name: tuple(float(v) for v in values) for name, values in uniques.items()}
+    spec = SweepSpec(params, make_grid(axes, log, params, max_points, cost), tuple(quantities), method)
     meta = sweep_meta(spec)
     with tempfile.TemporaryDirectory(prefix="railsim-sweep-") as scratch:
         path = Path(store) if store is not None else Path(scratch) / "sweep.sqlite"
@@ -169,6 +190,24 @@ def parameter_sweep(params, grid, quantities=("linear",), method="path", log=(),
             run_sweep(spec, opened, runner, progress=progress)
         with Store.read(path) as done:
             return SweepResult(meta, done.rows())
+
+
+def _grid_values(grid):
+    """``parameter_sweep``'s grid as name -> its distinct values, ndarray; RailsimInputError naming ``grid``."""
+    if not isinstance(grid, dict) or not grid:
+        raise RailsimInputError(f"grid: expected a dict of parameter name -> values, got {grid!r}", "grid")
+    uniques = {}
+    for name, values in grid.items():
+        if not isinstance(name, str):
+            raise RailsimInputError(f"grid: {name!r} is not a parameter name; expected names such as 'k_oy'", "grid")
+        try:
+            array = np.asarray(values)
+        except (TypeError, ValueError):  # ragged
+            array = np.asarray(None)
+        if array.dtype.kind not in "iuf" or array.size == 0 or not np.all(np.isfinite(array)):
+            raise RailsimInputError(f"grid['{name}']: expected finite values, got {values!r}", "grid")
+        uniques[name] = np.unique(array.astype(float).ravel())
+    return uniques
 
 
 @dataclass

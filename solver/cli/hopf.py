@@ -4,10 +4,10 @@ import json
 
 import click
 
-from railsim.cli.common import NoResult, load_params, parameter_options, speed_ms, status, status_done
+from railsim.cli.common import NoResult, in_cli_terms, load_params, parameter_options, speed_ms, status, status_done
 from railsim.cycles.critical import DEFAULT_RATE, DEFAULT_SMOOTHING, NotFound, nonlinear_critical_speed, smoothing_study
 from railsim.cycles.hopf import BRANCH_POINTS
-from railsim.errors import RailsimInputError
+from railsim.errors import NumericalError, RailsimInputError
 from railsim.output import write_csv
 from railsim.units import KMH
 
@@ -26,8 +26,27 @@ def _positive(value, option, unit):
     return value
 
 
+# The search arguments whose library messages start with their name, and their options.
+_OPTIONS = {"step": "--step", "tolerance": "--tolerance"}
+
+
+def not_found(as_json, document, reason, message=None):
+    """The exit-3 outcome of ``critical-speed``: with ``as_json``, ``document`` with found false and the
+    ``reason`` printed first; returns the NoResult to raise (``message``, by default the reason)."""
+    if as_json:
+        click.echo(json.dumps({**document, "found": False, "reason": reason}, indent=2))
+    return NoResult(message or reason)
+
+
+def nonlinear_document(method, ps=None):
+    """The JSON of a nonlinear critical speed not found (``not_found``)."""
+    return {"method": method, "nonlinear_critical_speed_kmh": None, "nonlinear_critical_speed_ms": None,
+            **({} if ps is None else {"parameter_set": ps.name})}
+
+
 def report_nonlinear_critical_speed(ps, method, vmin, vmax, smoothing, rates, step, tolerance, as_json):
-    """Compute and print the nonlinear critical speed (``critical-speed --nonlinear``)."""
+    """Compute and print the nonlinear critical speed (``critical-speed --nonlinear``); every outcome
+    not found (exit 3) prints its JSON document with ``as_json`` (``not_found``)."""
     low, high = _speeds(vmin, vmax)
     rates = tuple(_positive(r, "--rate", "m/s^2") for r in rates) or (DEFAULT_RATE,)
     smoothing = DEFAULT_SMOOTHING if smoothing is None else smoothing
@@ -35,13 +54,16 @@ def report_nonlinear_critical_speed(ps, method, vmin, vmax, smoothing, rates, st
         result = nonlinear_critical_speed(
             ps, method, low, high, smoothing, rates, _positive(step, "--step", "km/h") / KMH,
             _positive(tolerance, "--tolerance", "km/h") / KMH, progress=status)
-    except NotFound as exc:
+    except NumericalError as exc:  # NotFound, no Hopf point, no hunting at the start
         status_done()
-        if as_json:
-            click.echo(json.dumps({"method": method, "found": False, "nonlinear_critical_speed_kmh": None,
-                                   "nonlinear_critical_speed_ms": None, "reason": str(exc),
-                                   "parameter_set": ps.name}, indent=2))
-        raise NoResult(f"no nonlinear critical speed by {method}: {exc}") from None
+        reason = in_cli_terms(str(exc))
+        raise not_found(as_json, nonlinear_document(method, ps), reason,
+                        f"no nonlinear critical speed by {method}: {reason}") from None
+    except RailsimInputError as exc:
+        option = _OPTIONS.get(exc.argument)
+        if option is None or not str(exc).startswith(f"{exc.argument} "):
+            raise
+        raise RailsimInputError(option + str(exc)[len(exc.argument):], option) from None
     finally:
         status_done()
     if as_json:

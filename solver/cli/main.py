@@ -124,9 +124,8 @@ def eig(speed, as_json, params_file, assignments):
 
 
 @cli.command("critical-speed")
-@click.option("--linear", "nonlinear", flag_value=False, default=False,
-              help="The linear critical speed from the eigenvalues (the default).")
-@click.option("--nonlinear", "nonlinear", flag_value=True,
+@click.option("--linear", is_flag=True, help="The linear critical speed from the eigenvalues (the default).")
+@click.option("--nonlinear", is_flag=True,
               help="The nonlinear critical speed: the lowest speed of a stable hunting cycle.")
 @click.option("--method", type=click.Choice(["path", "brute", "ramp"]), default="path", show_default=True,
               help="--nonlinear: path-following of the limit cycles, brute-force speed steps, or a ramp.")
@@ -144,24 +143,37 @@ def eig(speed, as_json, params_file, assignments):
 @click.option("--json", "as_json", is_flag=True, help="Print JSON.")
 @contact_options
 @parameter_options
-def critical_speed(nonlinear, method, vmin, vmax, smoothing, rates, step, tolerance, as_json, contact,
+def critical_speed(linear, nonlinear, method, vmin, vmax, smoothing, rates, step, tolerance, as_json, contact,
                    params_file, assignments):
-    """Print the linear (default) or nonlinear critical speed; on real profiles with --contact."""
-    ps = with_contact(load_params(params_file, assignments, any_vehicle=True), contact, status)
-    if nonlinear:
-        from railsim.cli.hopf import report_nonlinear_critical_speed
+    """Print the linear (default) or nonlinear critical speed; on real profiles with --contact.
 
+    Every outcome without a critical speed (exit 3) prints, with --json, its document with found
+    false and the reason."""
+    from railsim.cli.common import in_cli_terms
+    from railsim.cli.hopf import nonlinear_document, not_found, report_nonlinear_critical_speed
+    from railsim.errors import NumericalError
+
+    if linear and nonlinear:
+        raise RailsimInputError("--linear and --nonlinear: give one of them (the linear critical speed is the "
+                                "default)")
+    try:
+        ps = with_contact(load_params(params_file, assignments, any_vehicle=True), contact, status)
+    except NumericalError as exc:  # contact tables not established
+        document = nonlinear_document(method) if nonlinear else {"linear_critical_speed_kmh": None,
+                                                                 "linear_critical_speed_ms": None}
+        raise not_found(as_json, document, in_cli_terms(str(exc))) from None
+    if nonlinear:
         report_nonlinear_critical_speed(ps, method, vmin, vmax, smoothing, rates, step, tolerance, as_json)
         return
     from railsim.linear.stability import linear_critical_speed
 
     vmin, vmax = 5.0 if vmin is None else vmin, 600.0 if vmax is None else vmax
     result = linear_critical_speed(ps, speed_ms(vmin, "--vmin"), speed_ms(vmax, "--vmax"))
-    if as_json:
-        click.echo(json.dumps({**result.to_dict(), "parameter_set": ps.name, "vehicle": ps.vehicle}, indent=2))
+    document = {**result.to_dict(), "parameter_set": ps.name, "vehicle": ps.vehicle}
     if result.unstable_at_vmin:
-        raise NoResult(f"{result.outcome}; lower --vmin")
+        raise not_found(as_json, document, f"{result.outcome}; lower --vmin")
     if as_json:
+        click.echo(json.dumps(document, indent=2))
         return
     if not result.found:
         click.echo(result.outcome)

@@ -9,6 +9,7 @@ import click
 
 from railsim.cli.common import NoResult, load_params, parameter_options
 from railsim.cli.contact import contact_options, with_contact
+from railsim.sweep.grid import MAX_POINTS
 
 
 def _store_path(path):
@@ -66,11 +67,13 @@ def _stop_on_sigterm():
 @click.option("--worker-wait", type=click.FloatRange(min=0, min_open=True), default=60.0, show_default=True,
               metavar="SECONDS", help="With --scheduler: how long to wait for a worker before giving up.")
 @click.option("--restart", is_flag=True, help="Discard a store made by another sweep or model and start anew.")
+@click.option("--max-points", type=click.IntRange(min=1), default=MAX_POINTS, show_default=True,
+              help="Grid points at most: a larger grid is refused, with its size and what it would take.")
 @parameter_options
 @contact_options
 @click.pass_context
 def sweep(ctx, param_specs, log_names, quantity_list, method, store_file, workers, scheduler, worker_wait,
-          restart, params_file, assignments, contact):
+          restart, max_points, params_file, assignments, contact):
     """Compute critical speeds over a grid of parameter values (Figs. 10-13); resumable.
 
     Several sweeps may run at once on one store: they share its points. Ctrl-C or SIGTERM stops the
@@ -81,13 +84,17 @@ def sweep(ctx, param_specs, log_names, quantity_list, method, store_file, worker
     if ctx.invoked_subcommand is not None:
         return
     from railsim.sweep.grid import parse_grid
+    from railsim.sweep.quantities import point_cost
     from railsim.sweep.store import Store
-    from railsim.sweep.run import RunnerFailed, SweepSpec, check_scheduler, make_runner, point_key, run_sweep, sweep_meta
+    from railsim.sweep.run import (RunnerFailed, SweepSpec, check_quantities, check_scheduler, make_runner, point_key,
+                                   run_sweep, sweep_meta)
 
     base = with_contact(load_params(params_file, assignments, any_vehicle=True), contact,
                         lambda text: click.echo(text, err=True))
-    grid = parse_grid(param_specs, log_names, base)
-    spec = SweepSpec(base, grid, tuple(q.strip() for q in quantity_list.split(",") if q.strip()), method)
+    quantities = tuple(q.strip() for q in quantity_list.split(",") if q.strip())
+    check_quantities(quantities, method)  # before the grid: its size is checked with their cost
+    grid = parse_grid(param_specs, log_names, base, max_points, point_cost(quantities, method), "--max-points")
+    spec = SweepSpec(base, grid, quantities, method)
     path = _store_path(store_file)
     check_scheduler(scheduler, workers if scheduler not in (None, "local") else None, name="--scheduler")
     meta = sweep_meta(spec)

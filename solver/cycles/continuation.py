@@ -172,6 +172,8 @@ class Branch:
         The outcome in words, with where it happened.
     rejected : Orbit or None
         "degenerate": the corrected start orbit that was refused.
+    exit_speed : float or None
+        "range": the speed of the first orbit outside the range [m/s] (not kept in ``orbits``).
     """
 
     orbits: list = field(default_factory=list)
@@ -180,6 +182,12 @@ class Branch:
     outcome: str = ""
     message: str = ""
     rejected: Orbit | None = None
+    exit_speed: float | None = None
+
+    def left_below(self, vmin):
+        """True if the path left the speed range through its bottom ``vmin`` [m/s]: its cycles below,
+        stable ones among them perhaps, are not followed."""
+        return self.outcome == "range" and self.exit_speed < vmin
 
     def lowest_stable_speed(self):
         """The lowest speed of a stable orbit or of a fold that ends stable ones [m/s], or None."""
@@ -495,8 +503,8 @@ def continue_from_orbit(problem, x0, period, speed, options, progress=None, both
     upper = _follow(problem, z, flow, jac, -down, options, progress)
     folds = list(lower.folds)
     folds += [fold for fold in upper.folds if _is_new(fold.orbit, folds)]
-    return Branch(orbits=upper.orbits[:0:-1] + lower.orbits, folds=folds,
-                  outcome=lower.outcome, message=f"{lower.message}; upward: {upper.message}")
+    return Branch(orbits=upper.orbits[:0:-1] + lower.orbits, folds=folds, outcome=lower.outcome,
+                  message=f"{lower.message}; upward: {upper.message}", exit_speed=lower.exit_speed)
 
 
 def _follow(problem, z, flow, jac, tangent, options, progress):
@@ -548,7 +556,7 @@ def _follow(problem, z, flow, jac, tangent, options, progress):
         arclength += ds
         z, flow, jac, tangent, orbit = z_new, flow_new, jac_new, tangent_new, new
         if not vmin <= orbit.speed <= vmax:
-            branch.outcome = "range"
+            branch.outcome, branch.exit_speed = "range", orbit.speed
             branch.message = (f"the branch left the speed range {vmin * KMH:g} to {vmax * KMH:g} km/h "
                               f"at {orbit.speed * KMH:.2f} km/h")
             break

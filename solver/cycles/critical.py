@@ -11,17 +11,20 @@
   answer and the others show the rate dependence.
 """
 
+import reprlib
 import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from railsim.checks import callback, number, parameter_set, positive
 from railsim.cycles.continuation import ContinuationOptions
 from railsim.errors import NumericalError, RailsimInputError
-from railsim.cycles.hopf import (BRANCH_POINTS, LINEAR_CEILING, SEED_ABOVE_HOPF, cycle_branch, hopf_diagram, hopf_points,
-                                 path_parameters)
+from railsim.cycles.hopf import (BRANCH_POINTS, LINEAR_CEILING, SEED_ABOVE_HOPF, check_range, cycle_branch,
+                                 hopf_diagram, hopf_points, path_parameters)
 from railsim.layout import generated, sidecar
-from railsim.cycles.nonlinear import RunFailed, brute_force, check_ramp_size, hunting_run, ramp, step_down
+from railsim.cycles.nonlinear import (RunFailed, brute_force, check_ramp_size, hunting_run, ramp, ramp_stop,
+                                      step_down)
 from railsim.time.simulate import check_adhesion
 from railsim.linear.stability import linear_critical_speed
 from railsim.units import KMH
@@ -89,12 +92,18 @@ def nonlinear_critical_speed(params, method="path", vmin=None, vmax=None, smooth
                              rates=(DEFAULT_RATE,), step=1 / KMH, tolerance=0.1 / KMH, progress=None):
     """The lowest speed at which the vehicle can hunt on a stable limit cycle.
 
+    The answer lies in the speed range, or is not found: where the centred motion is already
+    unstable at vmin, where a branch of the path leaves the range through its bottom (its
+    stable cycles below are not followed), or where the answer falls outside the range, the
+    lowest speed of a stable cycle may lie outside it.
+
     Parameters
     ----------
     params : ParameterSet
     method : {"path", "brute", "ramp"}
     vmin, vmax : float, optional
-        path: the speed range [m/s]; brute, ramp: vmax is the start speed.
+        path: the speed range [m/s]; brute, ramp: vmax is the start speed, vmin the lowest speed
+        run (brute) or where the ramp ends at the latest.
     smoothing : float
         path: flange smoothing width [m] when the set's own is 0.
     rates : sequence of float
@@ -111,15 +120,17 @@ def nonlinear_critical_speed(params, method="path", vmin=None, vmax=None, smooth
     Raises
     ------
     RailsimInputError
-        Bad options, no Hopf point in the range, no hunting at the start.
+        Bad options (naming the argument), a search too long to run, no hunting at the start.
     NotFound
-        No stable cycle on the branches, or the hunting never died out.
+        No stable cycle on the branches, the hunting never died out, or the range may cut the answer.
+    NoBifurcation
+        No Hopf point in the range (path).
     """
-    if method not in METHODS:
-        raise RailsimInputError(f"method '{method}': expected one of {', '.join(METHODS)}")
+    vmin, vmax = _check_search(params, method, vmin, vmax, smoothing, rates, step, tolerance, progress)
     check_adhesion(params)
     began = time.perf_counter()
     linear = linear_critical_speed(params, vmax=max(LINEAR_CEILING, vmax or 0.0))
+    check_stable_at_bottom(vmin, linear.speed)
     say = progress or (lambda text: None)
     if method == "path":
         diagram = hopf_diagram(params, vmin, vmax, smoothing, BRANCH_POINTS, stop_at_fold=True,
@@ -133,26 +144,28 @@ def nonlinear_critical_speed(params, method="path", vmin=None, vmax=None, smooth
     elif method == "brute":
         start = start_speed(params, vmax)
         floor = None if vmax is not None or not linear.found else linear.speed - SEED_ABOVE_HOPF
-        result = _numerical(brute_force, params, start, step=step, tolerance=tolerance, floor=floor, say=say,
-                            progress=lambda run: say(f"{run.speed * KMH:.3f} km/h: "
-                                                     f"{'hunting' if run.hunting else 'dying out'}, "
-                                                     f"{run.amplitude * 1e3:.2f} mm"))
+        result = _numerical(brute_force, params, start, step=step, tolerance=tolerance, lowest=vmin, floor=floor,
+                            say=say, progress=lambda run: say(f"{run.speed * KMH:.3f} km/h: "
+                                                              f"{'hunting' if run.hunting else 'dying out'}, "
+                                                              f"{run.amplitude * 1e3:.2f} mm"))
         if result.speed is None:
-            raise NotFound(f"the hunting did not die out down to {result.bracket[0] * KMH:.1f} km/h")
+            raise NotFound(f"the hunting did not die out down to {result.bracket[0] * KMH:.1f} km/h"
+                           + (_WIDEN_BOTTOM if vmin is not None else ""))
         details = {"start_speed_kmh": result.runs[0].speed * KMH, "bracket_kmh": [b * KMH for b in result.bracket],
                    "runs": len(result.runs), "flange_smoothing_m": params["flange_smoothing"]}
         speed = result.speed
     else:
         start = start_speed(params, vmax)
+        stop = ramp_stop(start) if vmin is None else max(ramp_stop(start), vmin)
         for rate in rates:  # every rate's run is sized before any runs
-            check_ramp_size(start, rate, vehicle=params.vehicle)
+            check_ramp_size(start, rate, stop, vehicle=params.vehicle)
         found = []
         for rate in sorted(rates, reverse=True):
             say(f"ramp at {rate:g} m/s^2 from {start * KMH:.1f} km/h")
-            run = _numerical(ramp, params, start, rate)
+            run = _numerical(ramp, params, start, rate, stop)
             if run.speed is None:
                 raise NotFound(f"the hunting held down to {run.speed_history[-1] * KMH:.1f} km/h "
-                               f"at {rate:g} m/s^2")
+                               f"at {rate:g} m/s^2" + (_WIDEN_BOTTOM if stop == vmin else ""))
             found.append((rate, run.speed))
         details = {"start_speed_kmh": start * KMH, "ramp_rate": found[-1][0],
                    "by_rate": [{"rate": r, "speed_kmh": v * KMH} for r, v in found],
@@ -165,7 +178,76 @@ def nonlinear_critical_speed(params, method="path", vmin=None, vmax=None, smooth
                        f"{linear.speed_kmh:.2f} km/h, where the centred motion is unstable and the vehicle "
                        "hunts: the cycle shrinks with the speed (toward a supercritical Hopf point), it does "
                        "not die out at a fold; the lowest speed of a stable cycle is not established")
+    check_in_range(speed, vmin, vmax, method)
     return NonlinearCriticalSpeed(method, speed, linear.speed, details, time.perf_counter() - began)
+
+
+_WIDEN = "widen the speed range (vmin, vmax)"
+_WIDEN_BOTTOM = f", the bottom of the speed range: {_WIDEN}"
+
+
+def _check_search(params, method, vmin, vmax, smoothing, rates, step, tolerance, progress):
+    """Refuse a wrong argument of ``nonlinear_critical_speed``, naming it; returns (vmin, vmax) as floats."""
+    parameter_set(params)
+    if not isinstance(method, str) or method not in METHODS:
+        raise RailsimInputError(f"method {method!r}: expected one of {', '.join(METHODS)}", "method")
+    number(smoothing, "smoothing", "m")
+    if isinstance(rates, (str, bytes)) or not hasattr(rates, "__len__") or len(rates) == 0:
+        raise RailsimInputError(f"rates: expected a sequence of decelerations in m/s^2, e.g. (0.02,), got "
+                                f"{reprlib.repr(rates)}", "rates")
+    for rate in rates:
+        positive(rate, "rates", "m/s^2")
+    positive(step, "step", "m/s")
+    positive(tolerance, "tolerance", "m/s")
+    callback(progress, call="progress(text)")
+    return check_range(vmin, vmax)
+
+
+def check_stable_at_bottom(vmin, linear_speed):
+    """Refuse a range whose bottom ``vmin`` [m/s] lies above the linear critical speed [m/s] (None:
+    either not given): the centred motion is already unstable there, and the lowest stable cycle
+    lies below the range (at or below the first Hopf point).
+
+    Raises
+    ------
+    NotFound
+    """
+    if vmin is not None and linear_speed is not None and linear_speed < vmin:
+        raise NotFound(f"the centred motion is already unstable at vmin = {vmin * KMH:.2f} km/h (linear critical "
+                       f"speed {linear_speed * KMH:.2f} km/h): the lowest speed of a stable cycle lies below the "
+                       f"speed range; {_WIDEN}")
+
+
+def check_in_range(speed, vmin, vmax, method):
+    """``speed`` [m/s], a method's answer, if inside [vmin, vmax] [m/s] (None: that side open).
+
+    Raises
+    ------
+    NotFound
+        Outside it: a fold located past the range's edge, a search that went on below it.
+    """
+    if (vmin is not None and speed < vmin) or (vmax is not None and speed > vmax):
+        bounds = (f"{vmin * KMH:g} to {vmax * KMH:g} km/h" if vmin is not None and vmax is not None else
+                  f"from {vmin * KMH:g} km/h" if vmin is not None else f"up to {vmax * KMH:g} km/h")
+        raise NotFound(f"the {method} answer {speed * KMH:.2f} km/h lies outside the speed range {bounds}; "
+                       f"{_WIDEN}")
+    return speed
+
+
+def _check_not_cut(diagram, item, speed):
+    """Refuse the path's lowest stable cycle (at ``speed`` [m/s], on ``item``) where a branch left
+    the range through its bottom: stable cycles below it are not followed.
+
+    Raises
+    ------
+    NotFound
+    """
+    vmin = diagram.speed_range[0]
+    cut = [b for b in diagram.branches if b.branch.left_below(vmin)]
+    if cut:
+        raise NotFound(f"the lowest stable cycle found, {speed * KMH:.2f} km/h on {item.label}, may not be the "
+                       "lowest: " + "; ".join(f"{b.label}: {b.branch.message}" for b in cut)
+                       + f", through the bottom of the range, and its cycles below are not followed; {_WIDEN}")
 
 
 def established_speed(params, diagram, say):
@@ -204,8 +286,10 @@ def established_speed(params, diagram, say):
     Raises
     ------
     NotFound
-        When the speed is not established, with the reason.
+        When the speed is not established, with the reason; where the diagram's range may cut it
+        (``check_stable_at_bottom``, a branch that left it through its bottom, an answer outside it).
     """
+    check_stable_at_bottom(diagram.speed_range[0], diagram.linear_critical_speed)
     smoothed = path_parameters(params, diagram.smoothing)
     options = ContinuationOptions(speed_range=diagram.speed_range, max_points=BRANCH_POINTS, stop_at_fold=True)
     seeded = any(item.label == "cycle" for item in diagram.branches)
@@ -216,6 +300,7 @@ def established_speed(params, diagram, say):
     for round_ in range(CONFIRM_ROUNDS + 1):
         item, orbit, start, at_fold = _lowest_stable(diagram)
         speed = orbit.speed
+        _check_not_cut(diagram, item, speed)
         say(f"confirming the lowest stable cycle, {speed * KMH:.2f} km/h on {item.label}")
         above, below = _confirm(params, item, orbit, start, at_fold)
         confirmation = {"margin_kmh": CONFIRM_MARGIN * KMH, "fold_branch": item.label, "at_fold": at_fold,
@@ -226,7 +311,7 @@ def established_speed(params, diagram, say):
             confirmation["simulated_cycle"] = {"from_kmh": diagram.hunting.speed * KMH, **_run_dict(last)}
             lower = last if last.hunting else None
         if lower is None:
-            return speed, confirmation
+            return check_in_range(speed, *diagram.speed_range, "path"), confirmation
         if round_ == CONFIRM_ROUNDS:
             break
         found = []
@@ -242,7 +327,8 @@ def established_speed(params, diagram, say):
         item = found[-1]
         if not _holds_below(item, speed):
             break
-    return _complete_by_brute_force(params, lower, speed, item, confirmation, say)
+    speed, confirmation = _complete_by_brute_force(params, lower, speed, item, confirmation, say)
+    return check_in_range(speed, *diagram.speed_range, "path"), confirmation
 
 
 def _holds_below(item, speed):

@@ -18,13 +18,14 @@ from scipy.optimize import brentq
 from railsim.cycles.continuation import Branch, ContinuationOptions, Flow, continue_from_hopf, continue_from_orbit
 from railsim.errors import NumericalError, RailsimInputError
 from railsim.time.integrate import STATUS_TEXT, SUCCESS
-from railsim.linear.matrices import check_speed, state_matrix
+from railsim.linear.matrices import state_matrix
 from railsim.kernels import kernels
 from railsim.layout import DEFAULT_VEHICLE, generated, sidecar
 from railsim.cycles.nonlinear import (HuntingNotFound, HuntingRun, end_state, last_amplitudes,
                                       settle_at_or_below)
 from railsim.time.simulate import SimulationOptions, check_adhesion, simulate
-from railsim.linear.stability import linear_critical_speed
+from railsim.checks import callback, number, parameter_set
+from railsim.linear.stability import check_count, check_speed_argument, linear_critical_speed
 from railsim.units import KMH
 
 LINEAR_CEILING = 600 / KMH  # the linear critical speed is sought up to this, or the top of the range [m/s]
@@ -421,11 +422,28 @@ def _row(method, branch, index, speed, amplitudes, period, stable, multiplier):
 def path_parameters(params, smoothing):
     """The parameter set for path-following: the flange corners rounded by the set's own
     ``flange_smoothing`` or, where that is 0, by ``smoothing`` [m]."""
-    width = params["flange_smoothing"] or smoothing
+    width = params["flange_smoothing"] or number(smoothing, "smoothing", "m")
     if not 0 < width < params["delta_fl"]:
         raise RailsimInputError(f"flange smoothing {width * 1e3:g} mm: expected a width > 0 and below the "
-                                f"flange clearance delta_fl = {params['delta_fl'] * 1e3:g} mm, e.g. 0.1 mm")
+                                f"flange clearance delta_fl = {params['delta_fl'] * 1e3:g} mm, e.g. 0.1 mm",
+                                "smoothing")
     return params.with_values(flange_smoothing=width)
+
+
+def check_range(vmin, vmax):
+    """The speed range arguments (vmin, vmax) [m/s]: each None (its default) or a speed, and
+    vmax > vmin where both are given.
+
+    Raises
+    ------
+    RailsimInputError
+        Naming the argument at fault.
+    """
+    vmin = None if vmin is None else check_speed_argument(vmin, "vmin")
+    vmax = None if vmax is None else check_speed_argument(vmax, "vmax")
+    if vmin is not None and vmax is not None and not vmax > vmin:
+        raise RailsimInputError(f"speed range {vmin * KMH:g} to {vmax * KMH:g} km/h: expected vmax > vmin", "vmax")
+    return vmin, vmax
 
 
 def hopf_diagram(params, vmin=None, vmax=None, smoothing=1e-4, max_points=BRANCH_POINTS, seed=True,
@@ -465,19 +483,26 @@ def hopf_diagram(params, vmin=None, vmax=None, smoothing=1e-4, max_points=BRANCH
     ------
     NoBifurcation
         If no complex pair crosses into the right half plane in the range.
+    RailsimInputError
+        Naming the argument at fault.
     """
     start_time = time.perf_counter()
+    parameter_set(params)
+    vmin, vmax = check_range(vmin, vmax)
+    check_count(max_points, "max_points", 2)
+    callback(progress, call="progress(label, orbit)")
     params = path_parameters(params, smoothing)
     check_adhesion(params)
     p = params.vector()
     critical = linear_critical_speed(params, vmax=max(LINEAR_CEILING, vmax or 0.0))
     if not critical.found:
         raise NoBifurcation(f"{critical.outcome}: no Hopf bifurcation to follow")
+    at_fault = "vmin" if vmin is not None else "vmax"  # the one given, against the other's default
     vmin = 0.5 * critical.speed if vmin is None else vmin
     vmax = 1.15 * critical.speed if vmax is None else vmax
-    check_speed(vmin)
     if not vmax > vmin:
-        raise RailsimInputError(f"speed range {vmin * KMH:g} to {vmax * KMH:g} km/h: expected vmax > vmin")
+        raise RailsimInputError(f"speed range {vmin * KMH:g} to {vmax * KMH:g} km/h: expected vmax > vmin",
+                                at_fault)
     vehicle = params.vehicle
     hopf = hopf_points(p, vmin, vmax, vehicle=vehicle)
     if not hopf:

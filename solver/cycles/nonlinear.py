@@ -26,7 +26,7 @@ from railsim.checks import positive
 from railsim.errors import NumericalError, RailsimInputError
 from railsim.time.integrate import OUT_OF_RANGE
 from railsim.layout import DEFAULT_VEHICLE, generated, sidecar
-from railsim.linear.stability import linear_critical_speed
+from railsim.linear.stability import duration_text, linear_critical_speed
 from railsim.time.simulate import SimulationOptions, simulate
 from railsim.units import KMH
 
@@ -46,6 +46,9 @@ DECAYED = 1e-6  # [m]
 DECAY_CHECK = 20.0  # [s]
 RAMP_MEMORY_LIMIT = 1 << 30  # [bytes]
 SIMULATED_PER_SECOND = 150.0  # simulated seconds per second of computing, about (for the message)
+RAMP_SPAN = 40 / KMH  # a ramp runs this far down from its start by default, at most to half of it [m/s]
+MAX_DESCENT_RUNS = 10_000  # brute force's descent, from its start to its lowest speed, in steps at most
+MAX_BISECTIONS = 30  # brute force's bisections of a step down to its tolerance at most
 
 
 @cache
@@ -273,6 +276,7 @@ def brute_force(params, start, step=1.0 / KMH, tolerance=0.1 / KMH, duration=30.
     """
     _check_positive(step=step, tolerance=tolerance, duration=duration, window=window)
     lowest = start / 2 if lowest is None else lowest
+    check_brute_size(start, lowest, step, tolerance, duration)
     linear = linear_critical_speed(params)
     stable_below = linear.speed if linear.found else None
     if initial is None:
@@ -317,6 +321,37 @@ def brute_force(params, start, step=1.0 / KMH, tolerance=0.1 / KMH, duration=30.
         if not run.hunting:
             return TimeDomainResult("brute", 0.5 * (low + high), (low, high), runs)
         high, high_state, speed = low, state, low
+
+
+def check_brute_size(start, lowest, step, tolerance, duration=30.0):
+    """Refuse a brute-force search whose descent or final bisection has an absurd number of runs.
+
+    Parameters
+    ----------
+    start, lowest, step, tolerance : float
+        As in ``brute_force`` [m/s].
+    duration : float
+        Of each run [s].
+
+    Raises
+    ------
+    RailsimInputError
+        Naming ``step`` (more than MAX_DESCENT_RUNS steps from ``start`` down to ``lowest``) or
+        ``tolerance`` (more than MAX_BISECTIONS bisections of a step), with the size and the fix.
+    """
+    runs = (start - lowest) / step
+    if runs > MAX_DESCENT_RUNS:
+        raise RailsimInputError(
+            f"step {step * KMH:.3g} km/h: the descent from {start * KMH:.1f} down to {lowest * KMH:.1f} km/h "
+            f"takes up to {runs:.3g} runs of {duration:g} s (about {duration_text(runs * duration / SIMULATED_PER_SECOND)}"
+            f" of computing); at most {MAX_DESCENT_RUNS}: give a step of at least "
+            f"{(start - lowest) / MAX_DESCENT_RUNS * KMH:.3g} km/h", "step")
+    bisections = math.ceil(math.log2(step / tolerance)) if tolerance < step else 0
+    if bisections > MAX_BISECTIONS:
+        raise RailsimInputError(
+            f"tolerance {tolerance * KMH:.3g} km/h: the bracket of a {step * KMH:.3g} km/h step takes {bisections} "
+            f"bisections to narrow to it (speeds closer than a run's own resolution); at most {MAX_BISECTIONS}: "
+            f"give a tolerance of at least {step / 2 ** MAX_BISECTIONS * KMH:.3g} km/h", "tolerance")
 
 
 def hunting_run(params, speed, state, reference, duration=30.0, window=1.0, hold_fraction=0.9, stable_below=None):
@@ -442,7 +477,7 @@ def ramp(params, start, rate, stop=None, collapse_fraction=0.5, sample_rate=100.
     rate : float
         Deceleration [m/s^2], > 0.
     stop : float, optional
-        The run ends at this speed [m/s] (default: start - 40 km/h, at least start / 2).
+        The run ends at this speed [m/s] (default: ``ramp_stop(start)``).
     collapse_fraction : float
         The hunting has collapsed when the envelope falls below this share
         of its value at the start.
@@ -484,7 +519,7 @@ def check_ramp_size(start, rate, stop=None, sample_rate=100.0, vehicle=DEFAULT_V
         With the run's length, samples and memory, and the slowest rate that fits.
     """
     _check_positive(rate=rate)
-    stop = max(start - 40 / KMH, start / 2) if stop is None else stop
+    stop = ramp_stop(start) if stop is None else stop
     duration = (start - stop) / rate
     samples = duration * sample_rate
     per_sample = ramp_bytes_per_sample(vehicle)
@@ -497,6 +532,11 @@ def check_ramp_size(start, rate, stop=None, sample_rate=100.0, vehicle=DEFAULT_V
             f"(and ~{duration / SIMULATED_PER_SECOND:.2g} s of computing); the limit is {_size(RAMP_MEMORY_LIMIT)}: "
             f"give a rate of at least {slowest:.2g} m/s^2")
     return stop
+
+
+def ramp_stop(start):
+    """Where a ramp from ``start`` ends by default: RAMP_SPAN below it, at least start / 2 [m/s]."""
+    return max(start - RAMP_SPAN, start / 2)
 
 
 def _size(nbytes):

@@ -5,7 +5,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from railsim.layout import DEFAULT_VEHICLE, check_parameters, coordinates, generated, input_names, sidecar
-from railsim.parameters import check_speed  # noqa: F401  (used here and by importers)
+from railsim.parameters import check_speed  # noqa: F401  (importers take it from here)
 
 
 @dataclass(frozen=True)
@@ -68,7 +68,11 @@ def linearize(params, speed):
     -------
     LinearSystem
     """
-    check_speed(speed)
+    from railsim.checks import parameter_set
+    from railsim.linear.stability import check_speed_argument  # stability imports this module
+
+    parameter_set(params)
+    speed = check_speed_argument(speed)
     vehicle, model = params.vehicle, generated(params.vehicle)
     p, v = check_parameters(params.vector(), vehicle=vehicle), float(speed)
     shape = {name: tuple(f["out_shape"]) for name, f in sidecar(vehicle)["functions"].items()}

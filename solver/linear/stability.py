@@ -6,11 +6,13 @@ linear critical speed is the lowest speed at which the largest real part
 crosses zero (a Hopf point: a complex pair, the hunting mode).
 """
 
+import reprlib
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import brentq
 
+from railsim.checks import number, parameter_set, positive
 from railsim.errors import RailsimInputError
 from railsim.linear.matrices import filled, state_matrix
 from railsim.parameters import check_speed
@@ -18,6 +20,51 @@ from railsim.units import KMH
 from railsim.layout import DEFAULT_VEHICLE, bodies, body_of_coordinate, coordinates, generated
 
 DOMINANT_SHARE = 0.8  # the dominant bodies hold at least this share of a mode's kinetic energy
+MAX_SPEEDS = 100_000  # speeds of a scan at most, an eigenvalue problem each
+EIGENVALUE_SECONDS = 1e-4  # compute time of one eigenvalue problem, about (for the messages) [s]
+
+
+def check_speed_argument(value, name="speed"):
+    """A speed argument [m/s] as a float: a number (a string, None or a boolean refused as
+    ``checks.number`` refuses them) in ``check_speed``'s range."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        number(value, name, "m/s")  # raises, naming what was given
+    return check_speed(float(value), name)
+
+
+def check_speeds(speeds, name="speeds"):
+    """Speeds [m/s] given as an array_like: ndarray (s,) of numbers that ``check_speed`` accepts,
+    at most MAX_SPEEDS of them."""
+    try:
+        values = np.asarray(speeds)
+    except (TypeError, ValueError):  # ragged
+        values = np.asarray(None)
+    if values.ndim != 1 or values.dtype.kind not in "iuf":
+        raise RailsimInputError(f"{name}: expected a sequence of speeds in m/s, got {reprlib.repr(speeds)}", name)
+    if values.size > MAX_SPEEDS:
+        raise RailsimInputError(f"{name}: {values.size} speeds, an eigenvalue problem each (about "
+                                f"{duration_text(values.size * EIGENVALUE_SECONDS)}); expected at most {MAX_SPEEDS}",
+                                name)
+    for v in values:
+        check_speed(v, name)
+    return values.astype(float)
+
+
+def check_count(value, name, low=1):
+    """A whole number >= ``low`` as an int (a float, string or boolean refused), naming ``name``."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise RailsimInputError(f"{name} = {reprlib.repr(value)}: expected a whole number >= {low}", name)
+    if value < low:
+        raise RailsimInputError(f"{name} = {value}: expected a whole number >= {low}", name)
+    return int(value)
+
+
+def duration_text(seconds):
+    """``seconds`` in words: "3 s", "2.5 h", "41 days"."""
+    for unit, size in (("days", 86400), ("h", 3600), ("min", 60)):
+        if seconds >= 2 * size:
+            return f"{seconds / size:.2g} {unit}"
+    return f"{seconds:.2g} s"
 
 
 @dataclass(frozen=True)
@@ -107,7 +154,8 @@ def modes(params, speed):
         One per real eigenvalue and one per complex pair (Im > 0), sorted by
         real part, largest first.
     """
-    check_speed(speed)
+    parameter_set(params)
+    speed = check_speed_argument(speed)
     p, vehicle = params.vector(), params.vehicle
     values, vectors = np.linalg.eig(state_matrix(speed, p, vehicle))
     mass_diagonal = _mass_diagonal(p, vehicle)
@@ -199,11 +247,23 @@ def linear_critical_speed(params, vmin=5 / KMH, vmax=600 / KMH, step=10 / KMH, t
     Returns
     -------
     CriticalSpeed
+
+    Raises
+    ------
+    RailsimInputError
+        Naming the argument at fault; a scan of more than MAX_SPEEDS speeds is refused before it starts.
     """
-    check_speed(vmin, "vmin")
-    check_speed(vmax, "vmax")
+    parameter_set(params)
+    vmin, vmax = check_speed_argument(vmin, "vmin"), check_speed_argument(vmax, "vmax")
     if not vmax > vmin:
-        raise RailsimInputError(f"speed range {vmin * KMH:g} to {vmax * KMH:g} km/h: expected vmax > vmin")
+        raise RailsimInputError(f"speed range {vmin * KMH:g} to {vmax * KMH:g} km/h: expected vmax > vmin", "vmax")
+    step, tolerance = positive(step, "step", "m/s"), positive(tolerance, "tolerance", "m/s")
+    count = (vmax - vmin) / step
+    if count > MAX_SPEEDS:
+        raise RailsimInputError(
+            f"step = {step:.3g} m/s ({step * KMH:.3g} km/h): the scan from {vmin * KMH:g} to {vmax * KMH:g} km/h "
+            f"takes {count:.3g} speeds, an eigenvalue problem each (about {duration_text(count * EIGENVALUE_SECONDS)}); "
+            f"at most {MAX_SPEEDS}: give a step of at least {(vmax - vmin) / MAX_SPEEDS:.3g} m/s", "step")
     p, vehicle = params.vector(), params.vehicle
     grid = np.append(np.arange(vmin, vmax, step), vmax)
     if max_real_part(p, grid[0], vehicle) >= 0:
@@ -222,7 +282,7 @@ def root_locus(params, speeds):
     ----------
     params : ParameterSet
     speeds : array_like, shape (s,)
-        [m/s], each > 0.
+        [m/s], each > 0; at most MAX_SPEEDS.
 
     Returns
     -------
@@ -231,9 +291,8 @@ def root_locus(params, speeds):
     dominant_body : ndarray of int, shape (s, n_x)
         Index into ``list(bodies())`` of the body holding most of each mode's energy.
     """
-    speeds = np.asarray(speeds, dtype=float)
-    for v in speeds:
-        check_speed(v)
+    parameter_set(params)
+    speeds = check_speeds(speeds)
     p, vehicle = params.vector(), params.vehicle
     mass_diagonal = _mass_diagonal(p, vehicle)
     names = list(bodies(vehicle))

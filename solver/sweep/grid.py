@@ -9,6 +9,9 @@ import numpy as np
 from railsim.errors import RailsimInputError
 
 FORMS = "NAME=START:STOP:COUNT (e.g. k_oy=200e3:3e6:20) or NAME=A,B,C"
+# Grid points of a sweep at most unless the caller allows more (max_points): the points, their
+# keys and the store's claims are held in memory, and at seconds a point 100,000 take days.
+MAX_POINTS = 100_000
 
 
 @dataclass(frozen=True)
@@ -56,7 +59,7 @@ def _number(text, spec):
     return value
 
 
-def parse_axis(spec, log=False):
+def parse_axis(spec, log=False, max_points=MAX_POINTS, override="max_points"):
     """One ``--param`` value: (name, values).
 
     Parameters
@@ -66,6 +69,8 @@ def parse_axis(spec, log=False):
         both included) or ``NAME=A,B,C``.
     log : bool
         Space START:STOP:COUNT logarithmically (START, STOP > 0).
+    max_points, override
+        A COUNT above the grid's limit is refused before its values are made (``check_size``).
     """
     name, sep, body = spec.partition("=")
     name = name.strip()
@@ -82,6 +87,9 @@ def parse_axis(spec, log=False):
             raise RailsimInputError(f"axis {spec}: COUNT '{parts[2]}' is not a whole number") from None
         if count < 2:
             raise RailsimInputError(f"axis {spec}: COUNT {count}: expected at least 2 (a list A,B for other cases)")
+        if count > max_points:
+            raise RailsimInputError(f"axis {spec}: COUNT {count} values alone exceed the {max_points:,} points a grid "
+                                    f"holds at most; give a smaller COUNT, or allow more with {override}", "grid")
         if not stop > start:
             raise RailsimInputError(f"axis {spec}: expected STOP > START")
         if log:
@@ -97,7 +105,7 @@ def parse_axis(spec, log=False):
     return name, tuple(float(v) for v in values)
 
 
-def parse_grid(specs, log_names=(), base=None):
+def parse_grid(specs, log_names=(), base=None, max_points=MAX_POINTS, cost=None, override="max_points"):
     """The grid of several ``--param`` specs.
 
     Parameters
@@ -107,6 +115,8 @@ def parse_grid(specs, log_names=(), base=None):
         Names given to ``--log``; each must be swept with START:STOP:COUNT.
     base : ParameterSet, optional
         Checks every name and every value against the model's rules.
+    max_points, cost, override
+        As in ``check_size``.
 
     Returns
     -------
@@ -114,15 +124,46 @@ def parse_grid(specs, log_names=(), base=None):
     """
     if not specs:
         raise RailsimInputError(f"no axis given; expected at least one, {FORMS}")
-    axes = [parse_axis(spec, log=spec.partition("=")[0].strip() in log_names) for spec in specs]
+    axes = [parse_axis(spec, spec.partition("=")[0].strip() in log_names, max_points, override) for spec in specs]
     names = [name for name, _ in axes]
     repeated = sorted({n for n in names if names.count(n) > 1})
     if repeated:
         raise RailsimInputError(f"axis {', '.join(repeated)} given more than once; give each parameter once")
-    return make_grid(dict(axes), log_names, base)
+    return make_grid(dict(axes), log_names, base, max_points, cost, override)
 
 
-def make_grid(axes, log_names=(), base=None):
+def check_size(shape, names, max_points=MAX_POINTS, cost=None, override="max_points"):
+    """Refuse a grid of more than ``max_points`` points, before any point is made or checked.
+
+    Parameters
+    ----------
+    shape : sequence of int
+        The number of values of each axis.
+    names : sequence of str
+        The axes' names.
+    max_points : int
+        The caller's limit (MAX_POINTS unless allowed more).
+    cost : float, optional
+        Compute time of a point [s], for the message.
+    override : str
+        How the caller allows more (``max_points``, ``--max-points``), for the message.
+
+    Raises
+    ------
+    RailsimInputError
+        Naming ``grid``, with the number of points and what they would take.
+    """
+    from railsim.linear.stability import duration_text
+
+    size = math.prod(shape)
+    if size > max_points:
+        work = f", about {duration_text(size * cost)} of computing at {cost:g} s a point" if cost else ""
+        raise RailsimInputError(
+            f"grid {' x '.join(names)} ({' x '.join(map(str, shape))} values): {size:,} points{work}; at most "
+            f"{max_points:,} unless allowed: give fewer values, or allow more with {override}", "grid")
+
+
+def make_grid(axes, log_names=(), base=None, max_points=MAX_POINTS, cost=None, override="max_points"):
     """The grid of ``axes`` (name -> values, increasing), checked.
 
     Parameters
@@ -132,11 +173,14 @@ def make_grid(axes, log_names=(), base=None):
         The names spaced logarithmically; each must be an axis.
     base : ParameterSet, optional
         Checks every name and every value against the model's rules.
+    max_points, cost, override
+        As in ``check_size``, checked first.
 
     Returns
     -------
     Grid
     """
+    check_size([len(values) for values in axes.values()], list(axes), max_points, cost, override)
     log_names = tuple(dict.fromkeys(log_names))
     for name in log_names:
         if name not in axes:

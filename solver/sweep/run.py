@@ -33,6 +33,7 @@ from railsim.sweep.points import contact_identity, point_parameters
 from railsim.sweep.quantities import QUANTITIES, point_cost
 
 TASK_SECONDS = 1.0  # compute per task the batching aims at [s]
+MAX_WORKERS = 1024  # local worker processes at most
 
 
 @dataclass(frozen=True)
@@ -56,14 +57,42 @@ class SweepSpec:
     method: str = "path"
 
     def __post_init__(self):
-        unknown = [q for q in self.quantities if q not in QUANTITIES]
-        if unknown or not self.quantities:
-            raise RailsimInputError(f"quantities {','.join(self.quantities) or '(none)'}: expected a comma list "
-                                    f"of {', '.join(QUANTITIES)}")
+        check_quantities(self.quantities, self.method)
         if "comfort" in self.quantities:  # before any worker starts
             from railsim.ride.response import check_carbody
 
             check_carbody(self.base, "the comfort quantity")
+
+
+def check_names(values, name, example):
+    """Refuse ``values`` unless a list or tuple of str (a str itself is refused: its letters are no
+    names), naming ``name``; ``example`` shows the form."""
+    if not isinstance(values, (list, tuple)) or not all(isinstance(v, str) for v in values):
+        raise RailsimInputError(f"{name} {values!r}: expected a sequence of names, e.g. {example}", name)
+    return tuple(values)
+
+
+def check_quantities(quantities, method):
+    """Refuse quantities that are not names of ``QUANTITIES``, and a nonlinear method not in ``METHODS``
+    (even where no nonlinear quantity is asked for: a wrong value is never ignored)."""
+    from railsim.cycles.critical import METHODS
+
+    check_names(quantities, "quantities", "('linear', 'nonlinear')")
+    unknown = [q for q in quantities if q not in QUANTITIES]
+    if unknown or not quantities:
+        raise RailsimInputError(f"quantities {','.join(quantities) or '(none)'}: expected a comma list "
+                                f"of {', '.join(QUANTITIES)}", "quantities")
+    if not isinstance(method, str) or method not in METHODS:
+        raise RailsimInputError(f"method {method!r}: expected one of {', '.join(METHODS)}", "method")
+
+
+def check_workers(workers):
+    """``workers`` as an int from 1 to MAX_WORKERS, or None (the machine's cores)."""
+    from railsim.linear.stability import check_count
+
+    if workers is not None and check_count(workers, "workers") > MAX_WORKERS:
+        raise RailsimInputError(f"workers = {workers}: expected a whole number from 1 to {MAX_WORKERS}", "workers")
+    return workers
 
 
 @dataclass(frozen=True)
@@ -240,20 +269,23 @@ def check_scheduler(scheduler, workers=None, name="the scheduler address"):
     ------
     RailsimInputError
     """
+    expected = "expected tcp://HOST:PORT (a Dask scheduler's address; port 8786 unless it was started with another)"
+    if scheduler is not None and not isinstance(scheduler, str):
+        raise RailsimInputError(f"{name} {scheduler!r}: {expected}, 'local' or None", "scheduler")
     if scheduler is None or scheduler == "local":
         return
-    expected = "expected tcp://HOST:PORT (a Dask scheduler's address; port 8786 unless it was started with another)"
     scheme, sep, rest = scheduler.partition("://")
     if scheme.lower() in ("http", "https"):
         raise RailsimInputError(f"{name} {scheduler}: a web address, such as the dashboard's (port 8787); "
-                                f"{expected}, or 'local'")
+                                f"{expected}, or 'local'", "scheduler")
     if not sep or scheme.lower() not in SCHEDULER_PROTOCOLS or not rest.strip("/"):
-        raise RailsimInputError(f"{name} '{scheduler}': {expected}, or 'local' for a Dask cluster on this machine")
+        raise RailsimInputError(f"{name} '{scheduler}': {expected}, or 'local' for a Dask cluster on this machine",
+                                "scheduler")
     if workers is not None:
         count = "--workers" if name.startswith("--") else "a worker count"
         raise RailsimInputError(f"{count} {workers} with {name} {scheduler}: the cluster's own workers run the "
                                 "sweep; start more with `dask worker ADDRESS --nthreads 1`, or leave "
-                                f"{count} out")
+                                f"{count} out", "workers")
 
 
 SCHEDULER_PROTOCOLS = ("tcp", "tls", "ucx", "ws", "wss", "inproc")
