@@ -113,6 +113,7 @@ def test_a_parameter_set_that_is_not_one_is_named(table1):
     (lambda p: linear_critical_speed(p, step=-1), "step"),  # today: found False with an unstable mode
     (lambda p: linear_critical_speed(p, step=0), "step"),  # today: ZeroDivisionError
     (lambda p: linear_critical_speed(p, tolerance=0), "tolerance"),
+    (lambda p: linear_critical_speed(p, tolerance=1e-13), "tolerance"),  # below what the eigenvalues resolve
     (lambda p: modes(p, "100"), "speed"),
     (lambda p: modes("table1", 50.0), "params"),
     (lambda p: linearize(p, None), "speed"),
@@ -166,8 +167,9 @@ def test_the_nonlinear_search_refuses_a_parameter_set_that_is_not_one():
 
 @pytest.mark.parametrize("kwargs, argument", [
     ({"max_points": 0}, "max_points"), ({"max_points": 2.5}, "max_points"), ({"max_points": "400"}, "max_points"),
+    ({"seed": "yes"}, "seed"), ({"stop_at_fold": None}, "stop_at_fold"),
 ])
-def test_the_diagram_refuses_a_wrong_budget(table1, kwargs, argument):
+def test_the_diagram_refuses_a_wrong_budget_or_switch(table1, kwargs, argument):
     _refused(lambda: hopf_diagram(table1, **kwargs), argument)
 
 
@@ -205,6 +207,15 @@ def test_cli_no_hopf_point_in_the_range_prints_json_found_false(run_cli):
     assert "no Hopf bifurcation" in summary["reason"] and "widen --vmin/--vmax" in summary["reason"]
 
 
+def test_cli_linear_not_found_prints_json_with_the_reason(run_cli):
+    """--vmin 220 lies above the crossing (215.27 km/h): exit 3, found false and the reason, as for --nonlinear."""
+    result = run_cli("critical-speed", "--linear", "--vmin", 220, "--json")
+    assert result.exit_code == 3, result.output
+    summary = json.loads(result.stdout)
+    assert summary["found"] is False and summary["linear_critical_speed_kmh"] is None
+    assert "already unstable at 220 km/h" in summary["reason"] and "lower --vmin" in summary["reason"]
+
+
 # --- case 7 and 8: the sweep's arguments and size -----------------------------------------------
 
 
@@ -213,6 +224,7 @@ def test_cli_no_hopf_point_in_the_range_prints_json_found_false(run_cli):
     ({"grid": []}, "grid"),
     ({"grid": {"k_oy": ["a", "b"]}}, "grid"),
     ({"grid": {5: [1.0, 2.0]}}, "grid"),
+    ({"grid": {"nosuch": [1.0, 2.0]}}, "grid"),
     ({"quantities": "linear"}, "quantities"),
     ({"quantities": ("zzz",)}, "quantities"),
     ({"method": "zzz"}, "method"),

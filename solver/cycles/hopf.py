@@ -24,7 +24,7 @@ from railsim.layout import DEFAULT_VEHICLE, generated, sidecar
 from railsim.cycles.nonlinear import (HuntingNotFound, HuntingRun, end_state, last_amplitudes,
                                       settle_at_or_below)
 from railsim.time.simulate import SimulationOptions, check_adhesion, simulate
-from railsim.checks import callback, number, parameter_set
+from railsim.checks import callback, flag, number, parameter_set
 from railsim.linear.stability import check_count, check_speed_argument, linear_critical_speed
 from railsim.units import KMH
 
@@ -490,6 +490,8 @@ def hopf_diagram(params, vmin=None, vmax=None, smoothing=1e-4, max_points=BRANCH
     parameter_set(params)
     vmin, vmax = check_range(vmin, vmax)
     check_count(max_points, "max_points", 2)
+    seed, stop_at_fold = flag(seed, "seed"), flag(stop_at_fold, "stop_at_fold")
+    follow_seed = flag(follow_seed, "follow_seed")
     callback(progress, call="progress(label, orbit)")
     params = path_parameters(params, smoothing)
     check_adhesion(params)

@@ -22,6 +22,9 @@ from railsim.layout import DEFAULT_VEHICLE, bodies, body_of_coordinate, coordina
 DOMINANT_SHARE = 0.8  # the dominant bodies hold at least this share of a mode's kinetic energy
 MAX_SPEEDS = 100_000  # speeds of a scan at most, an eigenvalue problem each
 EIGENVALUE_SECONDS = 1e-4  # compute time of one eigenvalue problem, about (for the messages) [s]
+# The finest tolerance of a critical speed [m/s]: the largest real part is rounded to about 1e-11 1/s
+# (1e-13 of eigenvalues of ~100 1/s) and changes by ~0.1 1/s per m/s, so the crossing is known to ~1e-10 m/s.
+MIN_TOLERANCE = 1e-9
 
 
 def check_speed_argument(value, name="speed"):
@@ -258,6 +261,9 @@ def linear_critical_speed(params, vmin=5 / KMH, vmax=600 / KMH, step=10 / KMH, t
     if not vmax > vmin:
         raise RailsimInputError(f"speed range {vmin * KMH:g} to {vmax * KMH:g} km/h: expected vmax > vmin", "vmax")
     step, tolerance = positive(step, "step", "m/s"), positive(tolerance, "tolerance", "m/s")
+    if tolerance < MIN_TOLERANCE:
+        raise RailsimInputError(f"tolerance = {tolerance:.3g} m/s: finer than the eigenvalues resolve the crossing; "
+                                f"expected at least {MIN_TOLERANCE:g} m/s", "tolerance")
     count = (vmax - vmin) / step
     if count > MAX_SPEEDS:
         raise RailsimInputError(

@@ -193,5 +193,8 @@ def make_grid(axes, log_names=(), base=None, max_points=MAX_POINTS, cost=None, o
                 check_contact_axis(base, name, values)
                 continue
             for value in values:
-                base.with_values(**{name: value})  # unknown names and out-of-range values raise here
+                try:
+                    base.with_values(**{name: value})  # unknown names and out-of-range values raise here
+                except RailsimInputError as exc:
+                    raise RailsimInputError(str(exc), "grid") from None  # the grid's value at fault
     return Grid(tuple(axes), tuple(axes.values()), log_names)
