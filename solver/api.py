@@ -159,24 +159,24 @@ def parameter_sweep(params, grid, quantities=("linear",), method="path", log=(),
     """
     import os
 
+    from railsim import checks
     from railsim.checks import callback, flag, instance, parameter_set
-    from railsim.linear.stability import check_count
     from railsim.sweep.grid import MAX_POINTS, check_size, make_grid
     from railsim.sweep.quantities import point_cost
-    from railsim.sweep.run import (SweepSpec, check_names, check_quantities, check_scheduler, check_workers,
+    from railsim.sweep.run import (SweepSpec, check_quantities, check_scheduler, check_workers,
                                    make_runner, run_sweep, sweep_meta)
     from railsim.sweep.store import Store
 
     parameter_set(params)
     check_quantities(quantities, method)
-    log = check_names(log, "log", "('k_oy',)")
+    log = checks.names(log, "log", "('k_oy',)")
     check_workers(workers)
     check_scheduler(scheduler, workers if scheduler not in (None, "local") else None)
     if store is not None:
         instance(store, (str, os.PathLike), "store", "a file path (str or pathlib.Path) or None")
     flag(restart, "restart")
     callback(progress, call="progress(computed, total, row)")
-    max_points = MAX_POINTS if max_points is None else check_count(max_points, "max_points")
+    max_points = MAX_POINTS if max_points is None else checks.count(max_points, "max_points")
     uniques = _grid_values(grid)
     cost = point_cost(quantities, method)
     check_size([v.size for v in uniques.values()], list(uniques), max_points, cost)  # before the values are made
@@ -287,19 +287,32 @@ def comfort(params, dampers=("passive",), speed=50.0, duration=30.0, track=None,
         Before any run: a vehicle without a carbody (naming those with one), a law the vehicle
         cannot take, bad options.
     """
-    from railsim.checks import positive
-    from railsim.inputs.dampers import DamperLaw
+    from railsim import checks
+    from railsim.inputs.dampers import LAWS, DamperLaw
     from railsim.inputs.track import make_track
     from railsim.parameters import check_speed
     from railsim.ride.response import FloorPoints
     from railsim.ride.study import check_comfort_laws, run_comfort, tolerance_check
+    from railsim.time.simulate import Track
 
-    laws = [law if isinstance(law, DamperLaw) else DamperLaw(law) for law in dampers]
-    if not laws:
+    checks.parameter_set(params)
+    if not isinstance(dampers, (list, tuple)) or not all(isinstance(law, (str, DamperLaw)) for law in dampers):
+        raise RailsimInputError(f"dampers = {dampers!r}: expected a sequence of damper laws, by name "
+                                f"({', '.join(LAWS)}) or DamperLaw", "dampers")
+    if not dampers:
         raise RailsimInputError("dampers: expected at least one damper law", "dampers")
+    laws = [law if isinstance(law, DamperLaw) else DamperLaw(law) for law in dampers]
     check_comfort_laws(params, laws)
     speed = check_speed(speed)
-    duration = positive(duration, "duration", "s")
+    duration = checks.positive(duration, "duration", "s")
+    checks.number(settle, "settle", "s")
+    checks.positive(sample_rate, "sample_rate", "Hz")
+    checks.flag(check_tolerances, "check_tolerances")
+    checks.callback(progress, call="progress(text)")
+    if track is not None:
+        checks.instance(track, Track, "track", "a track (railsim.make_track(kind, ...)) or None")
+    if floor is not None:
+        checks.instance(floor, FloorPoints, "floor", "FloorPoints (railsim.ride.response.FloorPoints) or None")
     if track is None:  # the paper's study: 3-150 m wavelengths, long enough for the run and the car
         track = make_track("psd", spectrum="erri-low", seed=1, band=(3.0, 150.0),
                            track_length=max(1700.0, speed * duration + 200.0))

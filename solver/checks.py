@@ -7,6 +7,7 @@ number > 0 m/s``.
 """
 
 import math
+import reprlib
 
 import numpy as np
 
@@ -86,3 +87,28 @@ def flag(value, name):
     if not isinstance(value, (bool, np.bool_)):
         raise RailsimInputError(f"{name} = {value!r}: expected True or False", name)
     return bool(value)
+
+
+def count(value, name, low=1):
+    """A whole number >= ``low`` as an int (a float, string or boolean refused), naming ``name``."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        raise RailsimInputError(f"{name} = {reprlib.repr(value)}: expected a whole number >= {low}", name)
+    if value < low:
+        raise RailsimInputError(f"{name} = {value}: expected a whole number >= {low}", name)
+    return int(value)
+
+
+def names(values, name, example):
+    """``values`` as a tuple if a list or tuple of str (a str itself is refused: its letters are no
+    names), else RailsimInputError naming ``name``; ``example`` shows the form."""
+    if not isinstance(values, (list, tuple)) or not all(isinstance(v, str) for v in values):
+        raise RailsimInputError(f"{name} {reprlib.repr(values)}: expected a sequence of names, e.g. {example}", name)
+    return tuple(values)
+
+
+def duration_text(seconds):
+    """``seconds`` in words: "3 s", "2.5 h", "41 days" (for the size of work refused up front)."""
+    for unit, size in (("days", 86400), ("h", 3600), ("min", 60)):
+        if seconds >= 2 * size:
+            return f"{seconds / size:.2g} {unit}"
+    return f"{seconds:.2g} s"

@@ -21,6 +21,7 @@ import numpy as np
 
 from railsim.model.parameters import COORDINATE_MINIMUM, KIND_RANGES, SPEED_RANGE
 
+from railsim.checks import number
 from railsim.errors import ParameterError, RailsimInputError, RailsimWarning
 from railsim.layout import DEFAULT_VEHICLE, form_for, sidecar, vehicle_of_form, vehicles
 from railsim.units import KMH
@@ -231,6 +232,8 @@ def check_speed(speed, what="speed"):
     ------
     RailsimInputError
     """
+    if isinstance(speed, (bool, np.bool_)) or not isinstance(speed, (int, float, np.integer, np.floating)):
+        number(speed, what, "m/s")  # raises, naming what was given
     low, high = SPEED_RANGE
     if not (math.isfinite(speed) and low * (1 - 1e-12) <= speed <= high * (1 + 1e-12)):
         raise RailsimInputError(f"{what} = {speed:g} m/s; expected a speed from {low:g} to {high:g} m/s "

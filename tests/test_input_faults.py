@@ -46,8 +46,9 @@ def test_an_override_the_vehicles_equations_do_not_use_is_refused(run_cli):
 def test_a_sweep_axis_the_vehicle_ignores_is_refused_before_any_point():
     """A sweep of k_wy on the paper's car would be a flat curve: the car's wheelsets hang in
     bogie frames (k_oy, k_ox), and no term of its equations has k_wy."""
-    with pytest.raises(ParameterError, match="'k_wy' is not used by vehicle 'paper'"):
+    with pytest.raises(RailsimInputError, match="'k_wy' is not used by vehicle 'paper'") as caught:
         railsim.parameter_sweep(railsim.load_parameter_set(), {"k_wy": [1e6, 2e6]}, workers=1)
+    assert caught.value.argument == "grid"
 
 
 def test_overrides_of_recorded_parameters_are_refused():

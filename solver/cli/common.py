@@ -192,6 +192,7 @@ CLI_WORDING = (
     (r"^duration (.*) at sample_rate ", r"--duration \1 at --sample-rate "),
     (r"or use scheduler=None \(this machine's cores\)", "or leave --scheduler out to use this machine's cores"),
     (r"^amplitudes '", "--amplitudes '"),
+    (r"do not mirror it \(mirror=False\)", "leave out --rail-mirror"),
     (r"^rtol = ", "--rtol "),
     (r"give rtol >= (\S+) or run without the error check", r"give --rtol >= \1 or --no-error-check"),
     (r"^delta_r file '", "--delta-r '"),

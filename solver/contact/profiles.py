@@ -527,7 +527,7 @@ def _oriented_rail(rail, mirror):
     if side > 0 and mirror:
         raise RailsimInputError(f"rail profile '{rail.source}': its gauge face is already at negative lateral "
                                 "coordinates (the top of its inclined head lies toward positive ones, its field "
-                                "side); leave out --rail-mirror", "mirror")
+                                "side); do not mirror it (mirror=False)", "mirror")
     if side < 0:
         return replace(rail.mirrored(), notes=rail.notes + ("mirrored: gauge face put toward the track centre (the "
                                                             "top of an inclined head lies toward its field side)",))

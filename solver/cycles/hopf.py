@@ -24,8 +24,10 @@ from railsim.layout import DEFAULT_VEHICLE, generated, sidecar
 from railsim.cycles.nonlinear import (HuntingNotFound, HuntingRun, end_state, last_amplitudes,
                                       settle_at_or_below)
 from railsim.time.simulate import SimulationOptions, check_adhesion, simulate
+from railsim import checks
 from railsim.checks import callback, flag, number, parameter_set
-from railsim.linear.stability import check_count, check_speed_argument, linear_critical_speed
+from railsim.parameters import check_speed
+from railsim.linear.stability import linear_critical_speed
 from railsim.units import KMH
 
 LINEAR_CEILING = 600 / KMH  # the linear critical speed is sought up to this, or the top of the range [m/s]
@@ -439,8 +441,8 @@ def check_range(vmin, vmax):
     RailsimInputError
         Naming the argument at fault.
     """
-    vmin = None if vmin is None else check_speed_argument(vmin, "vmin")
-    vmax = None if vmax is None else check_speed_argument(vmax, "vmax")
+    vmin = None if vmin is None else check_speed(vmin, "vmin")
+    vmax = None if vmax is None else check_speed(vmax, "vmax")
     if vmin is not None and vmax is not None and not vmax > vmin:
         raise RailsimInputError(f"speed range {vmin * KMH:g} to {vmax * KMH:g} km/h: expected vmax > vmin", "vmax")
     return vmin, vmax
@@ -489,7 +491,7 @@ def hopf_diagram(params, vmin=None, vmax=None, smoothing=1e-4, max_points=BRANCH
     start_time = time.perf_counter()
     parameter_set(params)
     vmin, vmax = check_range(vmin, vmax)
-    check_count(max_points, "max_points", 2)
+    checks.count(max_points, "max_points", 2)
     seed, stop_at_fold = flag(seed, "seed"), flag(stop_at_fold, "stop_at_fold")
     follow_seed = flag(follow_seed, "follow_seed")
     callback(progress, call="progress(label, orbit)")

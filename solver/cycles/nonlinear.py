@@ -22,11 +22,12 @@ from functools import cache
 
 import numpy as np
 
+from railsim import checks
 from railsim.checks import positive
 from railsim.errors import NumericalError, RailsimInputError
 from railsim.time.integrate import OUT_OF_RANGE
 from railsim.layout import DEFAULT_VEHICLE, generated, sidecar
-from railsim.linear.stability import duration_text, linear_critical_speed
+from railsim.linear.stability import linear_critical_speed
 from railsim.time.simulate import SimulationOptions, simulate
 from railsim.units import KMH
 
@@ -343,7 +344,7 @@ def check_brute_size(start, lowest, step, tolerance, duration=30.0):
     if runs > MAX_DESCENT_RUNS:
         raise RailsimInputError(
             f"step {step * KMH:.3g} km/h: the descent from {start * KMH:.1f} down to {lowest * KMH:.1f} km/h "
-            f"takes up to {runs:.3g} runs of {duration:g} s (about {duration_text(runs * duration / SIMULATED_PER_SECOND)}"
+            f"takes up to {runs:.3g} runs of {duration:g} s (about {checks.duration_text(runs * duration / SIMULATED_PER_SECOND)}"
             f" of computing); at most {MAX_DESCENT_RUNS}: give a step of at least "
             f"{(start - lowest) / MAX_DESCENT_RUNS * KMH:.3g} km/h", "step")
     bisections = math.ceil(math.log2(step / tolerance)) if tolerance < step else 0

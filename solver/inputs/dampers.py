@@ -33,13 +33,13 @@ Adding a law: one small ``@numba.njit`` function with the signature of the
 others, a branch in ``damper_rate``, and an entry in ``LAWS``.
 """
 
-import math
 from dataclasses import dataclass
 
 import numba
 import numpy as np
 
 import railsim.numba_cache  # noqa: F401  (before the kernels: caches them by source digest)
+from railsim import checks
 from railsim.errors import RailsimInputError
 from railsim.kernels import vehicle_of
 
@@ -179,12 +179,12 @@ class DamperLaw:
     c_sky: float = 50e3
 
     def __post_init__(self):
-        if self.name not in LAWS:
-            raise RailsimInputError(f"damper law '{self.name}': expected one of {', '.join(LAWS)}")
+        if not isinstance(self.name, str) or self.name not in LAWS:
+            raise RailsimInputError(f"damper law {self.name!r}: expected one of {', '.join(LAWS)}", "name")
         for field in ("alpha", "f_max", "c_min", "c_max", "c_sky"):
-            value = getattr(self, field)
-            if not (math.isfinite(value) and value >= 0):
-                raise RailsimInputError(f"damper {field} = {value!r}: expected a finite number >= 0")
+            value = checks.number(getattr(self, field), field, where="damper")
+            if value < 0:
+                raise RailsimInputError(f"damper {field} = {value:g}: expected a finite number >= 0", field)
         if self.f_max == 0:
             raise RailsimInputError("damper f_max = 0: expected the largest damper force, > 0 [N]")
         if self.c_max < self.c_min:

@@ -934,8 +934,8 @@ def make_track(kind, **options):
         An unknown kind or option, an option of another kind, a missing
         required option or an invalid value.
     """
-    if kind not in TRACK_KINDS:
-        raise RailsimInputError(f"unknown track kind {kind!r}; expected one of {', '.join(TRACK_KINDS)}")
+    if not isinstance(kind, str) or kind not in TRACK_KINDS:
+        raise RailsimInputError(f"unknown track kind {kind!r}; expected one of {', '.join(TRACK_KINDS)}", "kind")
     cls, allowed, required = TRACK_KINDS[kind]
     given = {name: value for name, value in options.items() if value is not None}
     for name in given:

@@ -69,10 +69,9 @@ def linearize(params, speed):
     LinearSystem
     """
     from railsim.checks import parameter_set
-    from railsim.linear.stability import check_speed_argument  # stability imports this module
 
     parameter_set(params)
-    speed = check_speed_argument(speed)
+    speed = check_speed(speed)
     vehicle, model = params.vehicle, generated(params.vehicle)
     p, v = check_parameters(params.vector(), vehicle=vehicle), float(speed)
     shape = {name: tuple(f["out_shape"]) for name, f in sidecar(vehicle)["functions"].items()}

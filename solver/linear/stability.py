@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
+from railsim import checks
 from railsim.checks import number, parameter_set, positive
 from railsim.errors import RailsimInputError
 from railsim.linear.matrices import filled, state_matrix
@@ -27,14 +28,6 @@ EIGENVALUE_SECONDS = 1e-4  # compute time of one eigenvalue problem, about (for 
 MIN_TOLERANCE = 1e-9
 
 
-def check_speed_argument(value, name="speed"):
-    """A speed argument [m/s] as a float: a number (a string, None or a boolean refused as
-    ``checks.number`` refuses them) in ``check_speed``'s range."""
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        number(value, name, "m/s")  # raises, naming what was given
-    return check_speed(float(value), name)
-
-
 def check_speeds(speeds, name="speeds"):
     """Speeds [m/s] given as an array_like: ndarray (s,) of numbers that ``check_speed`` accepts,
     at most MAX_SPEEDS of them."""
@@ -46,28 +39,11 @@ def check_speeds(speeds, name="speeds"):
         raise RailsimInputError(f"{name}: expected a sequence of speeds in m/s, got {reprlib.repr(speeds)}", name)
     if values.size > MAX_SPEEDS:
         raise RailsimInputError(f"{name}: {values.size} speeds, an eigenvalue problem each (about "
-                                f"{duration_text(values.size * EIGENVALUE_SECONDS)}); expected at most {MAX_SPEEDS}",
+                                f"{checks.duration_text(values.size * EIGENVALUE_SECONDS)}); expected at most {MAX_SPEEDS}",
                                 name)
     for v in values:
         check_speed(v, name)
     return values.astype(float)
-
-
-def check_count(value, name, low=1):
-    """A whole number >= ``low`` as an int (a float, string or boolean refused), naming ``name``."""
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise RailsimInputError(f"{name} = {reprlib.repr(value)}: expected a whole number >= {low}", name)
-    if value < low:
-        raise RailsimInputError(f"{name} = {value}: expected a whole number >= {low}", name)
-    return int(value)
-
-
-def duration_text(seconds):
-    """``seconds`` in words: "3 s", "2.5 h", "41 days"."""
-    for unit, size in (("days", 86400), ("h", 3600), ("min", 60)):
-        if seconds >= 2 * size:
-            return f"{seconds / size:.2g} {unit}"
-    return f"{seconds:.2g} s"
 
 
 @dataclass(frozen=True)
@@ -158,7 +134,7 @@ def modes(params, speed):
         real part, largest first.
     """
     parameter_set(params)
-    speed = check_speed_argument(speed)
+    speed = check_speed(speed)
     p, vehicle = params.vector(), params.vehicle
     values, vectors = np.linalg.eig(state_matrix(speed, p, vehicle))
     mass_diagonal = _mass_diagonal(p, vehicle)
@@ -257,7 +233,7 @@ def linear_critical_speed(params, vmin=5 / KMH, vmax=600 / KMH, step=10 / KMH, t
         Naming the argument at fault; a scan of more than MAX_SPEEDS speeds is refused before it starts.
     """
     parameter_set(params)
-    vmin, vmax = check_speed_argument(vmin, "vmin"), check_speed_argument(vmax, "vmax")
+    vmin, vmax = check_speed(vmin, "vmin"), check_speed(vmax, "vmax")
     if not vmax > vmin:
         raise RailsimInputError(f"speed range {vmin * KMH:g} to {vmax * KMH:g} km/h: expected vmax > vmin", "vmax")
     step, tolerance = positive(step, "step", "m/s"), positive(tolerance, "tolerance", "m/s")
@@ -268,7 +244,7 @@ def linear_critical_speed(params, vmin=5 / KMH, vmax=600 / KMH, step=10 / KMH, t
     if count > MAX_SPEEDS:
         raise RailsimInputError(
             f"step = {step:.3g} m/s ({step * KMH:.3g} km/h): the scan from {vmin * KMH:g} to {vmax * KMH:g} km/h "
-            f"takes {count:.3g} speeds, an eigenvalue problem each (about {duration_text(count * EIGENVALUE_SECONDS)}); "
+            f"takes {count:.3g} speeds, an eigenvalue problem each (about {checks.duration_text(count * EIGENVALUE_SECONDS)}); "
             f"at most {MAX_SPEEDS}: give a step of at least {(vmax - vmin) / MAX_SPEEDS:.3g} m/s", "step")
     p, vehicle = params.vector(), params.vehicle
     grid = np.append(np.arange(vmin, vmax, step), vmax)

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from railsim import checks
 from railsim.errors import RailsimInputError
 
 FORMS = "NAME=START:STOP:COUNT (e.g. k_oy=200e3:3e6:20) or NAME=A,B,C"
@@ -153,11 +154,10 @@ def check_size(shape, names, max_points=MAX_POINTS, cost=None, override="max_poi
     RailsimInputError
         Naming ``grid``, with the number of points and what they would take.
     """
-    from railsim.linear.stability import duration_text
 
     size = math.prod(shape)
     if size > max_points:
-        work = f", about {duration_text(size * cost)} of computing at {cost:g} s a point" if cost else ""
+        work = f", about {checks.duration_text(size * cost)} of computing at {cost:g} s a point" if cost else ""
         raise RailsimInputError(
             f"grid {' x '.join(names)} ({' x '.join(map(str, shape))} values): {size:,} points{work}; at most "
             f"{max_points:,} unless allowed: give fewer values, or allow more with {override}", "grid")

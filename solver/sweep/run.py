@@ -28,6 +28,7 @@ from contextlib import suppress
 from dataclasses import dataclass
 from datetime import datetime, timezone
 
+from railsim import checks
 from railsim.errors import NumericalError, RailsimInputError
 from railsim.sweep.points import contact_identity, point_parameters
 from railsim.sweep.quantities import QUANTITIES, point_cost
@@ -64,20 +65,12 @@ class SweepSpec:
             check_carbody(self.base, "the comfort quantity")
 
 
-def check_names(values, name, example):
-    """Refuse ``values`` unless a list or tuple of str (a str itself is refused: its letters are no
-    names), naming ``name``; ``example`` shows the form."""
-    if not isinstance(values, (list, tuple)) or not all(isinstance(v, str) for v in values):
-        raise RailsimInputError(f"{name} {values!r}: expected a sequence of names, e.g. {example}", name)
-    return tuple(values)
-
-
 def check_quantities(quantities, method):
     """Refuse quantities that are not names of ``QUANTITIES``, and a nonlinear method not in ``METHODS``
     (even where no nonlinear quantity is asked for: a wrong value is never ignored)."""
     from railsim.cycles.critical import METHODS
 
-    check_names(quantities, "quantities", "('linear', 'nonlinear')")
+    checks.names(quantities, "quantities", "('linear', 'nonlinear')")
     unknown = [q for q in quantities if q not in QUANTITIES]
     if unknown or not quantities:
         raise RailsimInputError(f"quantities {','.join(quantities) or '(none)'}: expected a comma list "
@@ -88,9 +81,8 @@ def check_quantities(quantities, method):
 
 def check_workers(workers):
     """``workers`` as an int from 1 to MAX_WORKERS, or None (the machine's cores)."""
-    from railsim.linear.stability import check_count
 
-    if workers is not None and check_count(workers, "workers") > MAX_WORKERS:
+    if workers is not None and checks.count(workers, "workers") > MAX_WORKERS:
         raise RailsimInputError(f"workers = {workers}: expected a whole number from 1 to {MAX_WORKERS}", "workers")
     return workers
 
