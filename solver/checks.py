@@ -112,3 +112,15 @@ def duration_text(seconds):
         if seconds >= 2 * size:
             return f"{seconds / size:.2g} {unit}"
     return f"{seconds:.2g} s"
+
+
+def numeric_array(values, name, expected="a number or an array of numbers"):
+    """``values`` as a float ndarray if it holds numbers only (not text, booleans, objects or a ragged
+    list), else RailsimInputError ``"{name} = {values}: expected {expected}"``."""
+    try:
+        array = np.asarray(values)
+    except (TypeError, ValueError):  # a ragged list
+        array = None
+    if array is None or array.dtype.kind not in "iuf":
+        raise RailsimInputError(f"{name} = {reprlib.repr(values)}: expected {expected}", name)
+    return array.astype(float)

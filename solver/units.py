@@ -2,6 +2,7 @@
 
 import numpy as np
 
+from railsim import checks
 from railsim.errors import RailsimInputError
 
 KMH = 3.6  # km/h per m/s
@@ -19,6 +20,7 @@ def ms_to_kmh(ms):
 
 def _numeric(value, name):
     """``value`` if it is a number or an array of numbers (booleans and text are not), else RailsimInputError."""
-    if isinstance(value, (bool, np.bool_, str, bytes)) or np.asarray(value).dtype.kind not in "iuf":
+    if isinstance(value, (bool, np.bool_)):
         raise RailsimInputError(f"{name} = {value!r}: expected a speed, a number or an array of numbers", name)
+    checks.numeric_array(value, name, "a speed, a number or an array of numbers")
     return value

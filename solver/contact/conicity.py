@@ -38,7 +38,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from railsim.checks import positive
+from railsim.checks import numeric_array, positive
 from railsim.errors import RailsimInputError
 
 QUADRATURE_NODES = 4000
@@ -100,7 +100,7 @@ class DeltaR:
     """
 
     def __init__(self, y, delta_r):
-        y, dr = _numbers(y, "y", "Δr table"), _numbers(delta_r, "delta_r", "Δr table")
+        y, dr = numeric_array(y, "y", "an array of numbers"), numeric_array(delta_r, "delta_r", "an array of numbers")
         if y.ndim != 1 or y.shape != dr.shape or y.size < 3:
             raise RailsimInputError("Δr table: expected y and delta_r of the same length, at least 3 values", "y")
         if not (np.all(np.isfinite(y)) and np.all(np.isfinite(dr))):
@@ -125,17 +125,6 @@ class DeltaR:
         k = np.clip(np.searchsorted(self.y, y, side="right") - 1, 0, self.y.size - 2)
         t = y - self.y[k]
         return self.S[k] + self.dr[k] * t + 0.5 * self.slope[k] * t * t
-
-
-def _numbers(values, name, where):
-    """``values`` as a float array, or RailsimInputError naming ``name``."""
-    try:
-        array = np.asarray(values)
-    except (TypeError, ValueError):  # a ragged list
-        array = None
-    if array is None or array.dtype.kind not in "iuf":
-        raise RailsimInputError(f"{where}: {name} = {values!r:.60} is not an array of numbers", name)
-    return array.astype(float)
 
 
 def _check_plausible(y, dr):
@@ -194,7 +183,7 @@ def equivalent_conicity(y, delta_r, amplitudes, method="integration", e0=0.75, r
         raise RailsimInputError(f"method {method!r}: expected 'integration' or 'regression'", "method")
     e0, r0 = positive(e0, "e0", "m", kind="a length"), positive(r0, "r0", "m", kind="a radius")
     table = DeltaR(y, delta_r)
-    amplitudes = np.atleast_1d(_numbers(amplitudes, "amplitudes", "equivalent conicity"))
+    amplitudes = np.atleast_1d(numeric_array(amplitudes, "amplitudes", "amplitudes in m"))
     if amplitudes.ndim != 1 or not amplitudes.size or np.any(~np.isfinite(amplitudes)) or np.any(amplitudes <= 0):
         raise RailsimInputError("amplitudes must be a list of finite numbers > 0 m", "amplitudes")
     if method == "integration":

@@ -49,7 +49,7 @@ import math
 
 import numpy as np
 
-from railsim.checks import in_range, number, positive
+from railsim.checks import in_range, number, numeric_array, positive
 from railsim.contact.linear_theory import C33_ROWS
 from railsim.errors import RailsimInputError
 
@@ -128,13 +128,7 @@ def _poisson(value, name="poisson"):
 
 def _array(values, name, allow_nan=False):
     """``values`` as a float array of numbers > 0 (NaN allowed with ``allow_nan``), else RailsimInputError."""
-    try:
-        raw = np.asarray(values)
-    except (TypeError, ValueError):  # a ragged list
-        raw = None
-    if raw is None or raw.dtype.kind not in "iuf":
-        raise RailsimInputError(f"{name} = {values!r:.60}: expected a number or an array of numbers", name)
-    array = raw.astype(float)
+    array = numeric_array(values, name)
     if array.size == 0:
         raise RailsimInputError(f"{name} = {values!r:.60}: expected at least one value", name)
     ok = (array > 0) & np.isfinite(array)

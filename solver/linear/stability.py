@@ -31,19 +31,16 @@ MIN_TOLERANCE = 1e-9
 def check_speeds(speeds, name="speeds"):
     """Speeds [m/s] given as an array_like: ndarray (s,) of numbers that ``check_speed`` accepts,
     at most MAX_SPEEDS of them."""
-    try:
-        values = np.asarray(speeds)
-    except (TypeError, ValueError):  # ragged
-        values = np.asarray(None)
-    if values.ndim != 1 or values.dtype.kind not in "iuf":
-        raise RailsimInputError(f"{name}: expected a sequence of speeds in m/s, got {reprlib.repr(speeds)}", name)
+    values = checks.numeric_array(speeds, name, "a sequence of speeds in m/s")
+    if values.ndim != 1:
+        raise RailsimInputError(f"{name} = {reprlib.repr(speeds)}: expected a sequence of speeds in m/s", name)
     if values.size > MAX_SPEEDS:
         raise RailsimInputError(f"{name}: {values.size} speeds, an eigenvalue problem each (about "
                                 f"{checks.duration_text(values.size * EIGENVALUE_SECONDS)}); expected at most {MAX_SPEEDS}",
                                 name)
     for v in values:
         check_speed(v, name)
-    return values.astype(float)
+    return values
 
 
 @dataclass(frozen=True)
