@@ -102,10 +102,9 @@ class SimulationOptions:
         for name in ("speed", "duration", "sample_rate", "rtol", "atol", "max_wheelset_displacement"):
             problems.append(problem(positive, getattr(self, name), name, units.get(name, "")))
         problems.append(problem(number, self.acceleration, "acceleration", "m/s^2"))
-        problems = [p for p in problems if p]
-        if not problems:
-            problems.append(problem(check_speed, self.speed))
-        problems.append(problem(checks.flag, self.linear, "linear"))
+        problems = [p for p in problems + [problem(checks.flag, self.linear, "linear")] if p]
+        if not problems and (speed_problem := problem(check_speed, self.speed)):
+            problems.append(speed_problem)
         if not problems and self.speed + self.acceleration * self.duration <= 0:
             problems.append(f"the speed falls to {KMH * (self.speed + self.acceleration * self.duration):g} km/h "
                             f"by the end of the run; expected it to stay > 0 (shorten the run or the deceleration)")
