@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 RAILSIM := $(VENV)/bin/railsim
 OUT ?= out
 
-.PHONY: install generate test bench main reproduce clean
+.PHONY: install generate test test-all bench main reproduce clean
 
 $(VENV)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -19,7 +19,11 @@ install: $(VENV)/.installed
 generate: install
 	PYTHONHASHSEED=0 $(PY) -m railsim.codegen
 
+# The fast tier: every module and command on the paper's car, in minutes. test-all: everything (CI).
 test: install
+	$(PY) -m pytest -q -n auto --dist loadfile --durations=15 -m "not slow and not faults and not build"
+
+test-all: install
 	$(PY) -m pytest -q -n auto --dist loadfile --durations=25
 
 # The benchmarks' peer solvers (the bench extra), installed for make bench only.

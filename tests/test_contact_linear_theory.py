@@ -39,6 +39,7 @@ def test_linear_theory_reproduces_kalkers_table(case, row, nu_index):
         assert c[name] == pytest.approx(hertz._KALKER[case][name][row][nu_index], rel=tolerance), name
 
 
+@pytest.mark.slow
 def test_spin_moment_of_a_narrow_ellipse_is_the_strip_limit():
     # a/b -> 0: each lateral strip y rolls with the longitudinal creepage -phi y; its force per unit
     # length is pi G a(y) / (2 (1 - nu)) per unit creepage (what gives Kalker's C11 -> pi^2/(4 (1 - nu))),

@@ -17,6 +17,8 @@ from railsim.contact.tables import ContactTables, from_geometry
 from railsim.layout import generated
 from tests.test_contact_geometry import cone_wheel, round_rail
 
+pytestmark = pytest.mark.slow  # the car on contact tables: its own kernels
+
 
 @pytest.fixture(scope="module")
 def table1():

@@ -5,6 +5,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
 import sympy
 
 from railsim.codegen.generate import source_hash
@@ -39,6 +40,7 @@ def test_generated_is_current():
 DETERMINISM_SAMPLE = ("paper", "paper-yaw-dampers-series", "bogie-contact")
 
 
+@pytest.mark.build  # regenerates models from model/ (make generate)
 def test_generation_is_deterministic(tmp_path):
     """Regenerated with another hash seed, the files equal the committed ones byte for byte (a model of
     each kind; `test_generated_is_current` holds every model to its sources' hashes)."""

@@ -259,7 +259,7 @@ def test_jacobian_at_centre_is_state_matrix(setup):
         np.testing.assert_allclose(J, E, rtol=1e-12, atol=0)
 
 
-@pytest.mark.parametrize("form", ["paper", "paper_contact"])  # the forms the suite's shooting runs (compiled anyway)
+@pytest.mark.parametrize("form", ["paper", pytest.param("paper_contact", marks=pytest.mark.slow)])  # the forms the suite's shooting runs (compiled anyway)
 def test_jacobian_product_is_the_jacobian_times_the_matrix(form):
     """The variational equations' product over J's structural nonzeros equals the full J Y: every
     structurally nonzero entry is in the sum (an entry left out would change a column by J_ij Y_j).

@@ -106,6 +106,7 @@ def test_brute_force_steps_through_irregular_hunting(with_k_oy):
     assert abs(brute.speed - path.speed) < AGREEMENT, (brute.speed * KMH, path.speed * KMH)
 
 
+@pytest.mark.slow
 def test_the_cars_path_reaches_its_small_cycles_fold_on_real_profiles(table1):
     """Table 1's car on S1002/UIC60 1:40 (1435/1360 mm, Hertz-Kalker creep). The Hopf branches fold
     at once in flange contact (201 km/h); below the flange cycle (about 145 km/h) the car hunts on

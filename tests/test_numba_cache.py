@@ -118,6 +118,8 @@ from railsim.parameters import load_parameter_set
 from railsim.sweep.run import make_runner
 from railsim.time.simulate import SimulationOptions, simulate
 
+pytestmark = pytest.mark.build  # cold caches, read-only trees and model edits, each compiling afresh
+
 
 def ends(overrides):
     \"\"\"The end states of simulate, the shooting flow and the Hopf diagram's shooting problem.\"\"\"

@@ -10,6 +10,8 @@ from pathlib import Path
 
 import pytest
 
+pytestmark = pytest.mark.build  # builds the wheel and installs it in an empty virtual environment
+
 ROOT = Path(__file__).resolve().parent.parent
 
 

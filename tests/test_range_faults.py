@@ -49,6 +49,7 @@ def test_linear_and_nonlinear_together_are_refused(run_cli, flags):
 # --- case 4: a speed range that cuts the answer --------------------------------------------------
 
 
+@pytest.mark.slow
 def test_the_path_refuses_an_answer_a_branch_leaving_the_range_may_have_cut(table1):
     """vmin 209.5 km/h lies above the full range's answer (209.44): hopf 2 leaves the range at its
     bottom (209.49 km/h) before its fold, and the fold of hopf 1 (209.53) is not the lowest stable

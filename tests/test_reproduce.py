@@ -19,6 +19,7 @@ def reproduced(tmp_path_factory):
     return folder, result
 
 
+@pytest.mark.slow
 def test_page_and_every_listed_file(reproduced):
     folder, result = reproduced
     assert result.exit_code == 0, result.output
@@ -42,6 +43,7 @@ def test_page_and_every_listed_file(reproduced):
     assert re.search(r"linear critical speed \[km/h\]</td><td>245.6</td><td>215.27", page)
 
 
+@pytest.mark.slow
 def test_summary_numbers_equal_the_individual_commands(reproduced, run_cli):
     folder, _ = reproduced
     summary = json.loads((folder / "summary.json").read_text())
@@ -55,6 +57,7 @@ def test_summary_numbers_equal_the_individual_commands(reproduced, run_cli):
     assert summary["paper"]["linear_critical_speed_kmh"] == 245.6
 
 
+@pytest.mark.slow
 def test_a_failed_study_is_reported_and_the_others_run(run_cli, tmp_path):
     """With rho_oy = 10 kN s/m the centred motion is stable to 600 km/h: the Hopf study fails with
     its message in the page, exit 3, while the other studies still run."""

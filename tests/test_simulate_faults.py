@@ -151,6 +151,7 @@ def _interrupt_at(delays, *args):
         assert "Traceback" not in stderr and "SystemError" not in stderr, (delay, stderr)
 
 
+@pytest.mark.faults
 def test_ctrl_c_always_ends_with_aborted():
     """SIGINT at random moments of a long run (numba cache loading, the stability checks, the
     integration, the error check). The run (3000 s hunting at 300 km/h) lasts far longer than the
@@ -160,6 +161,7 @@ def test_ctrl_c_always_ends_with_aborted():
                   "--sample-rate", "20", "--initial", "y_1=0.005")
 
 
+@pytest.mark.faults
 def test_ctrl_c_during_path_following_ends_with_aborted():
     """The same for the nonlinear critical speed, whose shooting flow runs in numba outside the
     time integrator's chunks (a signal there surfaces as a chain of SystemErrors). The signals

@@ -77,6 +77,7 @@ def test_grid_bad_input(table1, specs, logs, message):
 # --- the engine ---------------------------------------------------------------------------------
 
 
+@pytest.mark.faults
 def test_dask_local_cluster_gives_the_local_pool_content(table1, tmp_path):
     """The same sweep on two spawned processes and on a two-worker Dask LocalCluster (loopback)."""
     spec = SweepSpec(table1, parse_grid(["rho_oy=0,2.5e3"], base=table1), ("linear", "nonlinear"))
@@ -87,6 +88,7 @@ def test_dask_local_cluster_gives_the_local_pool_content(table1, tmp_path):
     _same_results(_content(local_rows), _content(dask_rows))
 
 
+@pytest.mark.faults
 def test_killed_sweep_resumes_with_exactly_the_uninterrupted_rows(table1, tmp_path):
     """SIGKILL part-way, then the same command again: every point once, the same results."""
     store = tmp_path / "killed.sqlite"
@@ -123,6 +125,7 @@ def test_killed_sweep_resumes_with_exactly_the_uninterrupted_rows(table1, tmp_pa
         assert row["results"]["linear_critical_speed_kmh"] == pytest.approx(expected, rel=1e-9)
 
 
+@pytest.mark.faults
 def test_sweep_survives_a_killed_dask_worker(table1, tmp_path):
     """A Dask worker killed mid-sweep: its tasks are rerun elsewhere and the sweep completes."""
     from distributed import Client, LocalCluster

@@ -12,6 +12,8 @@ from railsim.sweep.grid import make_grid
 from railsim.sweep.points import point_parameters
 from railsim.sweep.run import SweepSpec, sweep_meta
 
+pytestmark = pytest.mark.slow  # sweeps on contact tables of several gauges
+
 
 @pytest.fixture(scope="module")
 def bogie():

@@ -550,6 +550,8 @@ original = railsim.linear.stability.max_real_part
 railsim.linear.stability.max_real_part = lambda p, v, *vehicle: seen.append(p.copy()) or original(p, v, *vehicle)
 from railsim.kernels import passive_integrator; from railsim.cycles import shooting
 from railsim.sweep.run import warm_worker
+
+pytestmark = pytest.mark.faults  # killed and signalled sweeps, lost Dask schedulers, concurrent stores
 base = load_parameter_set().with_values(k_oy=2.5e6)
 warm_worker(base)
 assert seen and np.array_equal(seen[0], base.vector()), "not warmed on the base set"

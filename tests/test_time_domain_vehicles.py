@@ -190,6 +190,8 @@ def test_sweep_warm_up_loads_the_sweeps_vehicles_kernels():
 from railsim.kernels import kernels, passive_integrator
 from railsim.parameters import load_parameter_set
 from railsim.sweep.run import warm_worker
+
+pytestmark = pytest.mark.slow  # the other vehicles in the time domain: their own kernels
 warm_worker(load_parameter_set(vehicle="wheelset"))
 mine, paper = kernels("wheelset"), kernels("paper")
 assert mine.shooting.flow.signatures and passive_integrator("wheelset").integrate.signatures, \

@@ -16,6 +16,8 @@ from railsim.layout import vehicle_of_form, vehicles
 from railsim.linear.matrices import linearize
 from tests import hand_models
 
+pytestmark = pytest.mark.slow  # every vehicle's kernels are compiled: minutes from a cold cache
+
 KMH = railsim.KMH
 VMAX = 1000 / KMH  # the restrained wheelset hunts above the default 600 km/h
 
