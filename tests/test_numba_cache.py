@@ -16,6 +16,8 @@ import pytest
 
 from tests.tree import ROOT, copy_installed_layout
 
+pytestmark = pytest.mark.build  # cold caches, read-only trees and model edits, each compiling afresh
+
 
 def _python(code, cwd, env_extra=None):
     env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_CACHE_DIR", "XDG_CACHE_HOME")}
@@ -118,7 +120,6 @@ from railsim.parameters import load_parameter_set
 from railsim.sweep.run import make_runner
 from railsim.time.simulate import SimulationOptions, simulate
 
-pytestmark = pytest.mark.build  # cold caches, read-only trees and model edits, each compiling afresh
 
 
 def ends(overrides):

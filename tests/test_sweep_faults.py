@@ -29,6 +29,8 @@ from railsim.sweep.quantities import linear
 from railsim.sweep.store import Store, StoreMismatch
 from railsim.sweep.run import SweepSpec, evaluate_batch, make_runner, point_key, run_sweep, sweep_meta
 
+pytestmark = pytest.mark.faults  # killed and signalled sweeps, lost Dask schedulers, concurrent stores
+
 ROOT = Path(__file__).resolve().parents[1]
 RAILSIM = [sys.executable, "-m", "railsim.cli"]
 SMALL = ("--param", "k_oy=5e5:1.5e6:3", "--quantity", "linear", "--workers", "1")
@@ -551,7 +553,6 @@ railsim.linear.stability.max_real_part = lambda p, v, *vehicle: seen.append(p.co
 from railsim.kernels import passive_integrator; from railsim.cycles import shooting
 from railsim.sweep.run import warm_worker
 
-pytestmark = pytest.mark.faults  # killed and signalled sweeps, lost Dask schedulers, concurrent stores
 base = load_parameter_set().with_values(k_oy=2.5e6)
 warm_worker(base)
 assert seen and np.array_equal(seen[0], base.vector()), "not warmed on the base set"

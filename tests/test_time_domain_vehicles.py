@@ -20,6 +20,8 @@ from railsim.errors import RailsimInputError
 from railsim.linear.stability import linear_critical_speed
 from railsim.units import KMH
 
+pytestmark = pytest.mark.slow  # the other vehicles in the time domain: their own kernels
+
 
 @pytest.fixture(scope="module")
 def bogie_path():
@@ -191,7 +193,6 @@ from railsim.kernels import kernels, passive_integrator
 from railsim.parameters import load_parameter_set
 from railsim.sweep.run import warm_worker
 
-pytestmark = pytest.mark.slow  # the other vehicles in the time domain: their own kernels
 warm_worker(load_parameter_set(vehicle="wheelset"))
 mine, paper = kernels("wheelset"), kernels("paper")
 assert mine.shooting.flow.signatures and passive_integrator("wheelset").integrate.signatures, \
