@@ -19,7 +19,6 @@ def reproduced(tmp_path_factory):
     return folder, result
 
 
-@pytest.mark.slow
 def test_page_and_every_listed_file(reproduced):
     folder, result = reproduced
     assert result.exit_code == 0, result.output
@@ -43,7 +42,6 @@ def test_page_and_every_listed_file(reproduced):
     assert re.search(r"linear critical speed \[km/h\]</td><td>245.6</td><td>215.27", page)
 
 
-@pytest.mark.slow
 def test_summary_numbers_equal_the_individual_commands(reproduced, run_cli):
     folder, _ = reproduced
     summary = json.loads((folder / "summary.json").read_text())
