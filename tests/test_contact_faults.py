@@ -17,9 +17,10 @@ from railsim.contact.geometry import contact_geometry
 from railsim.contact.hertz import contact_creep_table, hertz_ellipse, kalker_coefficients
 from railsim.contact.profiles import read_profile
 from railsim.errors import RailsimInputError
+from tests.oracles import headline
 
 S1002_FLANGE = 32.5  # mm, EN 13715's nominal S1002 flange thickness
-S1002_BUILTIN_CONICITY_3MM = 0.1836  # issue 29: the shipped pair at 3 mm, the right answer for its mirror image
+S1002_BUILTIN_CONICITY_3MM = headline.S1002_CONICITY_3MM  # the shipped pair at 3 mm, the right answer for its mirror image
 
 
 def one_error(result, status=2):
@@ -92,7 +93,7 @@ def test_the_linear_critical_speed_on_a_reversed_rail_is_that_of_the_pair(run_cl
     # 201.77 km/h: the issue's right answer, the shipped pair's (wrong today: 173.30).
     result = run_cli("critical-speed", "--linear", "--contact", "--rail", reversed_rail, "--json")
     assert result.exit_code == 0, result.stderr
-    assert json.loads(result.stdout)["linear_critical_speed_kmh"] == pytest.approx(201.77, abs=0.01)
+    assert json.loads(result.stdout)["linear_critical_speed_kmh"] == pytest.approx(headline.S1002_LINEAR_CRITICAL, abs=0.01)
 
 
 def test_rail_mirror_of_a_rail_already_the_right_way_round_is_refused(run_cli, tmp_path):

@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 import sympy
 
-from tests.test_table1 import table1_values
+from tests.oracles.table1 import table1_values
 
 ROOT = Path(__file__).resolve().parent.parent
 

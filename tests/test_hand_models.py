@@ -1,4 +1,4 @@
-"""Tests of tests/hand_models.py, the generator-independent references for issue 13.
+"""Tests of tests/oracles/hand_models.py, the generator-independent references for issue 13.
 
 Nothing here touches model/, codegen/ or generated/. SI throughout (speeds in m/s).
 """
@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 import sympy
 
-from tests import hand_models as hm
-from tests.test_table1 import TABLE1_MODEL_MD as TABLE1
+from tests.oracles import hand_models as hm
+from tests.oracles.table1 import TABLE1_MODEL_MD as TABLE1
 
 RESTRAINED = hm.restrained_wheelset_parameters(TABLE1)   # k_wy = 2 k_oy, k_wpsi = 2 k_ox d_o^2
 

@@ -16,6 +16,7 @@ from railsim.time.integrate import SUCCESS
 from railsim.cycles.nonlinear import brute_force, end_state, ramp, settle
 from railsim.cycles.shooting import flow
 from railsim.linear.stability import KMH, linear_critical_speed
+from tests.oracles import headline
 
 SMOOTHING = 1e-4  # flange corner rounding for the path [m]
 
@@ -156,8 +157,8 @@ def test_cli_nonlinear_json(run_cli):
     # The path's answer (0.1 mm smoothing): the fold that ends the second Hopf branch's stable cycles,
     # 209.437 km/h, 0.09 km/h below the first branch's fold (209.528). Brute force on the same model,
     # 120 s runs and a 0.02 km/h bracket (make bench), gives 209.443 km/h. Linear: 215.27 km/h.
-    assert summary["nonlinear_critical_speed_kmh"] == pytest.approx(209.44, abs=0.03)
-    assert summary["linear_critical_speed_kmh"] == pytest.approx(215.27, abs=0.01)
+    assert summary["nonlinear_critical_speed_kmh"] == pytest.approx(headline.NONLINEAR_PATH, abs=0.03)
+    assert summary["linear_critical_speed_kmh"] == pytest.approx(headline.LINEAR_CRITICAL, abs=0.01)
 
 
 def test_cli_hopf_writes_diagram(run_cli, tmp_path):
@@ -173,7 +174,7 @@ def test_cli_hopf_writes_diagram(run_cli, tmp_path):
     assert {r["branch"] for r in rows} >= {"hopf 1", "hopf 2"}
     assert any(r["stable"] == "True" for r in rows) and any(r["stable"] == "False" for r in rows)
     summary = json.loads((out / "hopf.json").read_text())
-    assert summary["linear_critical_speed_kmh"] == pytest.approx(215.27, abs=0.01)
+    assert summary["linear_critical_speed_kmh"] == pytest.approx(headline.LINEAR_CRITICAL, abs=0.01)
     assert summary["ramps"][0]["rate"] == 0.2
 
 

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tests.test_table1 import table1_values
+from tests.oracles.table1 import table1_values
 
 ROOT = Path(__file__).resolve().parent.parent
 N = 17

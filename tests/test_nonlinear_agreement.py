@@ -18,6 +18,7 @@ from railsim.cycles.critical import established_speed, nonlinear_critical_speed,
 from railsim.cycles.hopf import hopf_diagram, settled_hunting
 from railsim.cycles.nonlinear import brute_force
 from railsim.linear.stability import KMH
+from tests.oracles import headline
 
 # k_oy [N/m]: both ends of 0.2..5 MN/m (Table 1's 0.885 MN/m is in test_hopf), two points of the
 # 40-point sweep 0.2..3 MN/m (where the path gave the Hopf branches' 278.6 km/h; at the first of them
@@ -149,7 +150,7 @@ def test_a_run_that_has_decayed_below_the_linear_critical_speed_stops_with_the_f
 
     params = path_parameters(table1, 1e-4)
     start = settled_hunting(params, 225 / KMH)
-    linear = 215.27 / KMH  # linear_critical_speed(table1), bench_critical_speed
+    linear = headline.LINEAR_CRITICAL / KMH  # linear_critical_speed(table1)
     full = hunting_run(params, 205 / KMH, start.state, start.amplitude, duration=120.0)
     stopped = hunting_run(params, 205 / KMH, start.state, start.amplitude, duration=120.0, stable_below=linear)
     assert not full.hunting and not stopped.hunting

@@ -10,6 +10,8 @@ from pathlib import Path
 
 import pytest
 
+from tests.oracles import headline
+
 pytestmark = pytest.mark.build  # builds the wheel and installs it in an empty virtual environment
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -69,7 +71,7 @@ def test_the_wheel_installed_in_an_empty_venv_runs_from_another_folder(wheel, tm
     run = subprocess.run([venv / "bin" / "railsim", "critical-speed", "--linear"], cwd=elsewhere,
                          capture_output=True, text=True, env=env, timeout=600)
     assert run.returncode == 0, run.stderr
-    assert "linear critical speed: 215.27 km/h" in run.stdout  # Table 1 (tests/test_table1.py)
+    assert f"linear critical speed: {headline.LINEAR_CRITICAL:.2f} km/h" in run.stdout  # Table 1
 
 
 def test_import_is_light():

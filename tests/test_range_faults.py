@@ -19,9 +19,10 @@ from railsim.linear.matrices import linearize
 from railsim.linear.stability import linear_critical_speed, modes
 from railsim.sweep.grid import make_grid, parse_axis, parse_grid
 from railsim.units import KMH
+from tests.oracles import headline
 
-FULL_RANGE_ANSWER = 209.44  # [km/h], the path's answer over its default range
-LINEAR = 215.27  # [km/h]
+FULL_RANGE_ANSWER = headline.NONLINEAR_PATH  # [km/h], the path's answer over its default range
+LINEAR = headline.LINEAR_CRITICAL  # [km/h]
 
 
 def _refused(call, argument, *words):

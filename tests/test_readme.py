@@ -5,6 +5,8 @@ from pathlib import Path
 
 import pytest
 
+from tests.oracles import headline
+
 README = Path(__file__).resolve().parent.parent / "README.md"
 BLOCKS = re.findall(r"^```python\n(.*?)^```", README.read_text(), flags=re.MULTILINE | re.DOTALL)
 
@@ -25,7 +27,7 @@ def test_readme_example(index, namespace, monkeypatch, capsys):
     exec(compile(BLOCKS[index], f"README.md python block {index + 1}", "exec"), scope)
     printed = capsys.readouterr().out
     if index == 0:  # Table 1's linear critical speed, as the paper's Table 1 reproduction gives it
-        assert "linear critical speed 215.27 km/h" in printed
+        assert f"linear critical speed {headline.LINEAR_CRITICAL:.2f} km/h" in printed
     if index == 1:
         assert (folder / "response.png").stat().st_size > 10_000
         assert scope["history"]["y_1"].attrs["units"] == "m"

@@ -7,6 +7,8 @@ import re
 import matplotlib.image
 import pytest
 
+from tests.oracles import headline
+
 
 @pytest.fixture(scope="module")
 def reproduced(tmp_path_factory):
@@ -19,6 +21,7 @@ def reproduced(tmp_path_factory):
     return folder, result
 
 
+@pytest.mark.slow  # the paper's quick reproduction: 90 s from a cold cache
 def test_page_and_every_listed_file(reproduced):
     folder, result = reproduced
     assert result.exit_code == 0, result.output
@@ -39,9 +42,10 @@ def test_page_and_every_listed_file(reproduced):
     assert len(figures) == 14
     text = re.sub(r"data:image/png;base64,[A-Za-z0-9+/=]+", "", page)  # the images' bytes may spell anything
     assert "embedded" not in text and "http" not in text  # self-contained: no network needed
-    assert re.search(r"linear critical speed \[km/h\]</td><td>245.6</td><td>215.27", page)
+    assert re.search(rf"linear critical speed \[km/h\]</td><td>245.6</td><td>{headline.LINEAR_CRITICAL:.2f}", page)
 
 
+@pytest.mark.slow  # the paper's quick reproduction: 90 s from a cold cache
 def test_summary_numbers_equal_the_individual_commands(reproduced, run_cli):
     folder, _ = reproduced
     summary = json.loads((folder / "summary.json").read_text())

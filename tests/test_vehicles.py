@@ -1,7 +1,7 @@
 """The generated vehicles against what others derived, and the properties every vehicle must have.
 
 References are independent of the generator: the restrained wheelset by the Routh-Hurwitz
-criterion and the rigid bogie, both written out by hand (tests/hand_models.py), the kinematic
+criterion and the rigid bogie, both written out by hand (tests/oracles/hand_models.py), the kinematic
 wavelength in closed form, and energy and rigid-mode counts from first principles.
 """
 
@@ -14,7 +14,7 @@ from scipy.integrate import solve_ivp
 import railsim
 from railsim.layout import vehicle_of_form, vehicles
 from railsim.linear.matrices import linearize
-from tests import hand_models
+from tests.oracles import hand_models, headline
 
 pytestmark = pytest.mark.slow  # every vehicle's kernels are compiled: minutes from a cold cache
 
@@ -88,7 +88,7 @@ def test_the_critical_speed_rises_with_the_yaw_damper_rate():
     """Table 1 has no secondary yaw damping (rho_cx = 0): yaw dampers damp the bogies' hunting."""
     params = railsim.load_parameter_set("paper-yaw-dampers")
     speeds = [critical_kmh(params.with_values(rho_yd=r)) for r in (0.0, 500.0, 2000.0, 5000.0)]
-    assert speeds[0] == pytest.approx(215.27, abs=0.01)  # the paper's car (tests/test_table1.py)
+    assert speeds[0] == pytest.approx(headline.LINEAR_CRITICAL, abs=0.01)  # the paper's car
     assert all(b > a + 0.5 for a, b in zip(speeds, speeds[1:])), speeds
 
 
