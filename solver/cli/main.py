@@ -16,7 +16,7 @@ from railsim.units import KMH
 
 @click.group(cls=RailsimGroup, context_settings={"help_option_names": ["-h", "--help"]})
 def cli():
-    """railsim: lateral dynamics and stability of a bogie railway vehicle (17-DOF model)."""
+    """railsim: lateral dynamics, stability and ride comfort of railway vehicles (`railsim models` lists them)."""
 
 
 @cli.command()
