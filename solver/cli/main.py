@@ -6,7 +6,7 @@ import sys
 import click
 import numpy as np
 
-from railsim.cli.common import (NoResult, RailsimGroup, SimulationFailed, build_track, load_params, parameter_options,
+from railsim.cli.common import (RailsimGroup, SimulationFailed, build_track, load_params, parameter_options,
                                 parse_assignment, speed_ms, status, track_options)
 from railsim.cli.contact import contact_options, with_contact
 from railsim.errors import RailsimInputError

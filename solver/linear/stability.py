@@ -13,7 +13,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from railsim import checks
-from railsim.checks import number, parameter_set, positive
+from railsim.checks import parameter_set, positive
 from railsim.errors import RailsimInputError
 from railsim.linear.matrices import filled, state_matrix
 from railsim.parameters import check_speed
