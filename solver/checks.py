@@ -1,9 +1,9 @@
-"""Checks of the numbers a caller gives: one message form for every library argument.
+"""Checks of the values a caller gives: one message form for every library argument.
 
-Each check returns the value as a float or raises `RailsimInputError` naming the
-argument, the value given and what was expected, e.g. ``speed = -3 m/s; expected a
-number > 0 m/s``.
-``where`` prefixes the message with the object being built (``"periodic track"``).
+Each check returns the value (as a float, an int, a bool, a tuple or an array, as it says) or
+raises `RailsimInputError` naming the argument, the value given and what was expected, e.g.
+``speed = -3 m/s; expected a number > 0 m/s``. ``where`` prefixes the message with the object
+being built (``"periodic track"``).
 """
 
 import math
@@ -64,7 +64,7 @@ def instance(value, types, name, expected):
     """``value`` if it is an instance of ``types``, else RailsimInputError ``"{name} = {value!r}:
     expected {expected}"`` (``expected`` in words: ``"a track (railsim.make_track(...))"``)."""
     if not isinstance(value, types):
-        raise RailsimInputError(f"{name} = {value!r}: expected {expected}", name)
+        raise RailsimInputError(f"{name} = {reprlib.repr(value)}: expected {expected}", name)
     return value
 
 
@@ -78,14 +78,14 @@ def parameter_set(value, name="params"):
 def callback(value, name="progress", call="progress(...)"):
     """``value`` if it is callable or None, else RailsimInputError (``call`` shows how it is called)."""
     if value is not None and not callable(value):
-        raise RailsimInputError(f"{name} = {value!r}: expected a function {call} or None", name)
+        raise RailsimInputError(f"{name} = {reprlib.repr(value)}: expected a function {call} or None", name)
     return value
 
 
 def flag(value, name):
     """``value`` as a bool if it is one (numpy's too), else RailsimInputError: None, 0 and "yes" are not."""
     if not isinstance(value, (bool, np.bool_)):
-        raise RailsimInputError(f"{name} = {value!r}: expected True or False", name)
+        raise RailsimInputError(f"{name} = {reprlib.repr(value)}: expected True or False", name)
     return bool(value)
 
 
