@@ -194,6 +194,8 @@ def parameter_sweep(params, grid, quantities=("linear",), method="path", log=(),
 
 def _grid_values(grid):
     """``parameter_sweep``'s grid as name -> its distinct values, ndarray; RailsimInputError naming ``grid``."""
+    from railsim import checks
+
     if not isinstance(grid, dict) or not grid:
         raise RailsimInputError(f"grid: expected a dict of parameter name -> values, got {grid!r}", "grid")
     uniques = {}
@@ -201,12 +203,12 @@ def _grid_values(grid):
         if not isinstance(name, str):
             raise RailsimInputError(f"grid: {name!r} is not a parameter name; expected names such as 'k_oy'", "grid")
         try:
-            array = np.asarray(values)
-        except (TypeError, ValueError):  # ragged
-            array = np.asarray(None)
-        if array.dtype.kind not in "iuf" or array.size == 0 or not np.all(np.isfinite(array)):
+            array = checks.numeric_array(values, "grid")
+        except RailsimInputError:
+            array = None
+        if array is None or array.size == 0 or not np.all(np.isfinite(array)):
             raise RailsimInputError(f"grid['{name}']: expected finite values, got {values!r}", "grid")
-        uniques[name] = np.unique(array.astype(float).ravel())
+        uniques[name] = np.unique(array.ravel())
     return uniques
 
 
@@ -293,7 +295,7 @@ def comfort(params, dampers=("passive",), speed=50.0, duration=30.0, track=None,
     from railsim.parameters import check_speed
     from railsim.ride.response import FloorPoints
     from railsim.ride.study import check_comfort_laws, run_comfort, tolerance_check
-    from railsim.time.simulate import Track
+    from railsim.time.simulate import check_track
 
     checks.parameter_set(params)
     if not isinstance(dampers, (list, tuple)) or not all(isinstance(law, (str, DamperLaw)) for law in dampers):
@@ -309,8 +311,7 @@ def comfort(params, dampers=("passive",), speed=50.0, duration=30.0, track=None,
     checks.positive(sample_rate, "sample_rate", "Hz")
     checks.flag(check_tolerances, "check_tolerances")
     checks.callback(progress, call="progress(text)")
-    if track is not None:
-        checks.instance(track, Track, "track", "a track (railsim.make_track(kind, ...)) or None")
+    check_track(track)
     if floor is not None:
         checks.instance(floor, FloorPoints, "floor", "FloorPoints (railsim.ride.response.FloorPoints) or None")
     if track is None:  # the paper's study: 3-150 m wavelengths, long enough for the run and the car

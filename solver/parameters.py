@@ -241,6 +241,22 @@ def check_speed(speed, what="speed"):
     return float(speed)
 
 
+def check_speed_range(vmin, vmax):
+    """The speed range arguments (vmin, vmax) [m/s]: each None (its default) or a speed
+    (``check_speed``), and vmax > vmin where both are given.
+
+    Raises
+    ------
+    RailsimInputError
+        Naming the argument at fault.
+    """
+    vmin = None if vmin is None else check_speed(vmin, "vmin")
+    vmax = None if vmax is None else check_speed(vmax, "vmax")
+    if vmin is not None and vmax is not None and not vmax > vmin:
+        raise RailsimInputError(f"speed range {vmin * KMH:g} to {vmax * KMH:g} km/h: expected vmax > vmin", "vmax")
+    return vmin, vmax
+
+
 def _validated(given, set_name, vehicle=DEFAULT_VEHICLE, sources=None):
     """Check every given value, add the defaults; raise one ParameterError with every problem.
 
@@ -358,9 +374,6 @@ def load_parameter_set(path_or_name=None, overrides=None, vehicle=None):
                                 f"({', '.join(BUILTIN_SETS)}) or a TOML file's path", "path_or_name")
     _check_overrides({} if overrides is None else overrides)
     if vehicle is not None:
-        if not isinstance(vehicle, str):
-            raise RailsimInputError(f"vehicle = {vehicle!r}: expected a vehicle's name, one of "
-                                    f"{', '.join(vehicles())}", "vehicle")
         vehicle_of_form(vehicle)  # a known vehicle or form, else the message naming them
     if path_or_name is None:
         key = DEFAULT_SET if vehicle is None else sidecar(vehicle)["parameter_sets"][0]

@@ -49,7 +49,7 @@ import math
 
 import numpy as np
 
-from railsim.checks import in_range, number, numeric_array, positive
+from railsim.checks import in_range, instance, number, numeric_array, positive
 from railsim.contact.linear_theory import C33_ROWS
 from railsim.errors import RailsimInputError
 
@@ -331,9 +331,7 @@ def contact_creep_table(geometry, wheel_load, young=YOUNG, poisson=POISSON):
     """
     from railsim.contact.geometry import ContactGeometry
 
-    if not isinstance(geometry, ContactGeometry):
-        raise RailsimInputError(f"geometry {geometry!r:.60}: expected a ContactGeometry (contact_geometry(...))",
-                                "geometry")
+    instance(geometry, ContactGeometry, "geometry", "a ContactGeometry (contact_geometry(...))")
     wheel_load = in_range(number(wheel_load, "wheel_load", "N"), "wheel_load", *WHEEL_LOAD_RANGE,
                           "N (the vertical load per wheel)")
     e_star = effective_modulus(young, poisson)

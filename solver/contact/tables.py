@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.interpolate import PchipInterpolator
 
-from railsim.checks import in_range, number
+from railsim.checks import in_range, instance, number
 from railsim.errors import RailsimInputError
 from railsim.layout import DEFAULT_VEHICLE, sidecar
 
@@ -160,9 +160,7 @@ def from_geometry(geometry, wheel_load=None, creep=None, young=None, poisson=Non
     """
     from railsim.contact.geometry import ContactGeometry
 
-    if not isinstance(geometry, ContactGeometry):
-        raise RailsimInputError(f"geometry {geometry!r:.60}: expected a ContactGeometry (contact_geometry(...))",
-                                "geometry")
+    instance(geometry, ContactGeometry, "geometry", "a ContactGeometry (contact_geometry(...))")
     if creep is not None:
         if isinstance(creep, (str, bytes)) or not hasattr(creep, "__len__") or len(creep) != 2:
             raise RailsimInputError(f"creep {creep!r:.60}: expected two numbers, the lateral and longitudinal "

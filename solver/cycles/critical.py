@@ -20,13 +20,14 @@ import numpy as np
 from railsim.checks import callback, number, parameter_set, positive
 from railsim.cycles.continuation import ContinuationOptions
 from railsim.errors import NumericalError, RailsimInputError
-from railsim.cycles.hopf import (BRANCH_POINTS, LINEAR_CEILING, SEED_ABOVE_HOPF, check_range, cycle_branch,
+from railsim.cycles.hopf import (BRANCH_POINTS, LINEAR_CEILING, SEED_ABOVE_HOPF, cycle_branch,
                                  hopf_diagram, hopf_points, path_parameters)
 from railsim.layout import generated, sidecar
 from railsim.cycles.nonlinear import (RunFailed, brute_force, check_ramp_size, hunting_run, ramp, ramp_stop,
                                       step_down)
 from railsim.time.simulate import check_adhesion
 from railsim.linear.stability import linear_critical_speed
+from railsim.parameters import check_speed_range
 from railsim.units import KMH
 
 METHODS = ("path", "brute", "ramp")
@@ -189,8 +190,7 @@ _WIDEN_BOTTOM = f", the bottom of the speed range: {_WIDEN}"
 def _check_search(params, method, vmin, vmax, smoothing, rates, step, tolerance, progress):
     """Refuse a wrong argument of ``nonlinear_critical_speed``, naming it; returns (vmin, vmax) as floats."""
     parameter_set(params)
-    if not isinstance(method, str) or method not in METHODS:
-        raise RailsimInputError(f"method {method!r}: expected one of {', '.join(METHODS)}", "method")
+    check_method(method)
     number(smoothing, "smoothing", "m")
     if isinstance(rates, (str, bytes)) or not hasattr(rates, "__len__") or len(rates) == 0:
         raise RailsimInputError(f"rates: expected a sequence of decelerations in m/s^2, e.g. (0.02,), got "
@@ -200,7 +200,14 @@ def _check_search(params, method, vmin, vmax, smoothing, rates, step, tolerance,
     positive(step, "step", "m/s")
     positive(tolerance, "tolerance", "m/s")
     callback(progress, call="progress(text)")
-    return check_range(vmin, vmax)
+    return check_speed_range(vmin, vmax)
+
+
+def check_method(method):
+    """``method`` if it is one of ``METHODS``, else RailsimInputError naming it."""
+    if not isinstance(method, str) or method not in METHODS:
+        raise RailsimInputError(f"method {method!r}: expected one of {', '.join(METHODS)}", "method")
+    return method
 
 
 def check_stable_at_bottom(vmin, linear_speed):

@@ -26,7 +26,7 @@ from railsim.cycles.nonlinear import (HuntingNotFound, HuntingRun, end_state, la
 from railsim.time.simulate import SimulationOptions, check_adhesion, simulate
 from railsim import checks
 from railsim.checks import callback, flag, number, parameter_set
-from railsim.parameters import check_speed
+from railsim.parameters import check_speed_range
 from railsim.linear.stability import linear_critical_speed
 from railsim.units import KMH
 
@@ -432,22 +432,6 @@ def path_parameters(params, smoothing):
     return params.with_values(flange_smoothing=width)
 
 
-def check_range(vmin, vmax):
-    """The speed range arguments (vmin, vmax) [m/s]: each None (its default) or a speed, and
-    vmax > vmin where both are given.
-
-    Raises
-    ------
-    RailsimInputError
-        Naming the argument at fault.
-    """
-    vmin = None if vmin is None else check_speed(vmin, "vmin")
-    vmax = None if vmax is None else check_speed(vmax, "vmax")
-    if vmin is not None and vmax is not None and not vmax > vmin:
-        raise RailsimInputError(f"speed range {vmin * KMH:g} to {vmax * KMH:g} km/h: expected vmax > vmin", "vmax")
-    return vmin, vmax
-
-
 def hopf_diagram(params, vmin=None, vmax=None, smoothing=1e-4, max_points=BRANCH_POINTS, seed=True,
                  stop_at_fold=False, progress=None, follow_seed=True):
     """Follow the limit cycles from every Hopf point in [vmin, vmax], and through the hunting cycle.
@@ -490,7 +474,7 @@ def hopf_diagram(params, vmin=None, vmax=None, smoothing=1e-4, max_points=BRANCH
     """
     start_time = time.perf_counter()
     parameter_set(params)
-    vmin, vmax = check_range(vmin, vmax)
+    vmin, vmax = check_speed_range(vmin, vmax)
     checks.count(max_points, "max_points", 2)
     seed, stop_at_fold = flag(seed, "seed"), flag(stop_at_fold, "stop_at_fold")
     follow_seed = flag(follow_seed, "follow_seed")

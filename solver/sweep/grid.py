@@ -154,7 +154,6 @@ def check_size(shape, names, max_points=MAX_POINTS, cost=None, override="max_poi
     RailsimInputError
         Naming ``grid``, with the number of points and what they would take.
     """
-
     size = math.prod(shape)
     if size > max_points:
         work = f", about {checks.duration_text(size * cost)} of computing at {cost:g} s a point" if cost else ""

@@ -68,20 +68,18 @@ class SweepSpec:
 def check_quantities(quantities, method):
     """Refuse quantities that are not names of ``QUANTITIES``, and a nonlinear method not in ``METHODS``
     (even where no nonlinear quantity is asked for: a wrong value is never ignored)."""
-    from railsim.cycles.critical import METHODS
+    from railsim.cycles.critical import check_method
 
     checks.names(quantities, "quantities", "('linear', 'nonlinear')")
     unknown = [q for q in quantities if q not in QUANTITIES]
     if unknown or not quantities:
         raise RailsimInputError(f"quantities {','.join(quantities) or '(none)'}: expected a comma list "
                                 f"of {', '.join(QUANTITIES)}", "quantities")
-    if not isinstance(method, str) or method not in METHODS:
-        raise RailsimInputError(f"method {method!r}: expected one of {', '.join(METHODS)}", "method")
+    check_method(method)
 
 
 def check_workers(workers):
     """``workers`` as an int from 1 to MAX_WORKERS, or None (the machine's cores)."""
-
     if workers is not None and checks.count(workers, "workers") > MAX_WORKERS:
         raise RailsimInputError(f"workers = {workers}: expected a whole number from 1 to {MAX_WORKERS}", "workers")
     return workers

@@ -316,6 +316,13 @@ def check_error(params, options, result, track=None, damper=None):
                       time=float(result.time[int(np.argmax(difference[:, k]))]))
 
 
+def check_track(track):
+    """``track`` if it is a track of ``railsim.make_track`` or None, else RailsimInputError naming it."""
+    if track is not None:
+        checks.instance(track, Track, "track", "a track (railsim.make_track(kind, ...)) or None")
+    return track
+
+
 def check_error_checkable(options):
     """Refuse, before any run, tolerances too tight for `check_error`'s companion run.
 
@@ -607,8 +614,7 @@ def simulate(params, options, track=None, progress=None, damper=None):
     """
     checks.parameter_set(params)
     checks.instance(options, SimulationOptions, "options", "SimulationOptions(speed=..., duration=...)")
-    if track is not None:
-        checks.instance(track, Track, "track", "a track (railsim.make_track(kind, ...)) or None")
+    check_track(track)
     if damper is not None:
         checks.instance(damper, DamperLaw, "damper", "a DamperLaw (railsim.DamperLaw(name)) or None")
     checks.callback(progress, call="progress(t_done, t_total)")
