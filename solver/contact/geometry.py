@@ -191,7 +191,7 @@ class ContactGeometry:
         return {"w": w, **{n: np.interp(w, self.y, v) for n, v in columns.items()}}
 
     def summary(self):
-        """Main figures: mean Δr slope over |y| <= 1 mm, flange contact, two-point contact and jumps (mm, rad)."""
+        """Main figures: mean Δr slope over abs(y) <= 1 mm, flange contact, two-point contact and jumps (mm, rad)."""
         centre = np.abs(self.y) <= 1e-3 + 1e-12
         slope = np.polyfit(self.y[centre], self.delta_r[centre], 1)[0] if centre.sum() >= 3 else float("nan")
         info = {"points": int(self.y.size), "y_range_mm": [float(self.y[0] * 1e3), float(self.y[-1] * 1e3)],

@@ -70,7 +70,7 @@ class Flow:
     speed_sensitivity : ndarray, shape (n,) or None
         d x(T) / dv.
     amplitudes : ndarray, shape (k,)
-        Largest |value| over the orbit of each of the k measured components;
+        Largest abs(value) over the orbit of each of the k measured components;
         the orbit's amplitude is the largest of them.
     """
 
@@ -96,7 +96,7 @@ class Orbit:
     state : ndarray, shape (n,)
         x0, the point of the orbit where x[phase_index] = 0.
     amplitudes : ndarray, shape (k,)
-        Largest |value| of each measured component over the orbit.
+        Largest abs(value) of each measured component over the orbit.
     multipliers : ndarray of complex, shape (n,)
         Floquet multipliers, largest modulus first.
     arclength : float
@@ -117,12 +117,12 @@ class Orbit:
 
     @property
     def trivial_multiplier_error(self):
-        """|mu - 1| of the multiplier closest to 1 (0 in exact arithmetic)."""
+        """abs(mu - 1) of the multiplier closest to 1 (0 in exact arithmetic)."""
         return float(np.min(np.abs(self.multipliers - 1.0)))
 
     @property
     def leading_multiplier(self):
-        """Largest |mu| among the multipliers other than the trivial one."""
+        """Largest abs(mu) among the multipliers other than the trivial one."""
         others = np.delete(self.multipliers, np.argmin(np.abs(self.multipliers - 1.0)))
         return float(np.max(np.abs(others)))
 
@@ -221,7 +221,7 @@ class ContinuationOptions:
         Longest Newton correction taken at once (scaled); longer ones are
         shortened to it.
     fold_tolerance : float
-        |dv/ds| at a located fold (scaled).
+        abs(dv/ds) at a located fold (scaled).
     min_tangent_cosine : float
         A step is retried shorter when the tangent turns by more than the
         angle of this cosine, so that the path does not jump between

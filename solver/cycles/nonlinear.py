@@ -12,7 +12,7 @@ a run from a lateral offset of every wheelset settles on it first.
   hunting amplitude collapses. A finite rate carries the cycle past the fold
   (the delay shrinks with the rate), so the answer is biased low.
 
-The hunting amplitude is the largest |y_i| of any wheelset over the last
+The hunting amplitude is the largest abs(y_i) of any wheelset over the last
 ``window`` seconds of a run.
 """
 
@@ -94,7 +94,7 @@ class HuntingRun:
     speed : float
         [m/s].
     amplitudes : ndarray, shape (n_wheelsets,)
-        Largest |y_i| of each wheelset over the last window [m].
+        Largest abs(y_i) of each wheelset over the last window [m].
     hunting : bool
         The cycle held: the amplitude at the end is at least ``hold_fraction``
         of the amplitude the run started with.
@@ -164,7 +164,7 @@ def wheelset_lateral(result):
 
 
 def last_amplitudes(result, window):
-    """Largest |y_i| of each wheelset over the last ``window`` seconds [m], ndarray (n_wheelsets,)."""
+    """Largest abs(y_i) of each wheelset over the last ``window`` seconds [m], ndarray (n_wheelsets,)."""
     last = result.time >= result.time[-1] - window
     return np.max(np.abs(wheelset_lateral(result)[last]), axis=0)
 
@@ -548,7 +548,7 @@ def _size(nbytes):
 
 
 def _envelope(result):
-    """Largest |y_i| of any wheelset over the trailing 0.25 s, per sample [m], and the window in samples."""
+    """Largest abs(y_i) of any wheelset over the trailing 0.25 s, per sample [m], and the window in samples."""
     y = np.max(np.abs(wheelset_lateral(result)), axis=1)
     dt = result.time[1] - result.time[0]
     width = max(1, int(math.ceil(0.25 / dt)))  # 0.25 s: longer than a hunting period (about 0.17 s)

@@ -52,13 +52,13 @@ class Mode:
     eigenvalue : complex
         [1/s]; for a pair, the one with positive imaginary part.
     frequency_hz : float
-        |Im| / 2 pi.
+        abs(Im) / 2 pi.
     damping_ratio : float
-        -Re / |eigenvalue| (negative: unstable).
+        -Re / abs(eigenvalue) (negative: unstable).
     shape : ndarray of complex, shape (n,)
         Displacement part of the eigenvector (internal coordinates left out), largest entry 1.
     energy_shares : dict of str to float
-        Each body's share of the mode's kinetic energy, sum(M_kk |x_k|^2) per body.
+        Each body's share of the mode's kinetic energy, sum(M_kk abs(x_k)^2) per body.
     dominant_bodies : tuple of str
         The fewest bodies holding ``DOMINANT_SHARE`` of that energy, largest first.
     """

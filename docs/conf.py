@@ -1,0 +1,79 @@
+"""Sphinx configuration of railsim's documentation site (``make docs``).
+
+The user guide and the model are Markdown (MyST); the API reference is generated
+from the docstrings (autodoc, autosummary, numpydoc); the gallery's scripts in
+``examples/`` run at every build (sphinx-gallery). Warnings are errors (``-W``).
+"""
+
+import os
+from importlib.metadata import version as _version
+
+os.environ.setdefault("MPLBACKEND", "agg")  # the gallery's figures, without a display
+
+project = "railsim"
+author = "the railsim authors"
+copyright = "the railsim authors"
+release = _version("railsim")
+version = release
+
+extensions = [
+    "sphinx.ext.autodoc",
+    "sphinx.ext.autosummary",
+    "numpydoc",
+    "myst_parser",
+    "sphinx_gallery.gen_gallery",
+]
+
+source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
+root_doc = "index"
+templates_path = ["_templates"]
+# examples/ holds the gallery's sources (sphinx-gallery renders them into auto_examples/).
+exclude_patterns = ["_build", "examples", "**/.ipynb_checkpoints"]
+# `name` in a docstring links to that object where it is documented, else shows as code.
+default_role = "py:obj"
+
+# --- Markdown (MyST) ---
+myst_enable_extensions = ["colon_fence"]
+myst_heading_anchors = 4  # [Readings of the paper](#readings-of-the-paper) in model.md
+
+# --- API reference ---
+autosummary_generate = True
+autosummary_imported_members = False
+autodoc_default_options = {"members": True, "member-order": "bysource"}
+autodoc_typehints = "none"  # numpydoc's Parameters sections say the types
+numpydoc_show_class_members = False  # the class template lists the methods and properties
+numpydoc_class_members_toctree = False
+numpydoc_attributes_as_param_list = True
+numpydoc_xref_param_type = False
+
+# --- Gallery ---
+sphinx_gallery_conf = {
+    "examples_dirs": "examples",
+    "gallery_dirs": "auto_examples",
+    "filename_pattern": r"/plot_",
+    "plot_gallery": "True",
+    "within_subsection_order": "FileNameSortKey",
+    "download_all_examples": False,
+    "remove_config_comments": True,
+    "image_scrapers": ("matplotlib",),
+    "matplotlib_animations": False,
+    "min_reported_time": 1,
+    "show_memory": False,
+    "line_numbers": False,
+}
+
+# --- HTML ---
+html_theme = "pydata_sphinx_theme"
+html_title = "railsim"
+html_static_path = []
+html_theme_options = {
+    "navbar_align": "left",
+    "show_toc_level": 2,
+    "navigation_with_keys": False,
+    "show_prev_next": True,
+    "footer_start": ["copyright"],
+    "footer_end": ["sphinx-version"],
+}
+html_sidebars = {"index": []}
+html_show_sourcelink = False
+html_copy_source = False

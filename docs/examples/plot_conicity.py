@@ -1,0 +1,68 @@
+"""
+Equivalent conicity of S1002 on UIC60 1:40
+==========================================
+
+The wheel profile S1002 on the rail UIC60 inclined at 1:40, at the standard
+gauge of 1435 mm: the rolling-radius difference of the wheelset against its
+lateral displacement, and the equivalent conicity against the amplitude of its
+motion by EN 15302 (Annex B, integration; Annex C, linear regression). A gauge
+narrowed to 1432 mm shows how the conicity depends on the track.
+"""
+
+# %%
+# The contact geometry
+# --------------------
+# `railsim.contact_geometry` places the wheelset on the rails for every lateral
+# displacement y in [-15, 15] mm and returns the rolling radii, their difference
+# Δr = r_left - r_right, contact angles and contact points.
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+import railsim
+
+geometry = railsim.contact_geometry("S1002", "UIC60-1:40")
+narrow = railsim.contact_geometry("S1002", "UIC60-1:40", gauge=1.432)
+print(f"{geometry.y.size} positions, y from {1e3 * geometry.y[0]:g} to {1e3 * geometry.y[-1]:g} mm")
+print(f"half the distance between the contact points: e0 = {1e3 * geometry.e0:.2f} mm")
+print(f"flange contact from y = {geometry.summary()['flange_contact_from_y_mm']:g} mm")
+
+# %%
+# Equivalent conicity against amplitude
+# -------------------------------------
+# `railsim.equivalent_conicity` takes the Δr table; the integration method
+# also uses e0 and the nominal rolling radius.
+
+amplitudes = np.arange(0.5, 8.01, 0.25) * 1e-3
+curves = {
+    "1435 mm, integration": railsim.equivalent_conicity(geometry.y, geometry.delta_r, amplitudes,
+                                                        e0=geometry.e0, r0=geometry.radius),
+    "1435 mm, regression": railsim.equivalent_conicity(geometry.y, geometry.delta_r, amplitudes,
+                                                       method="regression"),
+    "1432 mm, integration": railsim.equivalent_conicity(narrow.y, narrow.delta_r, amplitudes,
+                                                        e0=narrow.e0, r0=narrow.radius),
+}
+for name, curve in curves.items():
+    print(f"{name}: tan(gamma_e) at 3 mm = {curve.at(0.003):.4f}")
+
+# %%
+# The figure
+# ----------
+# Left: Δr against y. Right: the conicity against amplitude; it falls from the
+# steep centre of the profile pair, then rises where the flange comes near.
+
+fig, (ax_r, ax_c) = plt.subplots(1, 2, figsize=(10, 4), constrained_layout=True)
+for g, label in ((geometry, "gauge 1435 mm"), (narrow, "gauge 1432 mm")):
+    ax_r.plot(1e3 * g.y, 1e3 * g.delta_r, label=label)
+ax_r.set_xlabel("lateral displacement y [mm]")
+ax_r.set_ylabel("Δr = r_left - r_right [mm]")
+ax_r.grid(alpha=0.3)
+ax_r.legend()
+for (name, curve), style in zip(curves.items(), ("C0-", "C0--", "C1-")):
+    ax_c.plot(1e3 * curve.amplitude, curve.conicity, style, label=name)
+ax_c.axvline(3.0, color="0.6", lw=0.8, ls=":")
+ax_c.set_xlabel("amplitude [mm]")
+ax_c.set_ylabel("equivalent conicity tan(γe)")
+ax_c.grid(alpha=0.3)
+ax_c.legend()
+fig.suptitle("S1002 on UIC60 1:40 (EN 15302)")
