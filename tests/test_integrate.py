@@ -309,3 +309,15 @@ def test_the_passive_time_loop_is_the_full_one_without_a_law(table1):
                                        track.kind, track.coeffs, track.samples, offs,
                                        *DamperLaw("skyhook").arrays(table1), options.rtol, options.atol, 1, 0.05,
                                        1_000_000, flange_corners(table1, options), 0.0, np.inf)
+
+
+@pytest.mark.parametrize("method", ["dopri5", "dop853", "rk4", "rosenbrock"])
+def test_passive_run_records_no_semi_active_force(table1, method):
+    """Without a damper law the semi-active force inputs F_d are zero at every sample (the passive
+    dampers act through rho_cy in the equations, not through inputs): the records between steps are
+    filled from the dense output, which writes the track's columns only."""
+    track = PeriodicTrack(amplitude=0.002, wavelength=20.0)
+    options = SimulationOptions(speed=200 / KMH, duration=1.0, method=method)
+    history = simulate(table1, options, track=track).to_xarray()
+    for name in ("F_d1", "F_d2"):
+        assert np.all(history[name].values == 0.0), f"{name}: {history[name].values[:5]}"

@@ -226,6 +226,13 @@ def vector_field(t, x, linear, p, v0, accel, kind, coeffs, samples, places, law_
         vehicle.rhs(t, x, v0 + accel * t, p, u, out)
 
 
+@numba.njit(cache=True, fastmath={"contract"}, error_model="numpy")  # integrate's, for the same arithmetic
+def field(t, x, linear, p, v0, accel, kind, coeffs, samples, places, law_kind, rates, work, u, out):
+    """``vector_field``, called rather than inlined: for ``integrate``'s calls outside dopri5's and
+    dop853's stage loops (each inlined copy costs about a second of compilation, and saves only a call)."""
+    vector_field(t, x, linear, p, v0, accel, kind, coeffs, samples, places, law_kind, rates, work, u, out)
+
+
 # The nonlinear right-hand side compiled into its caller: dopri5's stage loop, its one call site. A call
 # of the compiled function passes some thirty words of arguments (numba's arrays are seven each) and
 # costs 1.25x the inlined body in an njit loop (tests/benchmarks/peers.py measures both).
@@ -442,9 +449,9 @@ def dense_value(F, rows, x, theta, step, value, rate):
 
 @numba.njit(cache=True)
 def _run_arrays(t_out, x0, p, law_kind, law):
-    """A run's records (times, states, derivatives, inputs; uninitialised: a run fills the rows it
-    returns as reached), the inputs' scratch ``u``, the dampers' scratch ``work`` and ``held``
-    rates, sampled at x0 (each output time after)."""
+    """A run's records (times, states, derivatives: uninitialised, a run fills the rows it returns as
+    reached; inputs: zeros, as the dense output fills the track's columns only), the inputs' scratch
+    ``u``, the dampers' scratch ``work`` and ``held`` rates, sampled at x0 (each output time after)."""
     if law_kind >= 0 and not CONTROLLED:
         raise ValueError("a damper law given to the passive time loop (railsim.kernels.passive_integrator)")
     if x0.size != N_STATES:
@@ -455,7 +462,7 @@ def _run_arrays(t_out, x0, p, law_kind, law):
     work = np.zeros((vehicle.N_DAMPERS, WORK_COLUMNS))
     held = np.zeros(vehicle.N_DAMPERS)
     sample_rates(law_kind, law, p, x0, held, work)
-    return (t_out.copy(), np.empty((k_out, n2)), np.empty((k_out, n2)), np.empty((k_out, vehicle.N_INPUTS)), u, work,
+    return (t_out.copy(), np.empty((k_out, n2)), np.empty((k_out, n2)), np.zeros((k_out, vehicle.N_INPUTS)), u, work,
             held)
 
 
@@ -466,9 +473,9 @@ def _first_sample(t_out, x, linear, p, v0, accel, kind, coeffs, samples, places,
     to try: ``h0``, or min(interval, 1 ms)."""
     t = t_out[0]
     vector_field(t, x, linear, p, v0, accel, kind, coeffs, samples, places, law_kind, held, work, u, f)
-    states[0] = x
-    derivatives[0] = f
-    inputs[0] = u
+    copy_into(states[0], x)
+    copy_into(derivatives[0], f)
+    copy_into(inputs[0], u)
     h = h0 if h0 > 0.0 else (min(t_out[1] - t_out[0], 1e-3) if t_out.size > 1 else 0.0)
     return _check(x, u, y_limit), h
 
@@ -540,7 +547,7 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
     K, F = block[:N_K853], block[N_K853:N_K853 + N_DENSE853]
     x, x_new, stage, f = block[-4], block[-3], block[-2], block[-1]
     g_old, g_new = switching[0], switching[1]
-    x[:] = x0
+    copy_into(x, x0)
     k_out = t_out.size
     t = t_out[0]
     n_steps = n_rejected = n_fev = 0
@@ -553,20 +560,20 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
         for j in range(1, k_out):
             h_fixed = (t_out[j] - t) / substeps
             for _ in range(substeps):
-                vector_field(t, x, linear, p, v0, accel, kind, coeffs, samples, places, law_kind, held, work,
-                             u, K[0])
+                field(t, x, linear, p, v0, accel, kind, coeffs, samples, places, law_kind, held, work,
+                      u, K[0])
                 for i in range(n2):
                     stage[i] = x[i] + 0.5 * h_fixed * K[0, i]
-                vector_field(t + 0.5 * h_fixed, stage, linear, p, v0, accel, kind, coeffs, samples, places,
-                             law_kind, held, work, u, K[1])
+                field(t + 0.5 * h_fixed, stage, linear, p, v0, accel, kind, coeffs, samples, places,
+                      law_kind, held, work, u, K[1])
                 for i in range(n2):
                     stage[i] = x[i] + 0.5 * h_fixed * K[1, i]
-                vector_field(t + 0.5 * h_fixed, stage, linear, p, v0, accel, kind, coeffs, samples, places,
-                             law_kind, held, work, u, K[2])
+                field(t + 0.5 * h_fixed, stage, linear, p, v0, accel, kind, coeffs, samples, places,
+                      law_kind, held, work, u, K[2])
                 for i in range(n2):
                     stage[i] = x[i] + h_fixed * K[2, i]
-                vector_field(t + h_fixed, stage, linear, p, v0, accel, kind, coeffs, samples, places,
-                             law_kind, held, work, u, K[3])
+                field(t + h_fixed, stage, linear, p, v0, accel, kind, coeffs, samples, places,
+                      law_kind, held, work, u, K[3])
                 for i in range(n2):
                     x[i] += h_fixed / 6.0 * (K[0, i] + 2.0 * K[1, i] + 2.0 * K[2, i] + K[3, i])
                 t += h_fixed
@@ -613,8 +620,8 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
                 vector_field(t + C853[s] * step, stage, linear, p, v0, accel, kind, coeffs, samples, places,
                              law_kind, held, work, u, K[s])
             stage_sum(x, K, B853, S853, step, x_new)
-            vector_field(t + step, x_new, linear, p, v0, accel, kind, coeffs, samples, places, law_kind, held,
-                         work, u, K[S853])
+            field(t + step, x_new, linear, p, v0, accel, kind, coeffs, samples, places, law_kind, held,
+                  work, u, K[S853])
             n_fev += S853
             err = error_norm_853(K, x, x_new, step, rtol, atol)
         else:
@@ -650,8 +657,8 @@ def integrate(method, t_out, x0, linear, p, v0, accel, kind, coeffs, samples, of
                     if dop:
                         for s in range(S853 + 1, N_K853):  # the continuous extension's extra stages
                             stage_sum(x, K, A853[s], s, step, stage)
-                            vector_field(t + C853[s] * step, stage, linear, p, v0, accel, kind, coeffs, samples,
-                                         places, law_kind, held, work, u, K[s])
+                            field(t + C853[s] * step, stage, linear, p, v0, accel, kind, coeffs, samples,
+                                  places, law_kind, held, work, u, K[s])
                         n_fev += N_K853 - S853 - 1
                         dense_coefficients_853(x, x_new, K, step, F)
                     else:
@@ -818,7 +825,7 @@ def integrate_rosenbrock(t_out, x0, linear, p, v0, accel, kind, coeffs, samples,
     x, x_new, stage, scratch = block[-4], block[-3], block[-2], block[-1][:nr]
     switching = borrowed(switching_owned)
     g_old, g_new = switching[0], switching[1]
-    x[:] = x0
+    copy_into(x, x0)
     t = t_out[0]
     n_steps = n_rejected = n_fev = 0
     status, h = _first_sample(t_out, x, linear, p, v0, accel, kind, coeffs, samples, places, law_kind, held, work,
