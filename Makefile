@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 RAILSIM := $(VENV)/bin/railsim
 OUT ?= out
 
-.PHONY: install generate test test-all bench main reproduce clean
+.PHONY: install generate test test-all bench docs main reproduce clean
 
 $(VENV)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -33,6 +33,15 @@ $(VENV)/.bench-installed: $(VENV)/.installed pyproject.toml
 
 bench: install $(VENV)/.bench-installed
 	$(PY) -m tests.benchmarks
+
+# The documentation site (the docs extra), installed for make docs only: docs/_build/html/index.html,
+# its examples run; a warning is an error.
+$(VENV)/.docs-installed: $(VENV)/.installed pyproject.toml
+	$(PY) -m pip install --quiet -e '.[test,docs]'
+	touch $@
+
+docs: install $(VENV)/.docs-installed
+	$(VENV)/bin/sphinx-build -W --keep-going -b html docs docs/_build/html
 
 # The main job: Table 1's linear critical speed and root locus, the time responses
 # of Figs. 3-5 (periodic track) and 6-8 (below, at, above the critical speed), the

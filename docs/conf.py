@@ -33,13 +33,13 @@ exclude_patterns = ["_build", "examples", "**/.ipynb_checkpoints"]
 default_role = "py:obj"
 
 # --- Markdown (MyST) ---
-myst_enable_extensions = ["colon_fence"]
+myst_enable_extensions = ["colon_fence", "dollarmath", "amsmath"]
 myst_heading_anchors = 4  # [Readings of the paper](#readings-of-the-paper) in model.md
 
 # --- API reference ---
 autosummary_generate = True
 autosummary_imported_members = False
-autodoc_default_options = {"members": True, "member-order": "bysource"}
+autodoc_default_options = {"members": True, "member-order": "bysource", "special-members": "__getitem__"}
 autodoc_typehints = "none"  # numpydoc's Parameters sections say the types
 numpydoc_show_class_members = False  # the class template lists the methods and properties
 numpydoc_class_members_toctree = False
@@ -47,6 +47,39 @@ numpydoc_attributes_as_param_list = True
 numpydoc_xref_param_type = False
 
 # --- Gallery ---
+
+
+class ObjectFigures:
+    """Scrape the figures railsim's ``plot()`` methods return.
+
+    They are made by matplotlib's object API, without pyplot, so sphinx-gallery's matplotlib
+    scraper does not see them: this one shows every Figure left in an example's namespace by a
+    block that was not shown before (figures pyplot manages are left to the matplotlib scraper).
+    """
+
+    def __repr__(self):
+        return "ObjectFigures"
+
+    def __reduce__(self):  # conf.py is no importable module: the pickled environment keeps the name
+        return (str, (repr(self),))
+
+    def __call__(self, block, block_vars, gallery_conf):
+        import weakref
+
+        from matplotlib.figure import Figure
+        from sphinx_gallery.scrapers import figure_rst
+
+        shown = block_vars.setdefault("railsim_shown_figures", weakref.WeakSet())
+        rst = []
+        for value in list(block_vars["example_globals"].values()):
+            if isinstance(value, Figure) and value.canvas.manager is None and value not in shown:
+                path = next(block_vars["image_path_iterator"])
+                value.savefig(path)
+                shown.add(value)
+                rst.append(figure_rst([path], gallery_conf["src_dir"]))
+        return "".join(rst)
+
+
 sphinx_gallery_conf = {
     "examples_dirs": "examples",
     "gallery_dirs": "auto_examples",
@@ -55,7 +88,7 @@ sphinx_gallery_conf = {
     "within_subsection_order": "FileNameSortKey",
     "download_all_examples": False,
     "remove_config_comments": True,
-    "image_scrapers": ("matplotlib",),
+    "image_scrapers": (ObjectFigures(), "matplotlib"),
     "matplotlib_animations": False,
     "min_reported_time": 1,
     "show_memory": False,
@@ -77,3 +110,27 @@ html_theme_options = {
 html_sidebars = {"index": []}
 html_show_sourcelink = False
 html_copy_source = False
+
+
+def _data_doc(app, what, name, obj, options, lines):
+    """The documentation of a constant is the ``#:`` comment above it, never the docstring of its
+    type (float, str, dict). A constant of ``railsim`` itself (``railsim.KMH``) is defined in a
+    submodule and loaded lazily (``railsim.__getattr__``): its comment is the one there."""
+    if what != "data":
+        return
+    import inspect
+
+    import railsim
+
+    short = name.removeprefix("railsim.")
+    if short in getattr(railsim, "_API", {}):
+        from sphinx.pycode import ModuleAnalyzer
+
+        comment = ModuleAnalyzer.for_module(railsim._API[short]).find_attr_docs().get(("", short))
+        lines[:] = list(comment) if comment else []
+    elif "\n".join(lines).strip() == (inspect.getdoc(type(obj)) or "").strip():
+        lines[:] = []
+
+
+def setup(app):
+    app.connect("autodoc-process-docstring", _data_doc, priority=400)  # before numpydoc's

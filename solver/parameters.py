@@ -26,6 +26,7 @@ from railsim.errors import ParameterError, RailsimInputError, RailsimWarning
 from railsim.layout import DEFAULT_VEHICLE, form_for, sidecar, vehicle_of_form, vehicles
 from railsim.units import KMH
 
+#: The built-in parameter sets: name (for `load_parameter_set`) -> its TOML file in ``model/parameter_sets/``.
 BUILTIN_SETS = {
     "table1": "table1.toml",
     "table1-swapped-inertia": "table1_swapped_inertia.toml",

@@ -5,7 +5,8 @@ import numpy as np
 from railsim import checks
 from railsim.errors import RailsimInputError
 
-KMH = 3.6  # km/h per m/s
+#: km/h per m/s: a speed in km/h is ``KMH`` times the speed in m/s.
+KMH = 3.6
 
 
 def kmh_to_ms(kmh):

@@ -23,7 +23,8 @@ import railsim
 
 geometry = railsim.contact_geometry("S1002", "UIC60-1:40")
 narrow = railsim.contact_geometry("S1002", "UIC60-1:40", gauge=1.432)
-print(f"{geometry.y.size} positions, y from {1e3 * geometry.y[0]:g} to {1e3 * geometry.y[-1]:g} mm")
+y_mm = 1e3 * geometry.y
+print(f"{y_mm.size} positions, y from {y_mm[0]:g} to {y_mm[-1]:g} mm")
 print(f"half the distance between the contact points: e0 = {1e3 * geometry.e0:.2f} mm")
 print(f"flange contact from y = {geometry.summary()['flange_contact_from_y_mm']:g} mm")
 
@@ -34,13 +35,17 @@ print(f"flange contact from y = {geometry.summary()['flange_contact_from_y_mm']:
 # also uses e0 and the nominal rolling radius.
 
 amplitudes = np.arange(0.5, 8.01, 0.25) * 1e-3
+
+
+def conicity(g, method="integration"):
+    return railsim.equivalent_conicity(g.y, g.delta_r, amplitudes, method=method,
+                                       e0=g.e0, r0=g.radius)
+
+
 curves = {
-    "1435 mm, integration": railsim.equivalent_conicity(geometry.y, geometry.delta_r, amplitudes,
-                                                        e0=geometry.e0, r0=geometry.radius),
-    "1435 mm, regression": railsim.equivalent_conicity(geometry.y, geometry.delta_r, amplitudes,
-                                                       method="regression"),
-    "1432 mm, integration": railsim.equivalent_conicity(narrow.y, narrow.delta_r, amplitudes,
-                                                        e0=narrow.e0, r0=narrow.radius),
+    "1435 mm, integration": conicity(geometry),
+    "1435 mm, regression": conicity(geometry, "regression"),
+    "1432 mm, integration": conicity(narrow),
 }
 for name, curve in curves.items():
     print(f"{name}: tan(gamma_e) at 3 mm = {curve.at(0.003):.4f}")

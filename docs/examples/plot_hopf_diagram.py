@@ -22,13 +22,14 @@ the nonlinear critical speed: below it the car cannot hunt.
 import railsim
 
 params = railsim.load_parameter_set()
-diagram = railsim.hopf_diagram(params, vmin=railsim.kmh_to_ms(150), vmax=railsim.kmh_to_ms(250), seed=False)
+vmin, vmax = railsim.kmh_to_ms(150), railsim.kmh_to_ms(250)
+diagram = railsim.hopf_diagram(params, vmin=vmin, vmax=vmax, seed=False)
+kmh = railsim.ms_to_kmh
 
-print(f"linear critical speed: {railsim.ms_to_kmh(diagram.linear_critical_speed):.2f} km/h")
-print("Hopf points:", ", ".join(f"{railsim.ms_to_kmh(v):.2f}" for v in diagram.hopf_speeds), "km/h")
+print(f"linear critical speed: {kmh(diagram.linear_critical_speed):.2f} km/h")
+print("Hopf points:", ", ".join(f"{kmh(v):.2f}" for v in diagram.hopf_speeds), "km/h")
 for b in diagram.branches:
     print(f"{b.label}: {len(b.branch.orbits)} orbits; {b.branch.message}")
-print(f"path-following took {diagram.compute_seconds:.1f} s")
 
 # %%
 # The folds of cycles
@@ -37,9 +38,10 @@ print(f"path-following took {diagram.compute_seconds:.1f} s")
 # stable cycles gives the nonlinear critical speed.
 
 for label, fold in diagram.folds():
-    print(f"{label}: fold at {railsim.ms_to_kmh(fold.orbit.speed):.3f} km/h, "
-          f"amplitude {1e3 * fold.orbit.amplitude:.2f} mm" + (", stable cycles above" if fold.bounds_stable else ""))
-print(f"nonlinear critical speed: {railsim.ms_to_kmh(diagram.nonlinear_critical_speed):.2f} km/h")
+    above = ", stable cycles above" if fold.bounds_stable else ""
+    print(f"{label}: fold at {kmh(fold.orbit.speed):.3f} km/h, "
+          f"amplitude {1e3 * fold.orbit.amplitude:.2f} mm{above}")
+print(f"nonlinear critical speed: {kmh(diagram.nonlinear_critical_speed):.2f} km/h")
 
 # %%
 # The diagram
@@ -47,7 +49,7 @@ print(f"nonlinear critical speed: {railsim.ms_to_kmh(diagram.nonlinear_critical_
 # Stable cycles are solid, unstable ones dashed; the horizontal line is the
 # flange clearance ``delta_fl``.
 
-fig = diagram.plot(flange_clearance=params["delta_fl"], title="The paper's car, Table 1")
+fig = diagram.plot(flange_clearance=params["delta_fl"], title="Table 1")
 
 # %%
 # The answer, confirmed
@@ -57,5 +59,4 @@ fig = diagram.plot(flange_clearance=params["delta_fl"], title="The paper's car, 
 # (unrounded) flange: hunting just above it, dying out just below.
 
 answer = railsim.nonlinear_critical_speed(params, method="path")
-print(f"nonlinear critical speed (path, confirmed): {railsim.ms_to_kmh(answer.speed):.2f} km/h "
-      f"in {answer.compute_seconds:.1f} s")
+print(f"nonlinear critical speed (path, confirmed): {kmh(answer.speed):.2f} km/h")

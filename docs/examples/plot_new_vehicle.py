@@ -44,19 +44,21 @@ from railsim.codegen.linearize import linear_matrices
 from railsim.model.assembly import assemble, ride_sensors, symbols
 from railsim.model.components import Body, WheelsetOnTrack, fixed_frame, yaw_pair
 from railsim.model.vehicles import build_model
-from railsim.model.vehicles.paper import (primary_suspension, secondary_lateral_damper, secondary_suspension,
-                                          wheelset_body)
+from railsim.model.vehicles.paper import (primary_suspension, secondary_lateral_damper,
+                                          secondary_suspension, wheelset_body)
 
 
 def bogie(name, yaw_dampers=False):
-    """The paper's bogie 1 under a fixed carbody, with or without a pair of yaw dampers."""
+    """The paper's bogie 1 under a fixed carbody, with or without yaw dampers."""
     coordinates = ("y_b1", "psi_b1", "phi_b1", "y_1", "psi_1", "y_2", "psi_2")
     t, v, q, p, u = symbols(coordinates, ("eta_1", "eta_2", "F_d1"))
     carbody = fixed_frame("carbody")
-    frame = Body("bogie 1", q["y_b1"], q["psi_b1"], q["phi_b1"], p["m_b"], p["I_bz"], p["I_bx"])
+    frame = Body("bogie 1", q["y_b1"], q["psi_b1"], q["phi_b1"],
+                 p["m_b"], p["I_bz"], p["I_bx"])
     springs = secondary_suspension(carbody, frame, 1, p)
     if yaw_dampers:
-        springs.append(yaw_pair("yaw dampers", carbody, frame, 0, p["rho_yd"], p["d_yd"]))
+        springs.append(yaw_pair("yaw dampers", carbody, frame, 0, p["rho_yd"],
+                                p["d_yd"]))
     wheelsets, frames = [], []
     for i, sign in ((1, 1), (2, -1)):
         x = sign * p["a"]  # along the bogie
@@ -66,7 +68,8 @@ def bogie(name, yaw_dampers=False):
         frames.append((frame, x))
     dampers = [secondary_lateral_damper(carbody, frame, 1, p, u["F_d1"])]
     bodies = [frame, *(w.body for w in wheelsets)]
-    return assemble(name, t, v, q, p, u, bodies, springs, wheelsets, dampers, ride_sensors(t, None, frames))
+    sensors = ride_sensors(t, None, frames)
+    return assemble(name, t, v, q, p, u, bodies, springs, wheelsets, dampers, sensors)
 
 
 plain = bogie("bogie, assembled here")
@@ -83,7 +86,8 @@ builtin = build_model("bogie")
 same = all(sympy.simplify(getattr(plain, e) - getattr(builtin, e)) == 0
            for e in ("kinetic_energy", "potential_energy", "dissipation"))
 print("T, V and D as the built-in bogie's:", same)
-print("D added by the yaw dampers:", sympy.simplify(damped.dissipation - plain.dissipation))
+added = sympy.simplify(damped.dissipation - plain.dissipation)
+print("D added by the yaw dampers:", added)
 print("coordinates:", ", ".join(str(c.func.__name__) for c in damped.q))
 
 # %%
@@ -96,8 +100,10 @@ print("coordinates:", ", ".join(str(c.func.__name__) for c in damped.q))
 equations = form_lagranges_equations(damped)
 matrices = linear_matrices(damped, equations)
 print("diagonal of M:", list(matrices.mass.diagonal()))
-print("entries of C(v) that depend on rho_yd:",
-      [(r, c) for r in range(7) for c in range(7) if matrices.damping[r, c].has(damped.parameters["rho_yd"])])
+rho_yd = damped.parameters["rho_yd"]
+C = matrices.damping
+print("entries of C(v) that hold rho_yd:",
+      [(r, c) for r in range(C.rows) for c in range(C.cols) if C[r, c].has(rho_yd)])
 
 # %%
 # Numbers
@@ -108,25 +114,27 @@ print("entries of C(v) that depend on rho_yd:",
 bogie_set = railsim.load_parameter_set(vehicle="bogie")
 yaw_set = railsim.load_parameter_set("paper-yaw-dampers")
 values = dict(bogie_set.values, rho_yd=yaw_set["rho_yd"], d_yd=yaw_set["d_yd"])
-print(f"rho_yd = {values['rho_yd']:g} {yaw_set.unit('rho_yd')}, d_yd = {values['d_yd']:g} {yaw_set.unit('d_yd')}")
+for name in ("rho_yd", "d_yd"):
+    print(f"{name} = {values[name]:g} {yaw_set.unit(name)}")
 
 
 def numeric(model):
     """M, C(v), K(v) of ``model`` as a function of the speed [m/s], with ``values``."""
     eom = form_lagranges_equations(model)
     lin = linear_matrices(model, eom)
-    needed = sorted(set().union(*(m.free_symbols for m in (lin.mass, lin.damping, lin.stiffness))) - {model.v},
-                    key=str)
-    evaluate = sympy.lambdify([model.v, *needed], [lin.mass, lin.damping, lin.stiffness], "numpy")
+    MCK = [lin.mass, lin.damping, lin.stiffness]
+    needed = sorted(set().union(*(m.free_symbols for m in MCK)) - {model.v}, key=str)
+    evaluate = sympy.lambdify([model.v, *needed], MCK, "numpy")
     numbers = [values[s.name] for s in needed]
     return lambda speed: [np.array(m, dtype=float) for m in evaluate(speed, *numbers)]
 
 
 def growth(matrices_at, speed):
-    """The largest real part of the eigenvalues of the state matrix A at ``speed`` [1/s]."""
+    """The largest real part of the eigenvalues of A at ``speed`` [1/s]."""
     M, C, K = matrices_at(speed)
     n = len(M)
-    A = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]])
+    A = np.block([[np.zeros((n, n)), np.eye(n)],
+                  [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]])
     return np.linalg.eigvals(A).real.max()
 
 
@@ -140,9 +148,10 @@ plain_at, damped_at = numeric(plain), numeric(damped)
 
 speed = railsim.kmh_to_ms(200)
 reference = railsim.linearize(bogie_set, speed)
-for name, ours, theirs in zip(("M", "C", "K"), plain_at(speed), (reference.mass, reference.damping,
-                                                                   reference.stiffness)):
-    print(f"{name}: largest difference {np.abs(ours - theirs).max() / np.abs(theirs).max():.1e} of its largest entry")
+theirs = (reference.mass, reference.damping, reference.stiffness)
+for name, ours, exact in zip(("M", "C", "K"), plain_at(speed), theirs):
+    difference = np.abs(ours - exact).max() / np.abs(exact).max()
+    print(f"{name}: largest difference {difference:.1e} of its largest entry")
 
 # %%
 # Linear critical speeds
@@ -156,15 +165,16 @@ scan = railsim.kmh_to_ms(np.arange(20.0, 1000.0, 1.0))
 def critical_speed(matrices_at):
     rates = np.array([growth(matrices_at, v) for v in scan])
     k = int(np.argmax(rates > 0))
-    return brentq(lambda v: growth(matrices_at, v), scan[k - 1], scan[k], xtol=1e-6), rates
+    speed = brentq(lambda v: growth(matrices_at, v), scan[k - 1], scan[k], xtol=1e-6)
+    return speed, rates
 
 
 plain_speed, plain_rates = critical_speed(plain_at)
 damped_speed, damped_rates = critical_speed(damped_at)
 railsim_speed = railsim.linear_critical_speed(bogie_set).speed
-print(f"built-in bogie, railsim.linear_critical_speed: {railsim.ms_to_kmh(railsim_speed):.2f} km/h")
-print(f"bogie assembled here:                         {railsim.ms_to_kmh(plain_speed):.2f} km/h")
-print(f"with yaw dampers:                             {railsim.ms_to_kmh(damped_speed):.2f} km/h")
+for what, v in (("built-in bogie (railsim.linear_critical_speed)", railsim_speed),
+                ("bogie assembled here", plain_speed), ("with yaw dampers", damped_speed)):
+    print(f"{what}: {railsim.ms_to_kmh(v):.2f} km/h")
 
 fig, ax = plt.subplots(figsize=(8, 4), constrained_layout=True)
 ax.plot(railsim.ms_to_kmh(scan), plain_rates, label="bogie (as the built-in)")

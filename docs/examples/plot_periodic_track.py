@@ -25,15 +25,17 @@ track = railsim.make_track("periodic", amplitude=0.002, wavelength=20.0)
 run = railsim.simulate(params, options, track=track)
 assert run.success, run.message
 
-print(f"{run.message}: {run.time[-1]:g} s at {railsim.ms_to_kmh(options.speed):g} km/h, {run.n_steps} steps")
+speed_kmh = railsim.ms_to_kmh(options.speed)
+print(f"{run.message}: {run.time[-1]:g} s at {speed_kmh:g} km/h, {run.n_steps} steps")
 print(f"excitation frequency v / wavelength = {options.speed / 20.0:.3f} Hz")
 print(f"max |y_1| = {1e3 * np.abs(run['y_1']).max():.3f} mm")
-print(f"carbody lateral acceleration RMS = {np.sqrt(np.mean(run['y_c_dd'] ** 2)):.4f} m/s^2")
+rms = np.sqrt(np.mean(run["y_c_dd"] ** 2))
+print(f"carbody lateral acceleration RMS = {rms:.4f} m/s^2")
 
 # %%
 # Wheelsets, bogies and carbody
 # -----------------------------
-# `SimulationResult.plot` draws the lateral motion of every body against time.
+# `~railsim.SimulationResult.plot` draws the lateral motion of every body against time.
 
 fig = run.plot(title="200 km/h, periodic track: 2 mm, 20 m")
 
@@ -46,12 +48,14 @@ fig = run.plot(title="200 km/h, periodic track: 2 mm, 20 m")
 # irregularity with an amplitude and a phase of its own.
 
 last = run.time >= run.time[-1] - 2.0
+t = run.time[last]
+y_1, eta_1, y_c = (1e3 * run[name][last] for name in ("y_1", "eta_1", "y_c"))  # [mm]
 fig, ax = plt.subplots(figsize=(8, 3.5), constrained_layout=True)
-ax.plot(run.time[last], 1e3 * run["eta_1"][last], "k--", lw=1, label="track under wheelset 1, eta_1")
-ax.plot(run.time[last], 1e3 * run["y_1"][last], label="wheelset 1, y_1")
-ax.plot(run.time[last], 1e3 * run["y_c"][last], label="carbody, y_c")
+ax.plot(t, eta_1, "k--", lw=1, label="track under wheelset 1, eta_1")
+ax.plot(t, y_1, label="wheelset 1, y_1")
+ax.plot(t, y_c, label="carbody, y_c")
 ax.set_xlabel("time [s]")
 ax.set_ylabel("lateral displacement [mm]")
 ax.legend(loc="upper right")
 
-print(f"over the last 2 s: y_1 from {1e3 * run['y_1'][last].min():.3f} to {1e3 * run['y_1'][last].max():.3f} mm")
+print(f"over the last 2 s: y_1 from {y_1.min():.3f} to {y_1.max():.3f} mm")

@@ -22,14 +22,14 @@ speeds = railsim.kmh_to_ms(np.linspace(10, 400, 100))
 locus = railsim.root_locus(params, speeds)
 
 critical = locus.critical
-print(f"linear critical speed: {critical.speed_kmh:.2f} km/h ({critical.speed:.3f} m/s)")
+print(f"linear critical speed: {critical.speed_kmh:.2f} km/h = {critical.speed:.3f} m/s")
 print(f"hunting frequency there: {critical.mode.frequency_hz:.3f} Hz")
 print("dominant bodies:", ", ".join(critical.mode.dominant_bodies))
 
 # %%
 # The root locus
 # --------------
-# `RootLocus.plot` returns a matplotlib Figure; the vertical line marks the
+# `~railsim.RootLocus.plot` returns a matplotlib Figure; the vertical line marks the
 # critical speed.
 
 fig = locus.plot(title="The paper's car, Table 1")

@@ -104,6 +104,7 @@ class ContactTables:
 
     @property
     def step(self):
+        """The tables' uniform spacing in w [m]."""
         return float(self.w[1] - self.w[0])
 
     def block(self):

@@ -109,6 +109,7 @@ class HuntingRun:
 
     @property
     def amplitude(self):
+        """The largest of ``amplitudes`` [m]."""
         return float(np.max(self.amplitudes))
 
 
@@ -145,6 +146,7 @@ class TimeDomainResult:
 
     @property
     def speed_kmh(self):
+        """``speed`` in km/h, or None."""
         return None if self.speed is None else self.speed * KMH
 
 

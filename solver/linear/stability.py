@@ -175,6 +175,7 @@ class CriticalSpeed:
 
     @property
     def speed_kmh(self):
+        """``speed`` in km/h, or None."""
         return None if self.speed is None else self.speed * KMH
 
     @property

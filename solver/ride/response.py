@@ -106,6 +106,7 @@ class FloorPoints:
         return points
 
     def check(self, params):
+        """RailsimInputError unless the depth and every position lie inside the carbody of ``params``' vehicle."""
         underframe = _underframe(params)
         if underframe is None and not self.depth >= 0:
             raise RailsimInputError(f"floor depth {self.depth:g} m below the carbody's centre of mass: "

@@ -76,6 +76,7 @@ class SimulationResult:
 
     @property
     def success(self):
+        """True if the run reached its end (``status`` 0)."""
         return self.status == 0
 
     def __getitem__(self, name):

@@ -263,6 +263,7 @@ class ErrorCheck:
     time: float = 0.0
 
     def to_dict(self):
+        """JSON-ready: every attribute."""
         return asdict(self)
 
     def describe(self):
