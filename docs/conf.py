@@ -44,7 +44,39 @@ autodoc_typehints = "none"  # numpydoc's Parameters sections say the types
 numpydoc_show_class_members = False  # the class template lists the methods and properties
 numpydoc_class_members_toctree = False
 numpydoc_attributes_as_param_list = True
-numpydoc_xref_param_type = False
+# Types in the Parameters and Returns sections link to railsim's classes (by their short names).
+numpydoc_xref_param_type = True
+numpydoc_xref_ignore = "all"  # other words of a type ("ndarray of float, shape (n,)") stay text
+
+
+def _xref_aliases():
+    import inspect
+
+    import railsim
+
+    names = {name: f"railsim.{name}" for name in railsim.__all__ if inspect.isclass(getattr(railsim, name))}
+    returned = {"Mode": "railsim.linear.stability.Mode", "FloorPoints": "railsim.ride.response.FloorPoints",
+                "DiagramBranch": "railsim.cycles.hopf.DiagramBranch", "Branch": "railsim.cycles.continuation.Branch",
+                "Orbit": "railsim.cycles.continuation.Orbit", "Fold": "railsim.cycles.continuation.Fold",
+                "HuntingRun": "railsim.cycles.nonlinear.HuntingRun", "Profile": "railsim.contact.profiles.Profile",
+                "TimeDomainResult": "railsim.cycles.nonlinear.TimeDomainResult",
+                "ContactGeometry": "railsim.contact.geometry.ContactGeometry",
+                "ConicityCurve": "railsim.contact.conicity.ConicityCurve",
+                "ContactTables": "railsim.contact.tables.ContactTables",
+                "VehicleModel": "railsim.model.assembly.VehicleModel",
+                "RideSensors": "railsim.model.assembly.RideSensors"}
+    errors = {"NoBifurcation": "railsim.cycles.hopf.NoBifurcation", "NotFound": "railsim.cycles.critical.NotFound",
+              "HuntingNotFound": "railsim.cycles.nonlinear.HuntingNotFound",
+              "NewtonFailure": "railsim.cycles.continuation.NewtonFailure"}
+    # numpydoc's own aliases point into Python's and numpy's inventories (float, bool, array_like):
+    # this site reads no other site's inventory, so they stay words.
+    from numpydoc.xref import DEFAULT_LINKS
+
+    words = {word: word for word in DEFAULT_LINKS}
+    return {**words, **names, **returned, **errors}
+
+
+numpydoc_xref_aliases = _xref_aliases()
 
 # --- Gallery ---
 
@@ -98,16 +130,18 @@ sphinx_gallery_conf = {
 # --- HTML ---
 html_theme = "pydata_sphinx_theme"
 html_title = "railsim"
-html_static_path = []
+html_static_path = ["_static"]
+html_css_files = ["site-layout.css"]
 html_theme_options = {
     "navbar_align": "left",
+    "navbar_center": ["site-sections.html"],
     "show_toc_level": 2,
     "navigation_with_keys": False,
     "show_prev_next": True,
     "footer_start": ["copyright"],
     "footer_end": ["sphinx-version"],
 }
-html_sidebars = {"index": []}
+html_sidebars = {"index": [], "**": ["site-toc.html"]}
 html_show_sourcelink = False
 html_copy_source = False
 
@@ -132,5 +166,20 @@ def _data_doc(app, what, name, obj, options, lines):
         lines[:] = []
 
 
+def _warm_up(app):
+    """Compile railsim's kernels before the gallery runs (``railsim warm-up``; nothing to do where
+    they are compiled already), so that no example's output holds a compile notice."""
+    if str(app.config.sphinx_gallery_conf.get("plot_gallery", True)).lower() in ("0", "false"):
+        return
+    import subprocess
+    import sys
+
+    from railsim.cli.main import cli
+
+    if "warm-up" in cli.commands:
+        subprocess.run([sys.executable, "-m", "railsim.cli", "warm-up"], check=True)
+
+
 def setup(app):
     app.connect("autodoc-process-docstring", _data_doc, priority=400)  # before numpydoc's
+    app.connect("builder-inited", _warm_up, priority=100)  # before sphinx-gallery runs the examples
