@@ -26,7 +26,11 @@ narrow = railsim.contact_geometry("S1002", "UIC60-1:40", gauge=1.432)
 y_mm = 1e3 * geometry.y
 print(f"{y_mm.size} positions, y from {y_mm[0]:g} to {y_mm[-1]:g} mm")
 print(f"half the distance between the contact points: e0 = {1e3 * geometry.e0:.2f} mm")
-print(f"flange contact from y = {geometry.summary()['flange_contact_from_y_mm']:g} mm")
+for g, gauge in ((geometry, "1435 mm"), (narrow, "1432 mm")):
+    left = sorted(y for y in g.summary()["jump_y_mm"] if y > 0)  # a jump flags neighbouring y
+    jumps = [y for k, y in enumerate(left) if k == 0 or y - left[k - 1] > 0.06]
+    print(f"{gauge}: the contact point jumps at y = {', '.join(f'{y:.2f}' for y in jumps)} mm; "
+          f"flange contact from y = {g.summary()['flange_contact_from_y_mm']:g} mm")
 
 # %%
 # Equivalent conicity against amplitude
@@ -53,10 +57,12 @@ for name, curve in curves.items():
 # %%
 # The figure
 # ----------
-# Left: Δr against y. Right: the conicity against amplitude; it falls from the
-# steep centre of the profile pair, then rises where the flange comes near.
+# Left: Δr against y; it jumps where the contact point leaps across the wheel's
+# profile. Right: the conicity against amplitude. At 1435 mm it falls as the
+# amplitude grows, then rises steeply once the motion reaches the large jumps; at
+# 1432 mm the jumps, and the rise, come at smaller amplitudes.
 
-fig, (ax_r, ax_c) = plt.subplots(1, 2, figsize=(10, 4), constrained_layout=True)
+fig, (ax_r, ax_c) = plt.subplots(1, 2, figsize=(10, 4), layout="constrained")
 for g, label in ((geometry, "gauge 1435 mm"), (narrow, "gauge 1432 mm")):
     ax_r.plot(1e3 * g.y, 1e3 * g.delta_r, label=label)
 ax_r.set_xlabel("lateral displacement y [mm]")

@@ -50,12 +50,12 @@ fig = run.plot(title="200 km/h, periodic track: 2 mm, 20 m")
 last = run.time >= run.time[-1] - 2.0
 t = run.time[last]
 y_1, eta_1, y_c = (1e3 * run[name][last] for name in ("y_1", "eta_1", "y_c"))  # [mm]
-fig, ax = plt.subplots(figsize=(8, 3.5), constrained_layout=True)
+fig, ax = plt.subplots(figsize=(8, 3.8), layout="constrained")
 ax.plot(t, eta_1, "k--", lw=1, label="track under wheelset 1, eta_1")
 ax.plot(t, y_1, label="wheelset 1, y_1")
 ax.plot(t, y_c, label="carbody, y_c")
 ax.set_xlabel("time [s]")
 ax.set_ylabel("lateral displacement [mm]")
-ax.legend(loc="upper right")
+fig.legend(loc="outside upper center", ncol=3)
 
 print(f"over the last 2 s: y_1 from {y_1.min():.3f} to {y_1.max():.3f} mm")
