@@ -11,6 +11,7 @@ $(VENV)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet -e '.[test]'
+	$(RAILSIM) warm-up
 	touch $@
 
 install: $(VENV)/.installed
@@ -23,7 +24,7 @@ generate: install
 test: install
 	$(PY) -m pytest -q -n auto --dist loadfile --durations=15 -m "not slow and not faults and not build"
 
-test-all: install
+test-all: install $(VENV)/.docs-installed
 	$(PY) -m pytest -q -n auto --dist loadfile --durations=25
 
 # The benchmarks' peer solvers (the bench extra), installed for make bench only.

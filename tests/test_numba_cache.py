@@ -87,7 +87,9 @@ def test_read_only_install_and_home(read_only_tree):
     helped = _python(["-m", "railsim.cli", "--help"], read_only_tree, env)
     assert helped.returncode == 0 and "railsim" in helped.stdout, helped.stderr
     result = _python(["-m", "railsim.cli", "critical-speed", "--json"], read_only_tree, env)
-    assert result.returncode == 0 and result.stderr == "", result.stderr
+    notices = result.stderr.splitlines()  # the compile notice if the temporary folder's cache is new; nothing else
+    assert result.returncode == 0 and len(notices) <= 1, notices
+    assert all(line.startswith("railsim: compiling ") for line in notices), notices
     assert '"linear_critical_speed_kmh": 215.2' in result.stdout  # Table 1's 215.27 km/h
 
 

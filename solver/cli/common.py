@@ -40,6 +40,9 @@ class RailsimGroup(click.Group):
             raise _one_line(exc) from None
 
     def invoke(self, ctx):
+        from railsim.warmup import announce_compiles
+
+        announce_compiles()
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("always", RailsimWarning)

@@ -395,10 +395,12 @@ def reproduce(out_dir, quick, params_file, assignments):
 from railsim.cli.hopf import hopf  # noqa: E402  (after ``cli``: they import the shared pieces)
 from railsim.cli.comfort import comfort  # noqa: E402
 from railsim.cli.sweep import sweep  # noqa: E402
+from railsim.cli.warmup import warm_up  # noqa: E402
 
 cli.add_command(hopf)
 cli.add_command(sweep)
 cli.add_command(comfort)
+cli.add_command(warm_up)
 from railsim.cli.contact import conicity, contact_geometry_command, profile  # noqa: E402
 
 for _command in (profile, contact_geometry_command, conicity):

@@ -29,6 +29,7 @@ from railsim.checks import callback, flag, number, parameter_set
 from railsim.parameters import check_speed_range
 from railsim.linear.stability import linear_critical_speed
 from railsim.units import KMH
+from railsim.warmup import ensure_compiled
 
 LINEAR_CEILING = 600 / KMH  # the linear critical speed is sought up to this, or the top of the range [m/s]
 HOPF_START_AMPLITUDE = 1e-5  # wheelset displacement of the first orbit next to a Hopf point [m]
@@ -496,6 +497,7 @@ def hopf_diagram(params, vmin=None, vmax=None, smoothing=1e-4, max_points=BRANCH
     if not hopf:
         raise NoBifurcation(f"no Hopf bifurcation between {vmin * KMH:g} and {vmax * KMH:g} km/h (the linear "
                             f"critical speed is {critical.speed_kmh:.2f} km/h); widen the speed range (vmin, vmax)")
+    ensure_compiled(params, ["shooting", "time"])  # both at once, before the path needs them one by one
     options = ContinuationOptions(speed_range=(vmin, vmax), max_points=max_points, stop_at_fold=stop_at_fold)
     diagram = HopfDiagram(params["flange_smoothing"], (vmin, vmax), critical.speed, hopf, [], vehicle=vehicle)
     for k, speed in enumerate(hopf):

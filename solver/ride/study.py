@@ -75,6 +75,9 @@ def run_comfort(ps, laws, speed, duration, track, floor, settle, sample_rate, pr
     check_memory(options.sample_count(), comfort_bytes_per_sample(len(laws), len(floor.positions), export, ps.vehicle),
                  f"duration {duration:g} s at sample_rate {sample_rate:g} Hz with {len(laws)} damper law(s)")
     track.check_run_length(options.distance())
+    from railsim.warmup import ensure_compiled
+
+    ensure_compiled(ps, sorted({"time" if law_to_run(ps, law) is None else "dampers" for law in laws}))  # at once
     runs = {}
     for law in laws:
         if progress:

@@ -16,6 +16,7 @@ from railsim import checks
 from railsim.checks import number, positive, problem
 from railsim.errors import RailsimInputError
 from railsim.kernels import kernels, passive_integrator
+from railsim.warmup import ensure_compiled
 from railsim.time.integrate import DOP853_RADIUS, NOT_FINITE, OUT_OF_RANGE, STATUS_TEXT, SUCCESS, YAW_LIMIT
 from railsim.linear.matrices import state_matrix
 from railsim.layout import DEFAULT_VEHICLE, coordinates, generated, sidecar, wheelset_positions
@@ -527,6 +528,13 @@ def choose_method(p, options, vehicle=DEFAULT_VEHICLE):
                     f"at rtol {options.rtol:g}{order}")
 
 
+def compile_jobs(method, damper):
+    """The kernel families a run of ``method`` needs compiled (``railsim.warmup``): the linear model with
+    the explicit loops (``time``; the choice of method uses the linear model), and the loop it may run."""
+    loop = "dampers" if damper is not None else "stiff" if method in ("rosenbrock", "auto") else None
+    return ["time"] + ([loop] if loop else [])
+
+
 def flange_corners(params, options):
     """Clearances [m] where the flange force has a corner: delta_fl for the exact dead band
     of the nonlinear model, none for the linear model, a rounded band (smooth, C2) or contact
@@ -635,6 +643,7 @@ def simulate(params, options, track=None, progress=None, damper=None):
                                     "run it with its own suspension (no damper law)", "damper")
         law = damper.arrays(params)
         p = damper.model_parameters(params).vector()
+    ensure_compiled(params, compile_jobs(options.method, damper))
     offsets = np.asarray(track.offsets(wheelset_positions(params)), dtype=float)
     corners = flange_corners(params, options)
     method, choice = choose_method(p, options, vehicle)

@@ -19,7 +19,7 @@ from .peers import FIGURES as PEER_FIGURES, bench_peers
 from .rhs_cost import bench_rhs_cost, bench_rhs_on_contact_tables
 from .simulation import bench_simulation
 from .sweep import bench_sweep
-from .startup import bench_first_rhs, bench_generate, bench_startup
+from .startup import bench_cold_start, bench_first_rhs, bench_generate, bench_startup
 
 # Each entry: a function taking no argument and returning a list of core.Row.
 BENCHMARKS = [
@@ -35,6 +35,7 @@ BENCHMARKS = [
     bench_generate,
     bench_first_rhs,
     bench_startup,
+    bench_cold_start,
 ]
 
 JSON_PATH = ROOT / "out" / "bench.json"

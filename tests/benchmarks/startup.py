@@ -100,3 +100,35 @@ def bench_startup():
         Row("first railsim critical-speed --linear (warm cache)", command, "s", "<", FIRST_COMMAND_TARGET_S,
             f"median of {STARTUP_REPEATS} fresh processes, console script to exit"),
     ]
+
+
+# Cold start: a fresh process on an empty numba cache (as after an install without `railsim warm-up`,
+# or after an edit of the kernels), against the same command once its kernels are cached.
+COLD_COMMANDS = {
+    "simulate": ["simulate", "--speed", "200", "--duration", "10", "--track", "periodic", "--amplitude", "0.002",
+                 "--wavelength", "20"],
+    "critical-speed --nonlinear": ["critical-speed", "--nonlinear"],
+}
+COLD_TARGET_S = {"simulate": 15.0, "critical-speed --nonlinear": 30.0}
+WARM_TARGET_S = {"simulate": 2.0, "critical-speed --nonlinear": 4.0}
+WARM_REPEATS = 3
+
+
+def bench_cold_start():
+    """Each command of ``COLD_COMMANDS`` in a fresh process on an empty numba cache (its compile notice
+    and the compilation in parallel jobs included), then warm (best of ``WARM_REPEATS``)."""
+    railsim = str(Path(sys.executable).with_name("railsim"))
+    rows = []
+    for name, args in COLD_COMMANDS.items():
+        with tempfile.TemporaryDirectory(prefix="railsim-cold-") as cache:
+            env = {**os.environ, "NUMBA_CACHE_DIR": cache}
+            progress(f"railsim {name}, empty numba cache")
+            cold, _ = _run([railsim, *args], env)
+            warm = min(_run([railsim, *args], env)[0] for _ in range(WARM_REPEATS))
+        progress(f"cold {cold:.1f} s, warm {warm:.2f} s")
+        rows += [Row(f"cold start: railsim {name}", cold, "s", "<", COLD_TARGET_S[name],
+                     f"fresh process, empty numba cache, compilation included (warm: {warm:.2f} s, "
+                     f"{cold / warm:.0f}x faster)"),
+                 Row(f"warm start: railsim {name}", warm, "s", "<", WARM_TARGET_S[name],
+                     f"best of {WARM_REPEATS} fresh processes on the cache the cold run filled")]
+    return rows
