@@ -1,4 +1,5 @@
-"""The README's Python examples run as written, in order, in one namespace (so they cannot rot)."""
+"""The Python examples of the README and of the user guide (docs/guide/) run as written, in order,
+in one namespace per page (so they cannot rot)."""
 
 import re
 from pathlib import Path
@@ -7,8 +8,26 @@ import pytest
 
 from tests.oracles import headline
 
-README = Path(__file__).resolve().parent.parent / "README.md"
-BLOCKS = re.findall(r"^```python\n(.*?)^```", README.read_text(), flags=re.MULTILINE | re.DOTALL)
+ROOT = Path(__file__).resolve().parent.parent
+README = ROOT / "README.md"
+GUIDE = sorted((ROOT / "docs" / "guide").glob("*.md"))
+
+
+def python_blocks(page):
+    """The page's ```python blocks, in order."""
+    return re.findall(r"^```python\n(.*?)^```", page.read_text(), flags=re.MULTILINE | re.DOTALL)
+
+
+BLOCKS = python_blocks(README)
+GUIDE_WITH_EXAMPLES = [page for page in GUIDE if python_blocks(page)]
+# What a guide page's examples print of the headline numbers; every page with examples has to run.
+GUIDE_PRINTS = {
+    "linear-stability.md": [f"linear critical speed {headline.LINEAR_CRITICAL:.2f} km/h"],
+    "hunting.md": [f"nonlinear critical speed (path): {headline.NONLINEAR_PATH:.2f} km/h",
+                   f"linear critical speed: {headline.LINEAR_CRITICAL:.2f} km/h"],
+    "profiles.md": [f"at 3 mm: {headline.S1002_CONICITY_3MM:.4f}",
+                    f"on S1002/UIC60 1:40: {headline.S1002_LINEAR_CRITICAL:.2f} km/h"],
+}
 
 
 def test_the_readme_has_python_examples():
@@ -34,3 +53,21 @@ def test_readme_example(index, namespace, monkeypatch, capsys):
     if index == 2:
         assert (folder / "k_oy.png").exists()
         assert scope["speeds"].dims == ("k_oy",) and scope["speeds"].size == 5
+
+
+def test_the_guide_pages_checked_have_examples():
+    assert set(GUIDE_PRINTS) <= {page.name for page in GUIDE_WITH_EXAMPLES}
+
+
+@pytest.mark.parametrize("page", GUIDE_WITH_EXAMPLES, ids=lambda page: page.name)
+def test_guide_examples(page, tmp_path, monkeypatch, capsys):
+    """A page's examples run in order in one namespace, as a reader pastes them one after another."""
+    monkeypatch.chdir(tmp_path)  # the figures and files they save land here
+    scope = {"__name__": "guide"}
+    for index, block in enumerate(python_blocks(page)):
+        exec(compile(block, f"docs/guide/{page.name} python block {index + 1}", "exec"), scope)
+    printed = capsys.readouterr().out
+    for expected in GUIDE_PRINTS.get(page.name, ()):
+        assert expected in printed, f"docs/guide/{page.name}: {expected!r} not printed; printed:\n{printed}"
+    for figure in tmp_path.glob("*.png"):
+        assert figure.stat().st_size > 10_000, figure.name
