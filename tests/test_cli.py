@@ -27,8 +27,10 @@ def test_critical_speed_json_matches_library(run_cli, table1):
 
 def test_critical_speed_text_and_stable_range(run_cli):
     assert "linear critical speed" in run_cli("critical-speed", "--linear").stdout
-    result = run_cli("critical-speed", "--linear", "--vmax", "100")
-    assert result.exit_code == 0 and "stable up to 100 km/h" in result.stdout
+    result = run_cli("critical-speed", "--linear", "--vmax", "100")  # 215.27 km/h lies above the range: exit 3
+    assert result.exit_code == 3 and "stable up to 100 km/h" in result.output and "raise --vmax" in result.output
+    document = json.loads(run_cli("critical-speed", "--linear", "--vmax", "100", "--json").stdout)
+    assert document["found"] is False and document["linear_critical_speed_kmh"] is None
 
 
 def test_set_override_moves_the_answer(run_cli):

@@ -172,15 +172,14 @@ def critical_speed(linear, nonlinear, method, vmin, vmax, smoothing, rates, step
     document = {**result.to_dict(), "parameter_set": ps.name, "vehicle": ps.vehicle}
     if result.unstable_at_vmin:
         raise not_found(as_json, document, f"{result.outcome}; lower --vmin")
+    if not result.found:  # stable in the whole range: the critical speed, if any, lies above it
+        raise not_found(as_json, document, f"{result.outcome}; raise --vmax")
     if as_json:
         click.echo(json.dumps(document, indent=2))
         return
-    if not result.found:
-        click.echo(result.outcome)
-    else:
-        click.echo(f"linear critical speed: {result.speed_kmh:.2f} km/h ({result.speed:.3f} m/s)")
-        click.echo(f"hunting frequency: {result.mode.frequency_hz:.3f} Hz")
-        click.echo(f"dominant bodies: {', '.join(result.mode.dominant_bodies)}")
+    click.echo(f"linear critical speed: {result.speed_kmh:.2f} km/h ({result.speed:.3f} m/s)")
+    click.echo(f"hunting frequency: {result.mode.frequency_hz:.3f} Hz")
+    click.echo(f"dominant bodies: {', '.join(result.mode.dominant_bodies)}")
 
 
 @cli.command()

@@ -530,8 +530,9 @@ def choose_method(p, options, vehicle=DEFAULT_VEHICLE):
 
 def compile_jobs(method, damper):
     """The kernel families a run of ``method`` needs compiled (``railsim.warmup``): the linear model with
-    the explicit loops (``time``; the choice of method uses the linear model), and the loop it may run."""
-    loop = "dampers" if damper is not None else "stiff" if method in ("rosenbrock", "auto") else None
+    the explicit loops (``time``; "auto" chooses with the linear model), and the loop it runs if another
+    (with "auto", the Rosenbrock loop is asked for once chosen)."""
+    loop = "dampers" if damper is not None else "stiff" if method == "rosenbrock" else None
     return ["time"] + ([loop] if loop else [])
 
 
@@ -648,6 +649,7 @@ def simulate(params, options, track=None, progress=None, damper=None):
     corners = flange_corners(params, options)
     method, choice = choose_method(p, options, vehicle)
     requested, options = options, replace(options, method=method)
+    ensure_compiled(params, compile_jobs(method, damper))
     with deferred_interrupt() as interrupted:
         fixed = fixed_step(p, options, vehicle) if options.method == "rk4" else None
         if fixed and fixed.substeps * options.sample_count() > RK4_MAX_STEPS:
