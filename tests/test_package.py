@@ -24,9 +24,11 @@ def wheel(tmp_path_factory):
     source = folder / "source"  # a copy: the build's own folders (build/, *.egg-info) stay out of the checkout
     shutil.copytree(ROOT, source, ignore=shutil.ignore_patterns(".git", ".venv", "out", "build", "__pycache__",
                                                                  "*.egg-info", ".pytest_cache"))
-    built = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--quiet", "-w", str(folder), str(source)],
+    built = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-v", "-w", str(folder), str(source)],
                            capture_output=True, text=True, timeout=600)
     assert built.returncode == 0, built.stderr
+    # every folder of the package, data-only ones too, is declared: setuptools warns of none
+    assert "absent from the `packages` configuration" not in built.stdout + built.stderr
     (path,) = folder.glob("railsim-*.whl")
     return path
 
