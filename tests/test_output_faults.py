@@ -152,7 +152,8 @@ def test_a_full_disk_on_one_file_names_the_fix(tmp_path, full_disk):
 
 
 # --------------------------------------------------------------------------------------------
-# Sweep stores: 0666 less the umask, like every other output (README, "Exit statuses and outputs")
+# Sweep stores: 0666 less the umask, like every other output (docs/guide/getting-started.md,
+# "Exit statuses and outputs")
 # --------------------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("mask, mode", [(0o022, 0o644), (0o077, 0o600), (0o002, 0o664)])

@@ -24,8 +24,8 @@ def fig15(table1):
 
 
 def test_accelerometer_reads_gravity_through_roll(table1):
-    """A carbody rolled by a small static angle phi reads g phi on its lateral axis (the README's
-    convention: positive roll moves the top toward -y, so the lateral axis tilts up toward +y)."""
+    """A carbody rolled by a small static angle phi reads g phi on its lateral axis (the convention of
+    docs/guide/comfort.md, "Accelerometer convention": positive roll moves the top toward -y, so the lateral axis tilts up toward +y)."""
     result = simulate(table1, SimulationOptions(speed=10.0, duration=0.01, sample_rate=1000.0,
                                                 initial={"phi_c": 1e-3}))
     acc = carbody_floor_acceleration(result, 0.5, 0.0)[0]

@@ -29,11 +29,12 @@ METHODS = {"dopri5": 0, "rk4": 1, "rosenbrock": 2, "dop853": 3}
 AUTO = "auto"  # the default: dopri5, dop853 or rosenbrock, by ``choose_method``
 # ``choose_method``: rosenbrock where dopri5's stability limit on the run's stiffest mode is below
 # AUTO_STEP (rtol / 1e-3)^AUTO_EXPONENT [s]: the crossover of the two methods' times at equal rtol,
-# measured on the paper's car at 10 to 200 km/h and rtol 1e-3 to 1e-6 (README, benchmarks).
+# measured on the paper's car at 10 to 200 km/h and rtol 1e-3 to 1e-6 (docs/guide/benchmarks.md,
+# "Where the implicit method pays").
 AUTO_STEP, AUTO_EXPONENT = 1.8e-3, 0.25
 # ... and where it is not, dop853 at rtol <= DOP853_RTOL: from there it is the faster of the two at equal
 # rtol on the peer benchmark's periodic (200 km/h) and hunting (230 km/h) runs, in three runs of each
-# (README, benchmarks); at 1e-9 the two are level.
+# (docs/guide/benchmarks.md, "Where dop853 pays"); at 1e-9 the two are level.
 DOP853_RTOL = 1e-10
 DOPRI5_RADIUS = 3.3  # h |lambda| at the edge of dopri5's stability region on the negative real axis
 CHUNK_SECONDS = 0.5  # simulated time between progress reports [s]
