@@ -2,23 +2,24 @@
 
 numba compiles a kernel at its first call and ``railsim.numba_cache`` keeps the machine code. A
 kernel compiled in a process that loaded its callees from that cache is not the same code as one
-compiled with them (numba then links their machine code instead of optimising their IR with the
-caller's), and its results differ in the last bits: a run's answer would depend on what ran before it
-since the install. So the big kernels compile here in a fresh process each (a *job*), with the cache's
+compiled with them (the callees' loaded machine code is linked, not optimised with the caller), and
+its results differ in the last bits (4.7e-16 m in a wheelset's displacement after 3 s of the paper's
+car at 200 km/h, from a cache holding the right-hand side alone): a run's answer would depend on
+what ran before it since the install. So the big kernels compile here in a fresh process each (a *job*), with the cache's
 loading switched off, every callee compiled with them, always in the same way; the jobs run in
 parallel, and a marker per job and vehicle in the cache's folder records each as done.
 
 `ensure_compiled` runs the jobs a computation needs that are not done, after one line on stderr
 saying what compiles and about how long it takes; ``railsim warm-up`` (`warm_up`) runs them all.
 Whatever else compiles in a command's own process says so too (`announce_compiles`).
-Where there is no writable cache (``railsim.numba_cache``), in a daemonic worker process, or inside a
-job, nothing runs here: the kernels compile in the process that calls them, as they are reached.
+Where there is no writable cache (``railsim.numba_cache``), or inside a job, nothing runs here: the kernels compile in the process that calls them, as they are reached.
 """
 
-import concurrent.futures
-import multiprocessing
 import os
+import pickle
+import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -29,12 +30,12 @@ import railsim.numba_cache as numba_cache
 IN_JOB = "RAILSIM_WARMUP_JOB"  # set in a job's process: no jobs of its own
 _said = {"notice": False}  # a compile notice printed in this process: no second one
 
-# What each job compiles, and its compile time [s] for the paper's car, measured on the 2-core machine
-# with the two jobs of a command running at once (the notice's estimate, scaled by the model's size).
+# What each job compiles, and its compile time [s] for the paper's car, one job at a time on the 2-core
+# machine (the notice's estimate, scaled by the model's size).
 JOBS = {
-    "time": ("the linear model and the time loop (dopri5, dop853, rk4)", 16.0),
-    "stiff": ("the Rosenbrock time loop", 12.0),
-    "shooting": ("the shooting flow and its variational equations", 20.0),
+    "time": ("the linear model and the time loop (dopri5, dop853, rk4)", 18.0),
+    "stiff": ("the Rosenbrock time loop", 16.0),
+    "shooting": ("the shooting flow and its variational equations", 12.0),
     "dampers": ("the time loop with semi-active dampers", 18.0),
 }
 
@@ -93,7 +94,7 @@ def ensure_compiled(params, jobs, processes=None, notice=None):
     """
     applicable = jobs_for(params.vehicle)
     jobs = [job for job in jobs if job in applicable]
-    if os.environ.get(IN_JOB) or multiprocessing.current_process().daemon or numba_cache.configure() is None:
+    if os.environ.get(IN_JOB) or numba_cache.configure() is None:
         return []
     todo = pending(params, jobs)
     if not todo:
@@ -116,19 +117,38 @@ def warm_up(params, processes=None, notice=None):
 
 
 def _run(params, jobs, processes):
-    """Each job in a fresh process (spawned: nothing compiled is inherited), ``processes`` at once."""
-    context = multiprocessing.get_context("spawn")
-    with concurrent.futures.ProcessPoolExecutor(processes, mp_context=context) as pool:
-        futures = [pool.submit(run_job, params, job) for job in jobs]
-        try:
-            for future in futures:
-                future.result()
-        except Exception as exc:  # what did not compile here compiles where it is called
-            print(f"railsim: notice: compiling ahead failed ({type(exc).__name__}: {exc}); the kernels compile "
-                  "as they are reached", file=sys.stderr, flush=True)
-        finally:
-            for future in futures:
-                future.cancel()
+    """Each job in a fresh interpreter (``python -m railsim.warmup JOB``, the parameter set pickled on its
+    stdin: nothing compiled is inherited, and the caller's script is not run again, as a spawned
+    multiprocessing child would), ``processes`` at once."""
+    payload = pickle.dumps(params)
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(path for path in sys.path if path)}
+    waiting, running, failed = list(jobs), [], []
+    try:
+        while waiting or running:
+            while waiting and len(running) < processes:
+                job = waiting.pop(0)
+                errors = tempfile.TemporaryFile()
+                process = subprocess.Popen([sys.executable, "-m", "railsim.warmup", job], stdin=subprocess.PIPE,
+                                           stdout=subprocess.DEVNULL, stderr=errors, env=env)
+                process.stdin.write(payload)
+                process.stdin.close()
+                running.append((job, process, errors))
+            time.sleep(0.05)
+            for entry in [entry for entry in running if entry[1].poll() is not None]:
+                running.remove(entry)
+                job, process, errors = entry
+                if process.returncode != 0:
+                    errors.seek(0)
+                    lines = errors.read().decode(errors="replace").strip().splitlines()
+                    failed.append(f"{job}: {lines[-1] if lines else f'exit status {process.returncode}'}")
+                errors.close()
+    finally:
+        for _, process, _ in running:  # interrupted: stop the rest
+            process.kill()
+            process.wait()
+    if failed:  # what did not compile ahead compiles where it is called
+        print(f"railsim: notice: compiling ahead failed ({'; '.join(failed)}); the kernels compile as they are "
+              "reached", file=sys.stderr, flush=True)
 
 
 def run_job(params, job):
@@ -216,3 +236,7 @@ def announce_compiles():
     listener = _CompileNotice()
     event.register("numba:compile", listener)
     return listener
+
+
+if __name__ == "__main__":  # a job: python -m railsim.warmup JOB < pickled ParameterSet
+    run_job(pickle.loads(sys.stdin.buffer.read()), sys.argv[1])

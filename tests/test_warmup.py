@@ -4,6 +4,7 @@ import os
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from railsim.warmup import JOBS, estimate, jobs_for
@@ -63,3 +64,38 @@ def test_a_cold_command_compiles_its_kernels_in_jobs_after_one_notice(tmp_path):
     assert len(notices) == 1 and "the time loop" in notices[0] and "for wheelset" in notices[0], notices
     warm = _railsim(args, tmp_path)
     assert warm.returncode == 0 and warm.stderr == "" and warm.stdout == cold.stdout
+
+
+HISTORY = """
+import sys
+import numpy as np
+import railsim
+from railsim.generated import wheelset
+
+params = railsim.load_parameter_set(vehicle="wheelset")
+if sys.argv[1] == "rhs":  # only the right-hand side, compiled and cached in this process
+    wheelset.rhs(0.0, np.zeros(4), 50.0, params.vector(), np.zeros(1), np.zeros(4))
+else:
+    options = railsim.SimulationOptions(speed=50.0, duration=2.0, initial={"y_1": 0.001}, method="dopri5")
+    np.save(sys.argv[2], railsim.simulate(params, options).q)
+"""
+
+
+@pytest.mark.build
+def test_the_answer_does_not_depend_on_what_ran_before(tmp_path):
+    """A time loop compiled where its right-hand side came from the cache differs in the last bits from
+    one compiled with it; the loop's job compiles everything afresh, so a run after another that
+    cached the right-hand side is bit for bit a run on an empty cache."""
+    script = tmp_path / "history.py"
+    script.write_text(HISTORY)
+
+    def python(cache, *args):
+        env = {**os.environ, "NUMBA_CACHE_DIR": str(cache)}
+        done = subprocess.run([sys.executable, str(script), *args], env=env, capture_output=True, text=True,
+                              timeout=900)
+        assert done.returncode == 0, done.stderr
+
+    python(tmp_path / "used", "rhs")
+    python(tmp_path / "used", "run", tmp_path / "after.npy")
+    python(tmp_path / "empty", "run", tmp_path / "fresh.npy")
+    assert np.array_equal(np.load(tmp_path / "after.npy"), np.load(tmp_path / "fresh.npy"))
