@@ -11,8 +11,10 @@ Vehicles and parameters
     two-axle-wagon); ``load_parameter_set(path_or_name=None, overrides=None, vehicle=None)``
     -> ParameterSet (Table 1 by default; ``vehicle=`` a model's own set), which carries its
     vehicle; ``params.with_values(k_oy=2e6)`` a modified copy; ``params["k_oy"]``,
-    ``params.unit("k_oy")``; ``BUILTIN_SETS``. The linear analyses and ``simulate`` run every
-    vehicle; the nonlinear critical speed, Hopf diagram, sweep and comfort the paper's car so far.
+    ``params.unit("k_oy")``; ``BUILTIN_SETS``. The linear analyses, ``simulate``, the nonlinear
+    critical speed, the Hopf diagram and the sweep run every vehicle; ``comfort``, which reads the
+    carbody floor, the vehicles with a carbody (paper, paper-yaw-dampers, two-axle-wagon);
+    ``reproduce`` is the paper's studies of the paper's car (``railsim reproduce`` refuses another).
 Linear model
     ``linearize(params, speed)`` -> LinearSystem (``.mass``, ``.damping``, ``.stiffness``,
     ``.input``, ``.state``: M, C, K, B of M q'' + C q' + K q = B u, and A);
