@@ -209,19 +209,25 @@ _COMPILE = {
 }
 
 
+# The functions whose compilation takes seconds (the others, a second or less, go unannounced)
+SLOW_TO_COMPILE = {"integrate", "integrate_rosenbrock", "flow", "rhs", "rhs_linear", "jacobian_nonzeros"}
+
+
 class _CompileNotice(event.Listener):
-    """numba's compile events (after a cache miss): one line on stderr at the first of railsim's."""
+    """numba's compile events (after a cache miss): one line on stderr at the first of railsim's
+    ``SLOW_TO_COMPILE``."""
 
     def on_start(self, data):
         function = data.data["dispatcher"].py_func
-        if _said["notice"] or not function.__module__.startswith("railsim"):
+        if (_said["notice"] or not function.__module__.startswith("railsim")
+                or function.__name__ not in SLOW_TO_COMPILE):
             return
         _said["notice"] = True
         module = function.__module__
         vehicle = module.rsplit(".", 1)[1] if module.startswith("railsim.generated.") else \
             function.__globals__.get(numba_cache.VEHICLE_KEY, "paper")
         print(f"railsim: compiling {function.__name__} of {vehicle} and what it calls (first use since the "
-              "install or an edit: seconds to a minute; cached afterwards)", file=sys.stderr, flush=True)
+              "install or an edit: up to a minute; cached afterwards)", file=sys.stderr, flush=True)
 
     def on_end(self, data):
         pass

@@ -99,3 +99,19 @@ def test_the_answer_does_not_depend_on_what_ran_before(tmp_path):
     python(tmp_path / "used", "run", tmp_path / "after.npy")
     python(tmp_path / "empty", "run", tmp_path / "fresh.npy")
     assert np.array_equal(np.load(tmp_path / "after.npy"), np.load(tmp_path / "fresh.npy"))
+
+
+@pytest.mark.build
+def test_what_compiles_in_the_command_itself_says_so_once(tmp_path):
+    """With the jobs off (as inside a job, or for a kernel no job covers) the first slow compilation
+    in the process is announced, once; the linear model's small functions are not."""
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path), "RAILSIM_WARMUP_JOB": "1"}
+    linear = subprocess.run([sys.executable, "-m", "railsim.cli", "critical-speed", "--model", "wheelset",
+                             "--vmax", "1000"], env=env, capture_output=True, text=True, timeout=900)
+    assert linear.returncode == 0 and linear.stderr == "", linear.stderr
+    run = subprocess.run([sys.executable, "-m", "railsim.cli", "simulate", "--model", "wheelset", "--speed", "100",
+                          "--duration", "1", "--initial", "y_1=0.001"], env=env, capture_output=True, text=True,
+                         timeout=900)
+    notices = run.stderr.splitlines()
+    assert run.returncode == 0 and len(notices) == 1, notices
+    assert notices[0].startswith("railsim: compiling integrate of wheelset and what it calls"), notices

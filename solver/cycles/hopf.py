@@ -482,6 +482,7 @@ def hopf_diagram(params, vmin=None, vmax=None, smoothing=1e-4, max_points=BRANCH
     callback(progress, call="progress(label, orbit)")
     params = path_parameters(params, smoothing)
     check_adhesion(params)
+    ensure_compiled(params, ["shooting", "time"])  # both at once, before the path needs them one by one
     p = params.vector()
     critical = linear_critical_speed(params, vmax=max(LINEAR_CEILING, vmax or 0.0))
     if not critical.found:
@@ -497,7 +498,6 @@ def hopf_diagram(params, vmin=None, vmax=None, smoothing=1e-4, max_points=BRANCH
     if not hopf:
         raise NoBifurcation(f"no Hopf bifurcation between {vmin * KMH:g} and {vmax * KMH:g} km/h (the linear "
                             f"critical speed is {critical.speed_kmh:.2f} km/h); widen the speed range (vmin, vmax)")
-    ensure_compiled(params, ["shooting", "time"])  # both at once, before the path needs them one by one
     options = ContinuationOptions(speed_range=(vmin, vmax), max_points=max_points, stop_at_fold=stop_at_fold)
     diagram = HopfDiagram(params["flange_smoothing"], (vmin, vmax), critical.speed, hopf, [], vehicle=vehicle)
     for k, speed in enumerate(hopf):

@@ -77,7 +77,7 @@ def run_comfort(ps, laws, speed, duration, track, floor, settle, sample_rate, pr
     track.check_run_length(options.distance())
     from railsim.warmup import ensure_compiled
 
-    ensure_compiled(ps, sorted({"time" if law_to_run(ps, law) is None else "dampers" for law in laws}))  # at once
+    ensure_compiled(ps, ["time", "dampers"])  # at once (the dampers' job only where the vehicle has them)
     runs = {}
     for law in laws:
         if progress:
