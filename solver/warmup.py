@@ -5,14 +5,16 @@ kernel compiled in a process that loaded its callees from that cache is not the 
 compiled with them (the callees' loaded machine code is linked, not optimised with the caller), and
 its results differ in the last bits (4.7e-16 m in a wheelset's displacement after 3 s of the paper's
 car at 200 km/h, from a cache holding the right-hand side alone): a run's answer would depend on
-what ran before it since the install. So the big kernels compile here in a fresh process each (a *job*), with the cache's
-loading switched off, every callee compiled with them, always in the same way; the jobs run in
-parallel, and a marker per job and vehicle in the cache's folder records each as done.
+what ran before it since the install. So the big kernels compile here in a fresh process each (a
+*job*), with the cache's loading switched off, every callee compiled with them, always in the same
+way; the jobs run in parallel, and a marker per job and vehicle in the cache's folder records each
+as done.
 
 `ensure_compiled` runs the jobs a computation needs that are not done, after one line on stderr
 saying what compiles and about how long it takes; ``railsim warm-up`` (`warm_up`) runs them all.
-Whatever else compiles in a command's own process says so too (`announce_compiles`).
-Where there is no writable cache (``railsim.numba_cache``), or inside a job, nothing runs here: the kernels compile in the process that calls them, as they are reached.
+What else takes seconds to compile in a command's own process says so too (`announce_compiles`).
+Where there is no writable cache (``railsim.numba_cache``), or inside a job, no job runs: the
+kernels compile in the process that calls them, as they are reached.
 """
 
 import os
@@ -33,7 +35,8 @@ _said = {"notice": False}  # a compile notice printed in this process: no second
 # What each job compiles, and its compile time [s] for the paper's car, one job at a time on the 2-core
 # machine (the notice's estimate, scaled by the model's size).
 JOBS = {
-    "time": ("the linear model and the time loop (dopri5, dop853, rk4)", 18.0),
+    "linear": ("the linear model", 2.0),
+    "time": ("the time loop (dopri5, dop853, rk4)", 16.0),
     "stiff": ("the Rosenbrock time loop", 16.0),
     "shooting": ("the shooting flow and its variational equations", 12.0),
     "dampers": ("the time loop with semi-active dampers", 18.0),
@@ -173,7 +176,7 @@ def run_job(params, job):
 def _simulate(params, method, damper=None):
     from railsim.time.simulate import SimulationOptions, simulate
 
-    options = SimulationOptions(speed=50.0, duration=0.01, method=method, initial={"y_1": 1e-4})  # every vehicle has y_1
+    options = SimulationOptions(speed=50.0, duration=0.01, method=method, initial={"y_1": 1e-4})  # every vehicle's
     simulate(params, options, damper=damper)
 
 
@@ -194,15 +197,16 @@ def _dampers(params):
     _simulate(law.model_parameters(params), "dopri5", law)
 
 
-def _time(params):
-    from railsim.linear.stability import linear_critical_speed
+def _linear(params):
+    from railsim.linear.stability import linear_critical_speed, modes
 
-    linear_critical_speed(params)  # the linear model's functions too (the choice of method uses them)
-    _simulate(params, "dopri5")
+    linear_critical_speed(params)
+    modes(params, 50.0)
 
 
 _COMPILE = {
-    "time": _time,
+    "linear": _linear,
+    "time": lambda params: _simulate(params, "dopri5"),
     "stiff": lambda params: _simulate(params, "rosenbrock"),
     "shooting": _shooting,
     "dampers": _dampers,

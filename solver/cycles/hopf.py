@@ -482,7 +482,7 @@ def hopf_diagram(params, vmin=None, vmax=None, smoothing=1e-4, max_points=BRANCH
     callback(progress, call="progress(label, orbit)")
     params = path_parameters(params, smoothing)
     check_adhesion(params)
-    ensure_compiled(params, ["shooting", "time"])  # both at once, before the path needs them one by one
+    ensure_compiled(params, ["linear", "time", "shooting"])  # at once, before the path needs them one by one
     p = params.vector()
     critical = linear_critical_speed(params, vmax=max(LINEAR_CEILING, vmax or 0.0))
     if not critical.found:

@@ -77,7 +77,7 @@ def run_comfort(ps, laws, speed, duration, track, floor, settle, sample_rate, pr
     track.check_run_length(options.distance())
     from railsim.warmup import ensure_compiled
 
-    ensure_compiled(ps, ["time", "dampers"])  # at once (the dampers' job only where the vehicle has them)
+    ensure_compiled(ps, ["linear", "time", "dampers"])  # at once (the dampers' job only where the vehicle has them)
     runs = {}
     for law in laws:
         if progress:

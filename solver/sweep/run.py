@@ -167,7 +167,7 @@ def warm_worker(base=None):
     from railsim.warmup import ensure_compiled
 
     params = base if base is not None else load_parameter_set()
-    ensure_compiled(params, ["time", "shooting"])  # compiled afresh if this machine has not yet (railsim.warmup)
+    ensure_compiled(params, ["linear", "time", "shooting"])  # where this machine has not yet (railsim.warmup)
     p, vehicle = params.vector(), params.vehicle
     max_real_part(p, 50.0, vehicle)
     options = SimulationOptions(speed=50.0, duration=0.01, initial={"y_1": 1e-4})  # every vehicle has y_1
@@ -424,7 +424,8 @@ class _LocalPool:
         start = time.perf_counter()
         try:
             # once here, in parallel jobs, rather than by every worker at once (warm_worker then loads)
-            ensure_compiled(self.base if self.base is not None else load_parameter_set(), ["time", "shooting"])
+            base = self.base if self.base is not None else load_parameter_set()
+            ensure_compiled(base, ["linear", "time", "shooting"])
             self.pool = ProcessPoolExecutor(self.workers, mp_context=multiprocessing.get_context("spawn"),
                                             initializer=_worker_start, initargs=(os.getpid(),))
             for future in [self.pool.submit(warm_worker, self.base) for _ in range(self.workers)]:

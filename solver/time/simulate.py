@@ -530,11 +530,11 @@ def choose_method(p, options, vehicle=DEFAULT_VEHICLE):
 
 
 def compile_jobs(method, damper):
-    """The kernel families a run of ``method`` needs compiled (``railsim.warmup``): the linear model with
-    the explicit loops (``time``; "auto" chooses with the linear model), and the loop it runs if another
-    (with "auto", the Rosenbrock loop is asked for once chosen)."""
+    """The kernel families a run of ``method`` needs compiled (``railsim.warmup``): the linear model ("auto"
+    chooses with it), the explicit loops, and the loop it runs if another (with "auto", the Rosenbrock
+    loop is asked for once chosen)."""
     loop = "dampers" if damper is not None else "stiff" if method == "rosenbrock" else None
-    return ["time"] + ([loop] if loop else [])
+    return ["linear", "time"] + ([loop] if loop else [])
 
 
 def flange_corners(params, options):
