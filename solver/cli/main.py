@@ -372,7 +372,7 @@ def _error_line(check):
 
 @cli.command()
 @click.option("--out", "out_dir", required=True, help="Folder for index.html, summary.json, figures and data.")
-@click.option("--quick", is_flag=True, help="Coarser grids and shorter runs (about a minute).")
+@click.option("--quick", is_flag=True, help="Coarser grids and shorter runs (about half a minute once compiled).")
 @parameter_options
 def reproduce(out_dir, quick, params_file, assignments):
     """Run every study of the paper and write DIR/index.html (Figs. 3-15, the paper's numbers beside ours)."""

@@ -456,7 +456,7 @@ def reproduce(folder, params=None, quick=False, progress=None):
     params : ParameterSet, optional
         Default: Table 1.
     quick : bool
-        Coarser grids and shorter runs (about a minute).
+        Coarser grids and shorter runs (about half a minute once compiled).
     progress : callable(str), optional
 
     Returns

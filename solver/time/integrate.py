@@ -119,7 +119,7 @@ D853 = np.ascontiguousarray(_dop853.D)
 N_DENSE853 = _dop853.INTERPOLATOR_POWER  # rows of its continuous extension's polynomial
 # h |lambda| up to which dop853's continuous extension of x' = lambda x stays within 1.06 over the step
 # (the exact solution's bound is 1) for arg lambda from 105 to 180 degrees; on the real axis it reaches
-# 3.2 at 5.5 and 25 at its stability limit 6.4 (README, "dop853's step bound").
+# 3.2 at 5.5 and 25 at its stability limit 6.4 (docs/guide/benchmarks.md, "dop853's step bound").
 DOP853_RADIUS = 5.0
 
 EVENT_SLIVER = 1e-4  # a step may run this fraction of itself past a flange corner (its error ~ sliver^2)
