@@ -174,10 +174,7 @@ def _warm_up(app):
     import subprocess
     import sys
 
-    from railsim.cli.main import cli
-
-    if "warm-up" in cli.commands:
-        subprocess.run([sys.executable, "-m", "railsim.cli", "warm-up"], check=True)
+    subprocess.run([sys.executable, "-m", "railsim.cli", "warm-up"], check=True)
 
 
 def setup(app):
