@@ -114,3 +114,63 @@ def test_delta_r_and_profiles_together_are_refused(run_cli, tmp_path):
     path.write_text("y_mm,delta_r_mm\n-1,-0.1\n0,0\n1,0.1\n")
     result = run_cli("conicity", "--delta-r", path, "--wheel", "S1002")
     assert result.exit_code == 2 and "either a Δr table or a profile pair" in result.stderr
+
+
+def test_every_linear_command_runs_on_the_profiles(run_cli, tmp_path):
+    """eig, rootlocus and linearize take the same vehicle options as critical-speed: on S1002/UIC60 1:40
+    the car's linear critical speed is the headline 201.77 km/h (tests/oracles/headline.py), its
+    least damped mode at 200 km/h, just below it, is stable and at 250 km/h, above it, unstable."""
+    from tests.oracles.headline import S1002_LINEAR_CRITICAL
+
+    locus = run_cli("rootlocus", "--contact", "--points", "20", "--out", tmp_path / "rl.png")
+    assert locus.exit_code == 0 and f"linear critical speed {S1002_LINEAR_CRITICAL:.2f} km/h" in locus.output
+    below = json.loads(run_cli("eig", "--speed", "200", "--contact", "--json").stdout)
+    above = json.loads(run_cli("eig", "--speed", "250", "--contact", "--json").stdout)
+    assert below["vehicle"] == "paper-contact"
+    assert below["modes"][0]["real"] < 0 < above["modes"][0]["real"]
+    written = run_cli("linearize", "--speed", "200", "--contact", "--out", tmp_path / "lin.npz")
+    assert written.exit_code == 0
+    saved = np.load(tmp_path / "lin.npz")
+    assert str(saved["vehicle"]) == "paper-contact"
+    assert np.max(np.linalg.eigvals(saved["A"]).real) < 0
+    run_cli("linearize", "--speed", "200", "--out", tmp_path / "cones.npz")
+    assert not np.allclose(np.load(tmp_path / "cones.npz")["K"], saved["K"])  # the tables' contact, not lam's
+
+
+@pytest.mark.parametrize("command", [["simulate", "--speed", "100", "--duration", "0.5"],
+                                     ["eig", "--speed", "100"], ["hopf", "--out", "{tmp}/hopf"],
+                                     ["comfort", "--duration", "10"],
+                                     ["linearize", "--speed", "100", "--out", "{tmp}/lin.npz"],
+                                     ["rootlocus", "--out", "{tmp}/rl.png"], ["warm-up"]], ids=lambda c: c[0])
+def test_profile_options_without_contact_are_refused_by_every_command(run_cli, tmp_path, command):
+    """One definition of the vehicle options: a profile option alone does nothing, on any command, and
+    nothing is written."""
+    result = run_cli(*[arg.format(tmp=tmp_path) for arg in command], "--gauge", "1430")
+    assert result.exit_code == 2 and "without --contact or --conicity-at do nothing" in result.output
+    assert not any(tmp_path.iterdir())
+
+
+@pytest.mark.slow  # the car's time loop on contact tables: its own kernels
+def test_simulate_and_comfort_run_on_the_profiles(run_cli, tmp_path):
+    """simulate and comfort take --contact too. A run records that it ran the car's contact-table form
+    on S1002/UIC60; a wheelset displaced by 3 mm keeps hunting at 190 km/h, above the profiles'
+    nonlinear critical speed (115.19 km/h by path, docs/guide/profiles.md) though below the linear
+    201.77 km/h, and dies down at 100 km/h, below both."""
+
+    def last_second(kmh):
+        out = tmp_path / f"run{kmh}.csv"
+        run = run_cli("simulate", "--speed", kmh, "--duration", "5", "--contact", "--initial", "y_1=0.003",
+                      "--out", out)
+        assert run.exit_code == 0, run.output
+        lines = out.read_text().splitlines()
+        meta = json.loads(lines[1].lstrip("# "))
+        assert meta["vehicle"] == "paper-contact" and "S1002" in meta["contact_tables"]
+        y_1 = np.loadtxt(out, delimiter=",", skiprows=3)[-200:, lines[2].split(",").index("y_1")]  # 200 Hz
+        return np.max(np.abs(y_1))
+
+    assert last_second(190) > 1e-3
+    assert last_second(100) < 1e-3
+    comfort = run_cli("comfort", "--contact", "--track", "psd", "--spectrum", "erri-low", "--seed", "1",
+                      "--track-length", "600", "--duration", "10", "--damper", "passive", "--json")
+    assert comfort.exit_code == 0, comfort.output
+    assert json.loads(comfort.stdout)["rms_lateral_acc"] > 0

@@ -131,7 +131,9 @@ def test_railsim_alone_prints_its_help(run_cli):
 @pytest.mark.parametrize("args, advice", [
     (("critical-speed", "--model", "paper-contact"), "give --model paper --contact"),
     (("eig", "--speed", 100, "--model", "paper-yaw-dampers-series-contact"),
-     "`railsim eig` runs on cones of conicity lam only: give --model paper-yaw-dampers-series"),
+     "give --model paper-yaw-dampers-series --contact"),
+    (("params", "--model", "paper-yaw-dampers-series-contact"),
+     "`railsim params` runs on cones of conicity lam only: give --model paper-yaw-dampers-series"),
 ])
 def test_a_contact_form_by_name_says_how_to_run_on_profiles(run_cli, args, advice):
     """`railsim models` lists paper-contact as a form; its tables come from --contact, so the name

@@ -5,7 +5,8 @@ import json
 import click
 import numpy as np
 
-from railsim.cli.common import build_track, load_params, parameter_options, speed_ms, status, status_done, track_options
+from railsim.cli.common import build_track, speed_ms, status, status_done, track_options
+from railsim.cli.contact import vehicle_options, vehicle_parameters
 from railsim.errors import RailsimInputError
 from railsim.output import csv_text
 from railsim.ride.study import run_comfort, tolerance_check, comfort_table
@@ -46,9 +47,9 @@ def _laws(text, alpha, f_max, c_min, c_max, c_sky):
                    "(exit 3) a verdict that changes.")
 @click.option("--json", "as_json", is_flag=True, help="Print JSON.")
 @click.option("--out", "out_dir", default=None, help="Folder for comfort.json, accelerations.csv, comfort.png.")
-@parameter_options
+@vehicle_options
 def comfort(speed, duration, track, damper_text, alpha, f_max, c_min, c_max, c_sky, floor_depth, floor_points,
-            settle, sample_rate, error_check, as_json, out_dir, params_file, assignments):
+            settle, sample_rate, error_check, as_json, out_dir, params_file, assignments, contact):
     """Carbody lateral accelerations, ride comfort and bogie stability with a damper law."""
     from railsim.ride.response import FloorPoints
 
@@ -57,7 +58,7 @@ def comfort(speed, duration, track, damper_text, alpha, f_max, c_min, c_max, c_s
         from railsim.output import check_output_folder
 
         folder = check_output_folder(out_dir, "--out")
-    ps = load_params(params_file, assignments, any_vehicle=True)
+    ps = vehicle_parameters(params_file, assignments, contact)
     laws = _laws(damper_text, alpha, f_max, c_min, c_max, c_sky)
     floor = FloorPoints.standard(ps, floor_depth, floor_points)
     v = speed_ms(speed)

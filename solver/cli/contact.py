@@ -12,6 +12,7 @@ import math
 import click
 
 from railsim.checks import in_range
+from railsim.cli.common import load_params, parameter_options, status
 from railsim.errors import RailsimInputError
 
 FIGURE_SUFFIXES = (".png", ".pdf", ".svg")
@@ -353,6 +354,21 @@ def contact_options(command):
         return command(*args, **kwargs)
 
     return gathered
+
+
+def vehicle_options(command):
+    """The options that choose the vehicle a command runs, one definition for every such command:
+    ``--model``, ``--params``, ``--set`` (``parameter_options``) and the profile options
+    (`contact_options`); the command gets ``params_file``, ``assignments`` and ``contact``, which
+    `vehicle_parameters` turns into its parameter set."""
+    return contact_options(parameter_options(command))
+
+
+def vehicle_parameters(params_file, assignments, contact, say=None):
+    """The parameter set of `vehicle_options`: ``--params`` and ``--set`` for ``--model``, on the profile
+    pair ``--contact`` or ``--conicity-at`` ask for (`with_contact`; ``say``, default stderr, reports
+    the equivalent conicity)."""
+    return with_contact(load_params(params_file, assignments, any_vehicle=True), contact, say or status)
 
 
 def with_contact(ps, contact, say=None):

@@ -4,7 +4,8 @@ import json
 
 import click
 
-from railsim.cli.common import NoResult, in_cli_terms, load_params, parameter_options, speed_ms, status, status_done
+from railsim.cli.common import NoResult, in_cli_terms, speed_ms, status, status_done
+from railsim.cli.contact import vehicle_options, vehicle_parameters
 from railsim.cycles.critical import DEFAULT_RATE, DEFAULT_SMOOTHING, NotFound, nonlinear_critical_speed, smoothing_study
 from railsim.cycles.hopf import BRANCH_POINTS
 from railsim.errors import NumericalError, RailsimInputError
@@ -142,8 +143,8 @@ def _widths(text):
               help="Also the nonlinear critical speed for these flange smoothing widths [m].")
 @click.option("--max-points", type=click.IntRange(10, 5000), default=BRANCH_POINTS, show_default=True,
               help="Orbits per branch at most.")
-@parameter_options
-def hopf(vmin, vmax, out_dir, smoothing, brute, rates, study, max_points, params_file, assignments):
+@vehicle_options
+def hopf(vmin, vmax, out_dir, smoothing, brute, rates, study, max_points, params_file, assignments, contact):
     """Draw the Hopf bifurcation diagram (Fig. 9): limit cycles against speed, both branches."""
     from railsim.cycles.critical import established_speed, start_speed
     from railsim.cycles.hopf import hopf_diagram
@@ -152,7 +153,7 @@ def hopf(vmin, vmax, out_dir, smoothing, brute, rates, study, max_points, params
     from railsim.report.plots import hopf_figure, save_figure
 
     folder = _out_folder(out_dir)
-    ps = load_params(params_file, assignments, any_vehicle=True)
+    ps = vehicle_parameters(params_file, assignments, contact)
     low, high = _speeds(vmin, vmax)
     rates = tuple(_positive(r, "--rate", "m/s^2") for r in rates) or (0.1, DEFAULT_RATE)
     widths = _widths(study) if study else []

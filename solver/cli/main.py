@@ -7,8 +7,8 @@ import click
 import numpy as np
 
 from railsim.cli.common import (RailsimGroup, SimulationFailed, build_track, load_params, parameter_options,
-                                parse_assignment, speed_ms, status, track_options)
-from railsim.cli.contact import contact_options, with_contact
+                                parse_assignment, speed_ms, track_options)
+from railsim.cli.contact import vehicle_options, vehicle_parameters
 from railsim.errors import RailsimInputError
 from railsim.layout import coordinates
 from railsim.units import KMH
@@ -81,19 +81,20 @@ def params(params_file, assignments):
 @cli.command()
 @click.option("--speed", type=float, required=True, help="Speed [km/h].")
 @click.option("--out", "out_file", required=True, help="Output file, .npz or .mat (MATLAB).")
-@parameter_options
-def linearize(speed, out_file, params_file, assignments):
+@vehicle_options
+def linearize(speed, out_file, params_file, assignments, contact):
     """Write M, C, K, B, A and the coordinate and state names of the linear model at a speed."""
     from railsim.linear.matrices import linearize as linearize_at
     from railsim.output import check_output_path, write_arrays
 
     path = check_output_path(out_file, (".npz", ".mat"))
-    ps = load_params(params_file, assignments, any_vehicle=True)
+    ps = vehicle_parameters(params_file, assignments, contact)
     system = linearize_at(ps, speed_ms(speed))
     arrays = {"M": system.mass, "C": system.damping, "K": system.stiffness, "B": system.input,
               "A": system.state, "dofs": np.array(system.dofs), "inputs": np.array(system.inputs),
               "states": np.array(system.states),
-              "speed_ms": np.array(system.speed), "parameter_set": np.array(ps.name)}
+              "speed_ms": np.array(system.speed), "parameter_set": np.array(ps.name),
+              "vehicle": np.array(ps.vehicle)}
     write_arrays(path, arrays)
     click.echo(f"wrote {path}: M, C, K, B, A at {speed:g} km/h ({system.speed:.3f} m/s), "
                f"{len(system.dofs)} coordinates")
@@ -102,19 +103,19 @@ def linearize(speed, out_file, params_file, assignments):
 @cli.command()
 @click.option("--speed", type=float, required=True, help="Speed [km/h].")
 @click.option("--json", "as_json", is_flag=True, help="Print JSON.")
-@parameter_options
-def eig(speed, as_json, params_file, assignments):
+@vehicle_options
+def eig(speed, as_json, params_file, assignments, contact):
     """Print the modes of the linear model at a speed, least damped first."""
     from railsim.linear.stability import modes
 
-    ps = load_params(params_file, assignments, any_vehicle=True)
+    ps = vehicle_parameters(params_file, assignments, contact)
     v = speed_ms(speed)
     found = modes(ps, v)
     if as_json:
         click.echo(json.dumps({"speed_kmh": speed, "speed_ms": v, "parameter_set": ps.name, "vehicle": ps.vehicle,
                                "modes": [m.to_dict() for m in found]}, indent=2))
         return
-    click.echo(f"modes at {speed:g} km/h ({v:.3f} m/s), parameter set {ps.name}; "
+    click.echo(f"modes at {speed:g} km/h ({v:.3f} m/s), parameter set {ps.name}, vehicle {ps.vehicle}; "
                "one line per real eigenvalue or complex pair\n")
     click.echo(f"{'#':>3} {'real [1/s]':>12} {'imag [rad/s]':>13} {'freq [Hz]':>10} {'damping':>9}  dominant bodies")
     for k, m in enumerate(found, 1):
@@ -141,8 +142,7 @@ def eig(speed, as_json, params_file, assignments):
 @click.option("--step", type=float, default=1.0, show_default=True, help="brute: speed step [km/h].")
 @click.option("--tolerance", type=float, default=0.1, show_default=True, help="brute: final bracket [km/h].")
 @click.option("--json", "as_json", is_flag=True, help="Print JSON.")
-@contact_options
-@parameter_options
+@vehicle_options
 def critical_speed(linear, nonlinear, method, vmin, vmax, smoothing, rates, step, tolerance, as_json, contact,
                    params_file, assignments):
     """Print the linear (default) or nonlinear critical speed; on real profiles with --contact.
@@ -157,7 +157,7 @@ def critical_speed(linear, nonlinear, method, vmin, vmax, smoothing, rates, step
         raise RailsimInputError("--linear and --nonlinear: give one of them (the linear critical speed is the "
                                 "default)")
     try:
-        ps = with_contact(load_params(params_file, assignments, any_vehicle=True), contact, status)
+        ps = vehicle_parameters(params_file, assignments, contact)
     except NumericalError as exc:  # contact tables not established
         document = nonlinear_document(method) if nonlinear else {"linear_critical_speed_kmh": None,
                                                                  "linear_critical_speed_ms": None}
@@ -188,15 +188,15 @@ def critical_speed(linear, nonlinear, method, vmin, vmax, smoothing, rates, step
 @click.option("--points", type=click.IntRange(2, 5000), default=200, show_default=True,
               help="Number of speeds.")
 @click.option("--out", "out_file", required=True, help="Figure file (.png, .pdf or .svg).")
-@parameter_options
-def rootlocus(vmin, vmax, points, out_file, params_file, assignments):
+@vehicle_options
+def rootlocus(vmin, vmax, points, out_file, params_file, assignments, contact):
     """Plot the eigenvalues against speed (frequency and real part), the critical speed marked."""
     from railsim.output import check_output_path
     from railsim.report.plots import root_locus_figure, save_figure
     from railsim.linear.stability import linear_critical_speed, root_locus
 
     path = check_output_path(out_file, (".png", ".pdf", ".svg"))
-    ps = load_params(params_file, assignments, any_vehicle=True)
+    ps = vehicle_parameters(params_file, assignments, contact)
     low, high = speed_ms(vmin, "--vmin"), speed_ms(vmax, "--vmax")
     if not high > low:
         raise RailsimInputError(f"--vmin {vmin:g} --vmax {vmax:g}: expected vmax > vmin")
@@ -236,9 +236,9 @@ def rootlocus(vmin, vmax, points, out_file, params_file, assignments):
 @click.option("--compare-speeds", help="Also run at these speeds [km/h], e.g. 200,215,230, and plot "
                                        "wheelset 1's lateral displacement at each (Figs. 6-8).")
 @click.option("--compare-plot", "compare_file", help="Figure of the --compare-speeds runs (.png, .pdf, .svg).")
-@parameter_options
+@vehicle_options
 def simulate(speed, final_speed, duration, track, linear, method, rtol, atol, sample_rate, initial, error_check,
-             out_file, plot_file, compare_speeds, compare_file, params_file, assignments):
+             out_file, plot_file, compare_speeds, compare_file, params_file, assignments, contact):
     """Integrate the nonlinear (or linear) model over a track."""
     from dataclasses import replace
 
@@ -265,7 +265,7 @@ def simulate(speed, final_speed, duration, track, linear, method, rtol, atol, sa
                                     "separated by commas, e.g. 200,215,230") from None
         for kmh in compare:
             speed_ms(kmh, "--compare-speeds")
-    ps = load_params(params_file, assignments, any_vehicle=True)
+    ps = vehicle_parameters(params_file, assignments, contact)
     v0 = speed_ms(speed)
     v1 = v0 if final_speed is None else speed_ms(final_speed, "--final-speed")
     if not (np.isfinite(duration) and duration > 0):

@@ -7,8 +7,8 @@ from pathlib import Path
 
 import click
 
-from railsim.cli.common import NoResult, load_params, parameter_options
-from railsim.cli.contact import contact_options, with_contact
+from railsim.cli.common import NoResult
+from railsim.cli.contact import vehicle_options, vehicle_parameters
 from railsim.sweep.grid import MAX_POINTS
 
 
@@ -69,8 +69,7 @@ def _stop_on_sigterm():
 @click.option("--restart", is_flag=True, help="Discard a store made by another sweep or model and start anew.")
 @click.option("--max-points", type=click.IntRange(min=1), default=MAX_POINTS, show_default=True,
               help="Grid points at most: a larger grid is refused, with its size and what it would take.")
-@parameter_options
-@contact_options
+@vehicle_options
 @click.pass_context
 def sweep(ctx, param_specs, log_names, quantity_list, method, store_file, workers, scheduler, worker_wait,
           restart, max_points, params_file, assignments, contact):
@@ -89,8 +88,7 @@ def sweep(ctx, param_specs, log_names, quantity_list, method, store_file, worker
     from railsim.sweep.run import (RunnerFailed, SweepSpec, check_quantities, check_scheduler, make_runner, point_key,
                                    run_sweep, sweep_meta)
 
-    base = with_contact(load_params(params_file, assignments, any_vehicle=True), contact,
-                        lambda text: click.echo(text, err=True))
+    base = vehicle_parameters(params_file, assignments, contact, lambda text: click.echo(text, err=True))
     quantities = tuple(q.strip() for q in quantity_list.split(",") if q.strip())
     check_quantities(quantities, method)  # before the grid: its size is checked with their cost
     grid = parse_grid(param_specs, log_names, base, max_points, point_cost(quantities, method), "--max-points")

@@ -2,15 +2,13 @@
 
 import click
 
-from railsim.cli.common import load_params, parameter_options, status
-from railsim.cli.contact import contact_options, with_contact
+from railsim.cli.contact import vehicle_options, vehicle_parameters
 
 
 @click.command("warm-up")
 @click.option("--jobs", "processes", type=click.IntRange(1, 64), default=None,
               help="Processes compiling at once. Default: one per kernel family, at most the machine's cores.")
-@contact_options
-@parameter_options
+@vehicle_options
 def warm_up(processes, contact, params_file, assignments):
     """Compile the numerical kernels of a vehicle (default: the paper's car), so that no later command
     waits for numba: the time loops (explicit, Rosenbrock, with semi-active dampers) and the shooting
@@ -19,7 +17,7 @@ def warm_up(processes, contact, params_file, assignments):
     model changes."""
     from railsim.warmup import JOBS, jobs_for, pending, warm_up as compile_all
 
-    ps = with_contact(load_params(params_file, assignments, any_vehicle=True), contact, status)
+    ps = vehicle_parameters(params_file, assignments, contact)
     ran = compile_all(ps, processes)
     left = pending(ps, jobs_for(ps.vehicle))
     done = [JOBS[job][0] for job in jobs_for(ps.vehicle) if job not in left]

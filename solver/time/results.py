@@ -105,9 +105,10 @@ class SimulationResult:
         return list(sidecar(self.params.vehicle)["internal"])
 
     def metadata(self):
-        """JSON-ready provenance: parameters, options, track, status."""
+        """JSON-ready provenance: parameters, the vehicle's form and its contact tables, options, track, status."""
         return {
-            "parameter_set": self.params.name, "parameters": self.params.values,
+            "parameter_set": self.params.name, "vehicle": self.params.vehicle,
+            "contact_tables": self.params.sources.get("contact_tables"), "parameters": self.params.values,
             "options": self.options, "track": self.track_description,
             "status": self.status, "message": self.message, "t_end": self.t_end,
             "n_steps": self.n_steps, "n_rejected": self.n_rejected, "n_fev": self.n_fev,
