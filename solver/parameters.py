@@ -118,6 +118,12 @@ class ParameterSet:
             given["contact_tables"], sources["contact_tables"] = 1.0, f"contact tables of {tables.source}"
         return ParameterSet(self.name, self.title, self.source, given, sources, self.vehicle, tables)
 
+    def provenance(self):
+        """What a result records of the set it ran: its name, the generated model (the vehicle's form,
+        `railsim.layout.form_for`) and the source of its contact tables (None on cones)."""
+        return {"parameter_set": self.name, "vehicle": self.vehicle,
+                "contact_tables": self.sources.get("contact_tables")}
+
     def unit(self, name):
         """The SI unit of a parameter, e.g. ``"N/m"``."""
         return sidecar()["parameters"][name]["unit"]

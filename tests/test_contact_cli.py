@@ -126,7 +126,9 @@ def test_every_linear_command_runs_on_the_profiles(run_cli, tmp_path):
     assert locus.exit_code == 0 and f"linear critical speed {S1002_LINEAR_CRITICAL:.2f} km/h" in locus.output
     below = json.loads(run_cli("eig", "--speed", "200", "--contact", "--json").stdout)
     above = json.loads(run_cli("eig", "--speed", "250", "--contact", "--json").stdout)
-    assert below["vehicle"] == "paper-contact"
+    assert below["vehicle"] == "paper-contact" and "S1002" in below["contact_tables"]  # its provenance
+    cone = json.loads(run_cli("eig", "--speed", "200", "--conicity-at", "3", "--json").stdout)
+    assert cone["vehicle"] == "paper" and cone["contact_tables"] is None  # cones of the pair's conicity
     assert below["modes"][0]["real"] < 0 < above["modes"][0]["real"]
     written = run_cli("linearize", "--speed", "200", "--contact", "--out", tmp_path / "lin.npz")
     assert written.exit_code == 0

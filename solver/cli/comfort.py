@@ -73,7 +73,7 @@ def comfort(speed, duration, track, damper_text, alpha, f_max, c_min, c_max, c_s
     finally:
         status_done()
     summary = {name: assessment for name, (_, assessment) in runs.items()}
-    document = summary[laws[0].name] if len(laws) == 1 else {"dampers": summary}
+    document = {**(summary[laws[0].name] if len(laws) == 1 else {"dampers": summary}), **ps.provenance()}
     if folder is not None:
         from railsim.output import atomic_write, output_folder, write_together
         from railsim.report.plots import comfort_figure, save_figure

@@ -42,7 +42,7 @@ def not_found(as_json, document, reason, message=None):
 def nonlinear_document(method, ps=None):
     """The JSON of a nonlinear critical speed not found (``not_found``)."""
     return {"method": method, "nonlinear_critical_speed_kmh": None, "nonlinear_critical_speed_ms": None,
-            **({} if ps is None else {"parameter_set": ps.name})}
+            **({} if ps is None else ps.provenance())}
 
 
 def report_nonlinear_critical_speed(ps, method, vmin, vmax, smoothing, rates, step, tolerance, as_json):
@@ -68,7 +68,7 @@ def report_nonlinear_critical_speed(ps, method, vmin, vmax, smoothing, rates, st
     finally:
         status_done()
     if as_json:
-        click.echo(json.dumps({**result.to_dict(), "parameter_set": ps.name}, indent=2))
+        click.echo(json.dumps({**result.to_dict(), **ps.provenance()}, indent=2))
         return
     details = result.details
     click.echo(f"nonlinear critical speed ({method}): {result.speed * KMH:.2f} km/h ({result.speed:.3f} m/s)")
@@ -191,7 +191,7 @@ def hopf(vmin, vmax, out_dir, smoothing, brute, rates, study, max_points, params
                             "flange_smoothing_m": ps["flange_smoothing"]}
     summary["ramps"] = [{"rate": r.rate, "collapse_speed_kmh": r.speed_kmh} for r in ramps]
     summary["smoothing_study"] = studied
-    summary["parameter_set"] = ps.name
+    summary.update(ps.provenance())
     figure = hopf_figure(diagram, None if ps.contact is not None else ps["delta_fl"], ramps, title=f"Hopf diagram, parameter set {ps.name}")
     rows = diagram.rows()
     text = json.dumps(summary, indent=2) + "\n"

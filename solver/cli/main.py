@@ -93,8 +93,8 @@ def linearize(speed, out_file, params_file, assignments, contact):
     arrays = {"M": system.mass, "C": system.damping, "K": system.stiffness, "B": system.input,
               "A": system.state, "dofs": np.array(system.dofs), "inputs": np.array(system.inputs),
               "states": np.array(system.states),
-              "speed_ms": np.array(system.speed), "parameter_set": np.array(ps.name),
-              "vehicle": np.array(ps.vehicle)}
+              "speed_ms": np.array(system.speed),
+              **{key: np.array(str(value)) for key, value in ps.provenance().items()}}
     write_arrays(path, arrays)
     click.echo(f"wrote {path}: M, C, K, B, A at {speed:g} km/h ({system.speed:.3f} m/s), "
                f"{len(system.dofs)} coordinates")
@@ -112,7 +112,7 @@ def eig(speed, as_json, params_file, assignments, contact):
     v = speed_ms(speed)
     found = modes(ps, v)
     if as_json:
-        click.echo(json.dumps({"speed_kmh": speed, "speed_ms": v, "parameter_set": ps.name, "vehicle": ps.vehicle,
+        click.echo(json.dumps({"speed_kmh": speed, "speed_ms": v, **ps.provenance(),
                                "modes": [m.to_dict() for m in found]}, indent=2))
         return
     click.echo(f"modes at {speed:g} km/h ({v:.3f} m/s), parameter set {ps.name}, vehicle {ps.vehicle}; "
@@ -169,7 +169,7 @@ def critical_speed(linear, nonlinear, method, vmin, vmax, smoothing, rates, step
 
     vmin, vmax = 5.0 if vmin is None else vmin, 600.0 if vmax is None else vmax
     result = linear_critical_speed(ps, speed_ms(vmin, "--vmin"), speed_ms(vmax, "--vmax"))
-    document = {**result.to_dict(), "parameter_set": ps.name, "vehicle": ps.vehicle}
+    document = {**result.to_dict(), **ps.provenance()}
     if result.unstable_at_vmin:
         raise not_found(as_json, document, f"{result.outcome}; lower --vmin")
     if not result.found:  # stable in the whole range: the critical speed, if any, lies above it

@@ -107,8 +107,7 @@ class SimulationResult:
     def metadata(self):
         """JSON-ready provenance: parameters, the vehicle's form and its contact tables, options, track, status."""
         return {
-            "parameter_set": self.params.name, "vehicle": self.params.vehicle,
-            "contact_tables": self.params.sources.get("contact_tables"), "parameters": self.params.values,
+            **self.params.provenance(), "parameters": self.params.values,
             "options": self.options, "track": self.track_description,
             "status": self.status, "message": self.message, "t_end": self.t_end,
             "n_steps": self.n_steps, "n_rejected": self.n_rejected, "n_fev": self.n_fev,
