@@ -8,7 +8,8 @@ throughout: speeds in m/s (``kmh_to_ms`` converts), lengths in m, forces in N.
 
 Vehicles and parameters
     ``vehicles()``: the generated models (paper, paper-yaw-dampers, bogie, wheelset,
-    two-axle-wagon); ``load_parameter_set(path_or_name=None, overrides=None, vehicle=None)``
+    two-axle-wagon); ``Vehicle.load(name)`` one of them, its layout, forms and kernels;
+    ``load_parameter_set(path_or_name=None, overrides=None, vehicle=None)``
     -> ParameterSet (Table 1 by default; ``vehicle=`` a model's own set), which carries its
     vehicle; ``params.with_values(k_oy=2e6)`` a modified copy; ``params["k_oy"]``,
     ``params.unit("k_oy")``; ``BUILTIN_SETS``. The linear analyses, ``simulate``, the nonlinear
@@ -65,7 +66,7 @@ _API = {
     "read_profile": "railsim.contact.profiles", "contact_geometry": "railsim.contact.geometry",
     "equivalent_conicity": "railsim.contact.conicity", "hertz_ellipse": "railsim.contact.hertz",
     "kalker_coefficients": "railsim.contact.hertz",
-    "coordinates": "railsim.layout", "vehicles": "railsim.layout",
+    "coordinates": "railsim.layout", "vehicles": "railsim.layout", "Vehicle": "railsim.vehicle",
     "KMH": "railsim.units", "kmh_to_ms": "railsim.units", "ms_to_kmh": "railsim.units",
     "RailsimError": "railsim.errors", "RailsimInputError": "railsim.errors", "ParameterError": "railsim.errors",
     "RailsimOutputError": "railsim.errors", "NumericalError": "railsim.errors", "SimulationFailed": "railsim.errors",

@@ -25,6 +25,7 @@ from railsim.checks import number
 from railsim.errors import ParameterError, RailsimInputError, RailsimWarning
 from railsim.layout import DEFAULT_VEHICLE, form_for, sidecar, vehicle_of_form, vehicles
 from railsim.units import KMH
+from railsim.vehicle import Vehicle
 
 #: The built-in parameter sets: name (for `load_parameter_set`) -> its TOML file in ``model/parameter_sets/``.
 BUILTIN_SETS = {
@@ -52,8 +53,9 @@ class ParameterSet:
         Where each given value comes from.
     values : dict of str to float
         ``given`` completed with the defaults.
-    vehicle : str
-        The generated model the set runs: the vehicle it is for (``railsim.layout.vehicles()``),
+    vehicle : Vehicle
+        The generated model the set runs (a `railsim.Vehicle`, which is also its name): the vehicle it
+        is for (``railsim.layout.vehicles()``),
         or the form of it its values ask for (``railsim.layout.form_for``: yaw dampers with
         k_yd > 0 run ``paper-yaw-dampers-series``, contact tables a ``-contact`` form). That model
         decides which parameters the set must hold.
@@ -80,7 +82,7 @@ class ParameterSet:
         form = form_for(base, values)
         if form != base:
             values = _validated(self.given, self.name, form, self.sources)
-        object.__setattr__(self, "vehicle", form)
+        object.__setattr__(self, "vehicle", Vehicle.load(form))
         object.__setattr__(self, "values", values)
 
     def __getitem__(self, name):
