@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from railsim.errors import RailsimInputError
+from railsim.layout import DEFAULT_VEHICLE
 
 
 @dataclass
@@ -35,7 +36,7 @@ class RootLocus:
     eigenvalues: np.ndarray
     dominant_body: np.ndarray
     critical: object
-    vehicle: str = "paper"
+    vehicle: str = DEFAULT_VEHICLE
 
     def to_xarray(self):
         """``xarray.Dataset`` with ``real`` [1/s], ``frequency`` [Hz] and ``body`` over (speed, mode)."""

@@ -28,6 +28,7 @@ from pathlib import Path
 from numba.core import event
 
 import railsim.numba_cache as numba_cache
+from railsim.layout import DEFAULT_VEHICLE, generated
 
 IN_JOB = "RAILSIM_WARMUP_JOB"  # set in a job's process: no jobs of its own
 _said = {"notice": False}  # a compile notice printed in this process: no second one
@@ -65,9 +66,10 @@ def pending(params, jobs):
 def estimate(vehicle, jobs, processes):
     """Rough wall time [s] of ``jobs`` for ``vehicle`` on ``processes`` processes: the paper car's
     measured times (``JOBS``) scaled by the size of the vehicle's generated module."""
-    from railsim.layout import generated
+    def size_of(name):
+        return Path(generated(name).__file__).stat().st_size
 
-    size = Path(generated(vehicle).__file__).stat().st_size / Path(generated("paper").__file__).stat().st_size
+    size = size_of(vehicle) / size_of(DEFAULT_VEHICLE)
     seconds = sorted((JOBS[job][1] * max(0.3, size) for job in jobs), reverse=True)
     # longest first, each to the least loaded process
     loads = [0.0] * max(1, processes)
@@ -229,7 +231,7 @@ class _CompileNotice(event.Listener):
         _said["notice"] = True
         module = function.__module__
         vehicle = module.rsplit(".", 1)[1] if module.startswith("railsim.generated.") else \
-            function.__globals__.get(numba_cache.VEHICLE_KEY, "paper")
+            function.__globals__.get(numba_cache.VEHICLE_KEY, DEFAULT_VEHICLE)
         print(f"railsim: compiling {function.__name__} of {vehicle} and what it calls (first use since the "
               "install or an edit: up to a minute; cached afterwards)", file=sys.stderr, flush=True)
 

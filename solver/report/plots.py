@@ -5,7 +5,7 @@ import io
 import numpy as np
 from matplotlib.figure import Figure
 
-from railsim.layout import bodies
+from railsim.layout import DEFAULT_VEHICLE, bodies
 from railsim.units import KMH
 
 
@@ -19,7 +19,7 @@ def subplots(nrows=1, ncols=1, figsize=None, constrained_layout=True, **kwargs):
     return fig, fig.subplots(nrows, ncols, **kwargs)
 
 
-def root_locus_figure(speeds, eigenvalues, dominant_body, critical=None, title="", vehicle="paper"):
+def root_locus_figure(speeds, eigenvalues, dominant_body, critical=None, title="", vehicle=DEFAULT_VEHICLE):
     """Frequency and real part of every eigenvalue against speed.
 
     Parameters

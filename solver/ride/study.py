@@ -11,6 +11,7 @@ import math
 import numpy as np
 
 from railsim.errors import RailsimInputError, SimulationFailed
+from railsim.layout import DEFAULT_VEHICLE
 from railsim.units import KMH
 
 
@@ -18,7 +19,7 @@ ASSESSMENT_BYTES_PER_SAMPLE = 8 * 40  # a law's floor accelerations, filtered si
 CSV_BYTES_PER_VALUE = 60  # accelerations.csv: a value as a Python float in a row list, and its text [B]
 
 
-def comfort_bytes_per_sample(n_laws, n_points, export, vehicle="paper"):
+def comfort_bytes_per_sample(n_laws, n_points, export, vehicle=DEFAULT_VEHICLE):
     """Peak memory of ``comfort`` per output sample [B]: every law's result and assessment at once,
     one run's recorded chunks, a tolerance check's run and assessment, and the CSV of
     accelerations and damper forces if written (all of ``vehicle``'s states and dampers)."""
