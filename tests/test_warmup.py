@@ -115,3 +115,13 @@ def test_what_compiles_in_the_command_itself_says_so_once(tmp_path):
     notices = run.stderr.splitlines()
     assert run.returncode == 0 and len(notices) == 1, notices
     assert notices[0].startswith("railsim: compiling integrate of wheelset and what it calls"), notices
+
+
+def test_a_family_that_did_not_compile_exits_3(run_cli, monkeypatch):
+    """warm-up cannot establish its result when a job failed (its notice said why): exit 3, naming it."""
+    import railsim.warmup as warmup
+
+    monkeypatch.setattr(warmup, "pending", lambda params, jobs: [job for job in jobs if job == "shooting"])
+    monkeypatch.setattr(warmup, "_run", lambda params, jobs, processes: None)  # the job died
+    result = run_cli("warm-up", "--model", "wheelset")
+    assert result.exit_code == 3 and "the shooting flow and its variational equations did not compile" in result.output
