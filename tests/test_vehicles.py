@@ -213,3 +213,16 @@ def test_a_wheelset_yawed_beyond_the_small_angle_model_stops_the_run():
                                                              initial={"psi_1": 1.5 * YAW_LIMIT}))
     assert run.status == OUT_OF_RANGE and run.t_end == 0.0
     assert f"yawed more than {YAW_LIMIT:g} rad" in failure_advice(run)
+
+
+def test_the_illustrative_wagon_says_so_and_why(run_cli):
+    """railsim models says the two-axle wagon's data are illustrative and the speed it hunts from; that
+    speed is its linear critical speed, whose mode is the carbody's near the wheelsets' kinematic
+    frequency V / (2 pi) sqrt(lam / (e r0)) there (Klingel), both near 1 Hz."""
+    wagon = railsim.load_parameter_set(vehicle="two-axle-wagon")
+    found = railsim.linear_critical_speed(wagon)
+    listed = run_cli("models").stdout
+    assert "not a wagon in service" in listed and f"hunts from {found.speed_kmh:.0f} km/h" in listed
+    kinematic = found.speed / (2 * np.pi) * np.sqrt(wagon["lam"] / (wagon["e"] * wagon["r0"]))
+    assert found.mode.dominant_bodies == ("carbody",)
+    assert found.mode.frequency_hz == pytest.approx(1.0, abs=0.1) and kinematic == pytest.approx(1.0, abs=0.1)

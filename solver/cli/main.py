@@ -24,6 +24,7 @@ def cli():
 def models(as_json):
     """List the vehicle models: their coordinates, inputs and parameter sets."""
     from railsim.layout import sidecar, vehicles
+    from railsim.parameters import load_parameter_set
 
     def form(name, needs):
         info = sidecar(name)
@@ -32,7 +33,8 @@ def models(as_json):
 
     found = [{key: sidecar(name)[key] for key in ("vehicle", "title", "coordinates", "parameter_sets")}
              | {"inputs": [entry["name"] for entry in sidecar(name)["inputs"]], "bodies": list(sidecar(name)["bodies"]),
-                "forms": [form(f, needs) for f, needs in sidecar(name)["variants"].items()]}
+                "forms": [form(f, needs) for f, needs in sidecar(name)["variants"].items()],
+                "own_set_title": load_parameter_set(vehicle=name).title}
              for name in vehicles()]
     if as_json:
         click.echo(json.dumps(found, indent=2))
@@ -41,7 +43,7 @@ def models(as_json):
         click.echo(f"{entry['vehicle']}: {entry['title']}")
         click.echo(f"  {len(entry['coordinates'])} coordinates: {', '.join(entry['coordinates'])}")
         click.echo(f"  bodies: {', '.join(entry['bodies'])}; inputs: {', '.join(entry['inputs'])}")
-        click.echo(f"  parameter sets: {', '.join(entry['parameter_sets'])}")
+        click.echo(f"  parameter sets: {', '.join(entry['parameter_sets'])}; its own: {entry['own_set_title']}")
         for f in entry["forms"]:
             internal = f"; internal coordinates {', '.join(f['internal_coordinates'])}" if f["internal_coordinates"] else ""
             click.echo(f"  with {' and '.join(f['when'])}: {f['vehicle']}, {f['title']}{internal}")

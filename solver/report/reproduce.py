@@ -9,6 +9,7 @@ its message and the others still run. ``write_page`` then writes
 import base64
 import html
 import json
+import math
 import platform
 import subprocess
 import time
@@ -290,10 +291,20 @@ def study_beyond(ps, folder, quick):
                         f"The illustrative two-axle wagon (20 t body, 9 m wheelbase) on Table 1's axle boxes: its "
                         f"linear critical speed goes from {wagon_speeds[0]:.1f} to {wagon_speeds[-1]:.1f} km/h as "
                         f"the primary longitudinal and lateral stiffness are scaled from {factors[0]:g} to "
-                        f"{factors[-1]:g} times."))
+                        f"{factors[-1]:g} times. These data are illustrative, not a wagon in service: a passenger "
+                        f"bogie's axle boxes, without lateral or longitudinal damping, under a freight body; at the "
+                        f"set's own stiffness it hunts from {wagon_speeds[factors.index(1.0)]:.1f} km/h, where the "
+                        f"wheelsets' kinematic frequency V / (2 pi) sqrt(lam / (e r0)), "
+                        f"{_kinematic_hz(wagon, wagon_speeds[factors.index(1.0)]):.2f} Hz, meets a carbody mode "
+                        f"near 1 Hz."))
     out.numbers = {"yaw_damper_rates": rates, "yaw_damper_kmh": yaw_speeds, "yaw_damper_k_yd": stiffness,
                    "wagon_factors": factors, "wagon_kmh": wagon_speeds}
     return out
+
+
+def _kinematic_hz(ps, kmh):
+    """Klingel's kinematic frequency of a wheelset of ``ps`` at ``kmh`` [Hz]: V / (2 pi) sqrt(lam / (e r0))."""
+    return kmh / KMH / (2 * math.pi) * math.sqrt(ps["lam"] / (ps["e"] * ps["r0"]))
 
 
 def study_contact(ps, folder, quick):
