@@ -44,6 +44,9 @@ JOBS = {
 }
 
 
+CYCLE_JOBS = ("linear", "time", "shooting")  # what limit cycles and the sweep need: their runs check the path
+
+
 def jobs_for(vehicle):
     """The jobs that apply to ``vehicle`` (a generated model's name): all but ``dampers`` on a vehicle
     without controlled dampers."""
@@ -167,7 +170,7 @@ def run_job(params, job):
 
     caching.Cache.load_overload = lambda self, *args, **kwargs: None
     start = time.perf_counter()
-    _COMPILE[job](params)
+    exercise(params, job)
     seconds = time.perf_counter() - start
     marker = _marker(numba_cache.configure(), params.vehicle, job)
     marker.parent.mkdir(parents=True, exist_ok=True)
@@ -206,7 +209,14 @@ def _linear(params):
     modes(params, 50.0)
 
 
-_COMPILE = {
+def exercise(params, job):
+    """One tiny computation with each kernel of job ``job`` for ``params``: it compiles them in a job's
+    process (`run_job`), and elsewhere loads them from the cache (a sweep's workers, before their
+    first point)."""
+    _EXERCISES[job](params)
+
+
+_EXERCISES = {
     "linear": _linear,
     "time": lambda params: _simulate(params, "dopri5"),
     "stiff": lambda params: _simulate(params, "rosenbrock"),

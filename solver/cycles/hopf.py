@@ -29,7 +29,7 @@ from railsim.checks import callback, flag, number, parameter_set
 from railsim.parameters import check_speed_range
 from railsim.linear.stability import linear_critical_speed
 from railsim.units import KMH
-from railsim.warmup import ensure_compiled
+from railsim.warmup import CYCLE_JOBS, ensure_compiled
 
 LINEAR_CEILING = 600 / KMH  # the linear critical speed is sought up to this, or the top of the range [m/s]
 HOPF_START_AMPLITUDE = 1e-5  # wheelset displacement of the first orbit next to a Hopf point [m]
@@ -482,7 +482,7 @@ def hopf_diagram(params, vmin=None, vmax=None, smoothing=1e-4, max_points=BRANCH
     callback(progress, call="progress(label, orbit)")
     params = path_parameters(params, smoothing)
     check_adhesion(params)
-    ensure_compiled(params, ["linear", "time", "shooting"])  # at once, before the path needs them one by one
+    ensure_compiled(params, CYCLE_JOBS)  # at once, before the path needs them one by one
     p = params.vector()
     critical = linear_critical_speed(params, vmax=max(LINEAR_CEILING, vmax or 0.0))
     if not critical.found:

@@ -291,7 +291,7 @@ def study_beyond(ps, folder, quick):
                         f"The illustrative two-axle wagon (20 t body, 9 m wheelbase) on Table 1's axle boxes: its "
                         f"linear critical speed goes from {wagon_speeds[0]:.1f} to {wagon_speeds[-1]:.1f} km/h as "
                         f"the primary longitudinal and lateral stiffness are scaled from {factors[0]:g} to "
-                        f"{factors[-1]:g} times. These data are illustrative, not a wagon in service: a passenger "
+                        f"{factors[-1]:g} times. Its data are not a wagon in service's: a passenger "
                         f"bogie's axle boxes, without lateral or longitudinal damping, under a freight body; at the "
                         f"set's own stiffness it hunts from {wagon_speeds[factors.index(1.0)]:.1f} km/h, where the "
                         f"wheelsets' kinematic frequency V / (2 pi) sqrt(lam / (e r0)), "

@@ -159,20 +159,13 @@ def warm_worker(base=None):
     int
         The worker's pid.
     """
-    from railsim.kernels import kernels
     from railsim.parameters import load_parameter_set
-    from railsim.time.simulate import SimulationOptions, simulate
-    from railsim.linear.stability import max_real_part
-
-    from railsim.warmup import ensure_compiled
+    from railsim.warmup import CYCLE_JOBS, ensure_compiled, exercise
 
     params = base if base is not None else load_parameter_set()
-    ensure_compiled(params, ["linear", "time", "shooting"])  # where this machine has not yet (railsim.warmup)
-    p, vehicle = params.vector(), params.vehicle
-    max_real_part(p, 50.0, vehicle)
-    options = SimulationOptions(speed=50.0, duration=0.01, initial={"y_1": 1e-4})  # every vehicle has y_1
-    simulate(params, options)
-    kernels(vehicle).shooting.flow(options.initial_state(vehicle), 1e-3, 50.0, p, 1e-6, 1e-9, True, 0.05, 100)
+    ensure_compiled(params, CYCLE_JOBS)  # where this machine has not yet (railsim.warmup)
+    for job in CYCLE_JOBS:
+        exercise(params, job)
     return os.getpid()
 
 
@@ -419,13 +412,13 @@ class _LocalPool:
 
     def __enter__(self):
         from railsim.parameters import load_parameter_set
-        from railsim.warmup import ensure_compiled
+        from railsim.warmup import CYCLE_JOBS, ensure_compiled
 
         start = time.perf_counter()
         try:
             # once here, in parallel jobs, rather than by every worker at once (warm_worker then loads)
             base = self.base if self.base is not None else load_parameter_set()
-            ensure_compiled(base, ["linear", "time", "shooting"])
+            ensure_compiled(base, CYCLE_JOBS)
             self.pool = ProcessPoolExecutor(self.workers, mp_context=multiprocessing.get_context("spawn"),
                                             initializer=_worker_start, initargs=(os.getpid(),))
             for future in [self.pool.submit(warm_worker, self.base) for _ in range(self.workers)]:
