@@ -282,6 +282,15 @@ def _tangent(jac, scale, previous=None):
     scaled = jac * scale
     if not np.all(np.isfinite(scaled)):
         raise NewtonFailure("the shooting Jacobian is not finite (the variational equations overflowed)")
+    if previous is not None:
+        # The null vector from [scaled; previous] t = (0, ..., 0, 1), one LU (an SVD costs 10x as
+        # much); t . previous = 1 orients it. The SVD where that system is singular.
+        try:
+            tangent = np.linalg.solve(np.vstack([scaled, previous]), np.eye(scaled.shape[1])[-1])
+        except np.linalg.LinAlgError:
+            tangent = None
+        if tangent is not None and np.all(np.isfinite(tangent)):
+            return tangent / np.linalg.norm(tangent)
     try:
         _, _, vt = np.linalg.svd(scaled)
     except np.linalg.LinAlgError as exc:
