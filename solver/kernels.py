@@ -29,6 +29,8 @@ KERNEL_MODULES = {
     "integrate": "railsim.time.integrate",
     "rk4": "railsim.time.rk4",
     "rosenbrock": "railsim.time.rosenbrock",
+    "bdf": "railsim.time.bdf",
+    "sparse_w": "railsim.time.sparse_w",
     "shooting": "railsim.cycles.shooting",
 }
 
@@ -93,7 +95,7 @@ def passive_integrator(vehicle=DEFAULT_VEHICLE):
 
 
 def time_loops(vehicle=DEFAULT_VEHICLE, passive=False):
-    """The time loops of ``vehicle`` (``.integrate``: dopri5 and dop853; ``.rk4``; ``.rosenbrock``), in
+    """The time loops of ``vehicle`` (``.integrate``: dopri5 and dop853; ``.rk4``; ``.rosenbrock``; ``.bdf``), in
     their full form or, with ``passive``, without the semi-active dampers."""
     form = PASSIVE if passive else None
-    return SimpleNamespace(**{short: _module(short, vehicle, form) for short in ("integrate", "rk4", "rosenbrock")})
+    return SimpleNamespace(**{short: _module(short, vehicle, form) for short in ("integrate", "rk4", "rosenbrock", "bdf")})

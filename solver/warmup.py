@@ -38,7 +38,7 @@ _said = {"notice": False}  # a compile notice printed in this process: no second
 JOBS = {
     "linear": ("the linear model", 2.0),
     "time": ("the time loop (dopri5, dop853)", 16.0),
-    "stiff": ("the Rosenbrock time loop", 16.0),
+    "stiff": ("the implicit time loops (bdf, rosenbrock)", 30.0),
     "shooting": ("the shooting flow and its variational equations", 12.0),
     "dampers": ("the time loop with semi-active dampers", 18.0),
 }
@@ -221,14 +221,14 @@ def exercise(params, job):
 _EXERCISES = {
     "linear": _linear,
     "time": lambda params: _simulate(params, "dopri5"),
-    "stiff": lambda params: _simulate(params, "rosenbrock"),
+    "stiff": lambda params: (_simulate(params, "bdf"), _simulate(params, "rosenbrock")),
     "shooting": _shooting,
     "dampers": _dampers,
 }
 
 
 # The functions whose compilation takes seconds (the others, a second or less, go unannounced)
-SLOW_TO_COMPILE = {"integrate", "integrate_rk4", "integrate_rosenbrock", "flow", "rhs", "rhs_linear",
+SLOW_TO_COMPILE = {"integrate", "integrate_rk4", "integrate_rosenbrock", "integrate_bdf", "flow", "rhs", "rhs_linear",
                    "jacobian_nonzeros"}
 
 

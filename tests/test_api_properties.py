@@ -103,7 +103,7 @@ CASES = [
     ("SimulationOptions", lambda p, **kw: _options(**kw), "rtol", st.one_of(NOT_POSITIVE, st.floats(1.0, 1e9))),
     ("SimulationOptions", lambda p, **kw: _options(**kw), "atol", NOT_POSITIVE),
     ("SimulationOptions", lambda p, **kw: _options(**kw), "sample_rate", NOT_POSITIVE),
-    ("SimulationOptions", lambda p, **kw: _options(**kw), "method", not_one_of("auto", "dopri5", "dop853",
+    ("SimulationOptions", lambda p, **kw: _options(**kw), "method", not_one_of("auto", "dopri5", "dop853", "bdf",
                                                                                "rosenbrock", "rk4")),
     ("SimulationOptions", lambda p, **kw: _options(**kw), "linear", NOT_A_FLAG),
     ("SimulationOptions", lambda p, **kw: _options(**kw), "substeps", not_a_count()),

@@ -314,7 +314,7 @@ def test_the_passive_time_loop_is_the_full_one_without_a_law(table1):
                                        flange_corners(table1, options))
 
 
-@pytest.mark.parametrize("method", ["dopri5", "dop853", "rk4", "rosenbrock"])
+@pytest.mark.parametrize("method", ["dopri5", "dop853", "rk4", "rosenbrock", "bdf"])
 def test_passive_run_records_no_semi_active_force(table1, method):
     """Without a damper law the semi-active force inputs F_d are zero at every sample (the passive
     dampers act through rho_cy in the equations, not through inputs): the records between steps are

@@ -137,22 +137,23 @@ def test_rosenbrock_with_a_damper_law_agrees_with_dopri5(table1):
     assert np.abs(runs[0]["y_c"] - runs[1]["y_c"]).max() < 1e-7
 
 
-def test_auto_takes_rosenbrock_where_dopri5_is_held_by_stability(table1):
+def test_auto_takes_an_implicit_method_where_dopri5_is_held_by_stability(table1):
     """At 20 km/h dopri5's limit (0.18 ms) is far below the crossover; at 200 km/h (1.8 ms) above it
     for rtol 1e-6, and dop853 runs there at rtol 1e-10 and below; a ramp is judged at its lowest
-    speed. The result says which ran and why."""
+    speed. The implicit method is bdf (rosenbrock with a damper law: tests/test_bdf.py). The result
+    says which ran and why."""
     p = table1.vector()
     slow = SimulationOptions(speed=20 / KMH, duration=1.0, rtol=1e-6)
     fast = SimulationOptions(speed=200 / KMH, duration=1.0, rtol=1e-6)
     ramp = SimulationOptions(speed=200 / KMH, duration=1.0, acceleration=(20 - 200) / KMH, rtol=1e-6)
-    assert choose_method(p, slow)[0] == "rosenbrock"
+    assert choose_method(p, slow)[0] == "bdf"
     assert choose_method(p, fast)[0] == "dopri5"
     assert choose_method(p, replace(fast, rtol=1e-10))[0] == "dop853"
     assert choose_method(p, replace(fast, rtol=2e-10))[0] == "dopri5"
-    assert choose_method(p, ramp)[0] == "rosenbrock"
+    assert choose_method(p, ramp)[0] == "bdf"
     assert choose_method(p, SimulationOptions(speed=20 / KMH, duration=1.0, method="dopri5")) == ("dopri5", "")
     result = simulate(table1, SimulationOptions(speed=20 / KMH, duration=0.2, initial={"y_1": 0.001}))
-    assert result.options["method"] == "auto" and result.options["method_used"] == "rosenbrock"
+    assert result.options["method"] == "auto" and result.options["method_used"] == "bdf"
     assert "stability limit" in result.options["method_choice"]
 
 

@@ -224,12 +224,13 @@ def rootlocus(vmin, vmax, points, out_file, params_file, assignments, contact):
 @click.option("--duration", type=float, required=True, help="Simulated time [s].")
 @track_options
 @click.option("--linear", is_flag=True, help="The linear model (no creep saturation, no flange).")
-@click.option("--method", type=click.Choice(["auto", "dopri5", "dop853", "rosenbrock", "rk4"]), default="auto",
+@click.option("--method", type=click.Choice(["auto", "dopri5", "dop853", "bdf", "rosenbrock", "rk4"]), default="auto",
               show_default=True,
               help="dopri5: explicit, adaptive; dop853: explicit, adaptive, order 8, for tight tolerances; "
-                   "rosenbrock: linearly implicit, adaptive, for stiff runs (low speeds); auto: rosenbrock where "
-                   "dopri5's stability limit is below the step it needs, else dop853 at rtol <= 1e-10, else dopri5; "
-                   "rk4: fixed steps inside its stability region.")
+                   "bdf: implicit multistep of order 1-5, adaptive, for stiff runs (low speeds); rosenbrock: "
+                   "linearly implicit, adaptive, for stiff runs with a damper law; auto: bdf (rosenbrock with a "
+                   "damper law) where dopri5's stability limit is below the step it needs, else dop853 at "
+                   "rtol <= 1e-10, else dopri5; rk4: fixed steps inside its stability region.")
 @click.option("--rtol", type=float, default=1e-6, show_default=True, help="Relative tolerance (adaptive methods).")
 @click.option("--atol", type=float, default=1e-9, show_default=True, help="Absolute tolerance (adaptive methods).")
 @click.option("--sample-rate", type=float, default=200.0, show_default=True, help="Output samples per second [Hz].")

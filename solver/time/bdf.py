@@ -34,6 +34,8 @@ from railsim.inputs.track import placement
 from railsim.kernels import sibling
 from railsim.refcount import borrowed, keep_alive
 from railsim.time.status import STEP_TOO_SMALL, SUCCESS, TOO_MANY_STEPS
+from railsim.time.tableaus import NDF_ALPHA as ALPHA, NDF_ERROR as ERROR_CONSTANTS, NDF_GAMMA as GAMMA_SUMS, \
+    NDF_MAX_ORDER as MAX_ORDER
 
 _loop = sibling("integrate", globals(), same_form=True)
 _implicit = sibling("rosenbrock", globals(), same_form=True)
@@ -44,13 +46,6 @@ _run_arrays, _first_sample = _loop._run_arrays, _loop._first_sample
 check_run_arguments = _loop.check_run_arguments
 factor_w, solve_w = _implicit.factor_w, _implicit.solve_w
 
-# The NDF coefficients (Shampine & Reichelt 1997, Table 1: kappa of orders 1..5; kappa = 0 gives BDF;
-# order 5 is plain BDF, as its NDF would lose too much stability).
-MAX_ORDER = 5
-KAPPA = np.array([0.0, -0.1850, -1.0 / 9.0, -0.0823, -0.0415, 0.0])
-GAMMA_SUMS = np.concatenate(([0.0], np.cumsum(1.0 / np.arange(1, MAX_ORDER + 1))))   # gamma_k = sum 1/j
-ALPHA = (1.0 - KAPPA) * GAMMA_SUMS
-ERROR_CONSTANTS = KAPPA * GAMMA_SUMS + 1.0 / np.arange(1, MAX_ORDER + 2)
 NEWTON_MAXITER = 4
 MIN_FACTOR, MAX_FACTOR = 0.2, 10.0   # bounds of a step size change
 

@@ -27,12 +27,14 @@ from railsim.time.results import SimulationResult
 from railsim.inputs.track import FlatTrack
 from railsim.inputs.track import _Track as Track  # the base of every track make_track builds
 
-METHODS = {"dopri5": 0, "rk4": 1, "rosenbrock": 2, "dop853": 3}
-AUTO = "auto"  # the default: dopri5, dop853 or rosenbrock, by ``choose_method``
-# ``choose_method``: rosenbrock where dopri5's stability limit on the run's stiffest mode is below
-# AUTO_STEP (rtol / 1e-3)^AUTO_EXPONENT [s]: the crossover of the two methods' times at equal rtol,
-# measured on the paper's car at 10 to 200 km/h and rtol 1e-3 to 1e-6 (docs/guide/benchmarks.md,
-# "Where the implicit method pays").
+METHODS = {"dopri5": 0, "rk4": 1, "rosenbrock": 2, "dop853": 3, "bdf": 4}
+AUTO = "auto"  # the default: dopri5, dop853, bdf or rosenbrock, by ``choose_method``
+# ``choose_method``: an implicit method where dopri5's stability limit on the run's stiffest mode is below
+# AUTO_STEP (rtol / 1e-3)^AUTO_EXPONENT [s]: the crossover of rosenbrock's and dopri5's times at equal
+# rtol, measured on the paper's car at 10 to 200 km/h and rtol 1e-3 to 1e-6 (docs/guide/benchmarks.md,
+# "Where the implicit method pays"). bdf, 1.3 to 12 x faster than rosenbrock on the same runs, is also
+# faster than dopri5 wherever rosenbrock is, so the rule holds for it too (conservatively: bdf's own
+# crossover lies at higher speeds).
 AUTO_STEP, AUTO_EXPONENT = 1.8e-3, 0.25
 # ... and where it is not, dop853 at rtol <= DOP853_RTOL: from there it is the faster of the two at equal
 # rtol on the peer benchmark's periodic (200 km/h) and hunting (230 km/h) runs, in three runs of each
@@ -74,7 +76,8 @@ class SimulationOptions:
     method : str
         ``"auto"`` (by ``choose_method``), ``"dopri5"`` (explicit, adaptive, ``railsim.time.integrate``),
         ``"dop853"`` (explicit, adaptive, of order 8, for tight tolerances), ``"rosenbrock"`` (linearly
-        implicit, adaptive, for stiff runs) or ``"rk4"`` (fixed step).
+        implicit, adaptive, for stiff runs), ``"bdf"`` (implicit multistep of variable order, adaptive, for
+        stiff runs) or ``"rk4"`` (fixed step).
     rtol, atol : float
         Tolerances of the adaptive methods.
     sample_rate : float
@@ -500,14 +503,15 @@ def fixed_step(p, options, vehicle=DEFAULT_VEHICLE):
                      eigenvalue=complex(eigenvalues[k]), raised=substeps > options.substeps)
 
 
-def choose_method(p, options, vehicle=DEFAULT_VEHICLE):
+def choose_method(p, options, vehicle=DEFAULT_VEHICLE, controlled=False):
     """The method ``options.method`` stands for, and why.
 
-    ``"auto"`` is rosenbrock where the run is stiff for dopri5: where dopri5's stability limit
+    ``"auto"`` is implicit where the run is stiff for dopri5: where dopri5's stability limit
     DOPRI5_RADIUS / |lambda|max on the linearised vehicle at the run's lowest speed (the creep
     forces' fastest modes grow as 1/v) is below AUTO_STEP (rtol / 1e-3)^AUTO_EXPONENT, the step
-    below which rosenbrock, whose steps are set by accuracy alone, is the faster. Else dop853 at
-    rtol <= DOP853_RTOL, and dopri5 above.
+    below which the implicit methods, whose steps are set by accuracy alone, are the faster: bdf, or
+    rosenbrock for a ``controlled`` run (a damper law's samples would restart bdf's history at every
+    output time). Else dop853 at rtol <= DOP853_RTOL, and dopri5 above.
 
     Returns
     -------
@@ -523,8 +527,10 @@ def choose_method(p, options, vehicle=DEFAULT_VEHICLE):
     stable = DOPRI5_RADIUS / fastest if fastest > 0 else math.inf
     crossover = AUTO_STEP * (options.rtol / 1e-3) ** AUTO_EXPONENT
     stiff = stable < crossover
-    method = "rosenbrock" if stiff else "dop853" if options.rtol <= DOP853_RTOL else "dopri5"
-    order = {"rosenbrock": "", "dop853": f"; rtol <= {DOP853_RTOL:g}: the order-8 pair",
+    implicit = "rosenbrock" if controlled else "bdf"
+    method = implicit if stiff else "dop853" if options.rtol <= DOP853_RTOL else "dopri5"
+    order = {"bdf": "", "rosenbrock": "; with a damper law (whose samples would restart bdf)",
+             "dop853": f"; rtol <= {DOP853_RTOL:g}: the order-8 pair",
              "dopri5": f"; rtol > {DOP853_RTOL:g}: the order-5 pair"}[method]
     return method, (f"auto: {method}; dopri5's stability limit at {slowest * KMH:.4g} km/h is {stable * 1e3:.3g} ms, "
                     f"{'below' if stiff else 'not below'} the crossover {crossover * 1e3:.3g} ms "
@@ -535,7 +541,7 @@ def compile_jobs(method, damper):
     """The kernel families a run of ``method`` needs compiled (``railsim.warmup``): the linear model ("auto"
     chooses with it), the explicit loops, and the loop it runs if another (with "auto", the Rosenbrock
     loop is asked for once chosen)."""
-    loop = "dampers" if damper is not None else "stiff" if method == "rosenbrock" else None
+    loop = "dampers" if damper is not None else "stiff" if method in ("rosenbrock", "bdf") else None
     return ["linear", "time"] + ([loop] if loop else [])
 
 
@@ -551,8 +557,9 @@ def flange_corners(params, options):
 def run_time_loop(loops, method, t_out, x0, linear, p, speed, acceleration, track, offsets, law, rtol, atol, substeps,
                   y_limit, max_steps, corners, h0, max_step):
     """One call of the time loop of ``method`` (a key of METHODS) of ``loops``
-    (``railsim.kernels.time_loops``): ``rk4.integrate_rk4``, ``rosenbrock.integrate_rosenbrock``, which
-    takes no ``max_step`` (``step_bound``), or ``integrate.integrate``. Returns its returns."""
+    (``railsim.kernels.time_loops``): ``rk4.integrate_rk4``, ``rosenbrock.integrate_rosenbrock`` and
+    ``bdf.integrate_bdf``, which take no ``max_step`` (``step_bound``), or ``integrate.integrate``.
+    Returns its returns."""
     run = (t_out, x0, linear, p, speed, acceleration, TrackInput(track.kind, track.coeffs, track.samples, offsets),
            DamperInput(*law))
     if method == "rk4":
@@ -560,6 +567,8 @@ def run_time_loop(loops, method, t_out, x0, linear, p, speed, acceleration, trac
     control = StepControl(rtol, atol, h0, max_step)
     if method == "rosenbrock":
         return loops.rosenbrock.integrate_rosenbrock(*run, control, y_limit, max_steps, corners)
+    if method == "bdf":
+        return loops.bdf.integrate_bdf(*run, control, y_limit, max_steps, corners)
     return loops.integrate.integrate(METHODS[method], *run, control, y_limit, max_steps, corners)
 
 
@@ -653,7 +662,7 @@ def simulate(params, options, track=None, progress=None, damper=None):
     ensure_compiled(params, compile_jobs(options.method, damper))
     offsets = np.asarray(track.offsets(wheelset_positions(params)), dtype=float)
     corners = flange_corners(params, options)
-    method, choice = choose_method(p, options, vehicle)
+    method, choice = choose_method(p, options, vehicle, controlled=damper is not None)
     requested, options = options, replace(options, method=method)
     ensure_compiled(params, compile_jobs(method, damper))
     with deferred_interrupt() as interrupted:

@@ -11,4 +11,4 @@ STATUS_TEXT = {
     STEP_TOO_SMALL: "failed: the step size fell below the floor",
     TOO_MANY_STEPS: "failed: too many steps",
 }
-DOPRI5, RK4, ROSENBROCK, DOP853 = 0, 1, 2, 3  # method codes (``railsim.time.simulate.METHODS``)
+DOPRI5, RK4, ROSENBROCK, DOP853, BDF = 0, 1, 2, 3, 4  # method codes (``railsim.time.simulate.METHODS``)

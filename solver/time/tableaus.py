@@ -1,4 +1,4 @@
-"""The Runge-Kutta tableaus of the explicit time loops, as data."""
+"""The time loops' coefficients, as data: the Runge-Kutta tableaus, RODAS3's, and the NDF/BDF's."""
 
 import numpy as np
 from scipy.integrate._ivp import dop853_coefficients as _dop853
@@ -60,3 +60,14 @@ ROS_TIME_WEIGHTS = ROS_GAMMAS.sum(axis=1)         # gamma_i
 ROS_STAGES = 4
 # stages evaluated at (t, x) itself (alpha_i = 0 and no earlier stage in the argument): f there is f0
 ROS_AT_START = (ROS_NODES == 0) & np.all(ROS_A == 0, axis=1)
+
+# The NDF of orders 1 to 5 (Shampine & Reichelt, The MATLAB ODE suite, SIAM J. Sci. Comput. 18, 1997,
+# Table 1: kappa of orders 1 to 4; order 5 is the plain BDF, kappa = 0, as its NDF would lose too much
+# stability), in the backward-difference form of ``railsim.time.bdf``: gamma_k = sum_{j<=k} 1/j,
+# alpha_k = (1 - kappa_k) gamma_k (the step's c = h / alpha_k), and the error constants
+# kappa_k gamma_k + 1/(k + 1) of the local error estimate from the (k+1)-th difference.
+NDF_MAX_ORDER = 5
+NDF_KAPPA = np.array([0.0, -0.1850, -1.0 / 9.0, -0.0823, -0.0415, 0.0])
+NDF_GAMMA = np.concatenate(([0.0], np.cumsum(1.0 / np.arange(1, NDF_MAX_ORDER + 1))))
+NDF_ALPHA = (1.0 - NDF_KAPPA) * NDF_GAMMA
+NDF_ERROR = NDF_KAPPA * NDF_GAMMA + 1.0 / np.arange(1, NDF_MAX_ORDER + 2)
