@@ -14,8 +14,8 @@ and each step solves its implicit equation by a simplified Newton iteration
 whose matrix W is factored only when the step size or the order changes, and whose Jacobian J (the
 generated ``jacobian_nonzeros``, the linear model's state matrix) is refreshed only where the
 iteration fails to converge with the one held. W is inverted through its reduced form, half the
-size (``railsim.time.rosenbrock.factor_w``), so each Newton iteration is a right-hand side and two
-small matrix-vector products.
+size and sparse the way the vehicle is (``railsim.time.sparse_w``), so each Newton iteration is a
+right-hand side and two sparse triangular solves.
 
 Output: the states at the output times from the step's interpolating polynomial of the current order,
 their derivatives from its derivative, the inputs at the interpolated state. Flange corners end a step
@@ -38,13 +38,13 @@ from railsim.time.tableaus import NDF_ALPHA as ALPHA, NDF_ERROR as ERROR_CONSTAN
     NDF_MAX_ORDER as MAX_ORDER
 
 _loop = sibling("integrate", globals(), same_form=True)
-_implicit = sibling("rosenbrock", globals(), same_form=True)
+_sparse = sibling("sparse_w", globals())
 vehicle, N_STATES, EVENT_SLIVER = _loop.vehicle, _loop.N_STATES, _loop.EVENT_SLIVER
 vector_field, vehicle_inputs, copy_into = _loop.vector_field, _loop.vehicle_inputs, _loop.copy_into
 _check, _sample, _switching, _crossing = _loop._check, _loop._sample, _loop._switching, _loop._crossing
 _run_arrays, _first_sample = _loop._run_arrays, _loop._first_sample
 check_run_arguments = _loop.check_run_arguments
-factor_w, solve_w = _implicit.factor_w, _implicit.solve_w
+factor_w, solve_w, PACKED_SIZE = _sparse.factor_w, _sparse.solve_w, _sparse.PACKED_SIZE
 
 NEWTON_MAXITER = 4
 MIN_FACTOR, MAX_FACTOR = 0.2, 10.0   # bounds of a step size change
@@ -135,8 +135,7 @@ def integrate_bdf(t_out, x0, linear, p, v0, accel, track, dampers, control, y_li
     k_out = t_out.size
     n2 = N_STATES
     nr = n2 - vehicle.N_COORDINATES
-    J_owned, R_owned = np.zeros((n2, n2)), np.zeros((nr, nr))
-    swaps_owned = np.zeros(nr, dtype=np.int64)
+    J_owned, LU_owned, packed_owned = np.zeros((n2, n2)), np.zeros((nr, nr)), np.zeros(PACKED_SIZE)
     D_owned = np.zeros((MAX_ORDER + 3, n2))
     block_owned = np.zeros((8, n2))
     rescale_owned = np.zeros((3, MAX_ORDER + 1, MAX_ORDER + 1))
@@ -145,8 +144,8 @@ def integrate_bdf(t_out, x0, linear, p, v0, accel, track, dampers, control, y_li
     # Views that numba does not reference-count, as in ``integrate``.
     u, work, held, places = borrowed(u_owned), borrowed(work_owned), borrowed(held_owned), borrowed(places_owned)
     p, coeffs, samples = borrowed(p), borrowed(coeffs), borrowed(samples)
-    J, R, swaps, D, block = borrowed(J_owned), borrowed(R_owned), borrowed(swaps_owned), borrowed(D_owned), \
-        borrowed(block_owned)
+    J, LU, packed = borrowed(J_owned), borrowed(LU_owned), borrowed(packed_owned)
+    D, block = borrowed(D_owned), borrowed(block_owned)
     rescale, rows = borrowed(rescale_owned), borrowed(rows_owned)
     f, x, y, d, psi, scale, dy, scratch = (block[0], block[1], block[2], block[3], block[4], block[5], block[6],
                                           block[7][:nr])
@@ -202,7 +201,7 @@ def integrate_bdf(t_out, x0, linear, p, v0, accel, track, dampers, control, y_li
         iterations = 0
         while True:
             if not factored:
-                factored = factor_w(J, c, R, swaps)
+                factored = factor_w(J, c, LU, packed)
             if factored:
                 for i in range(n2):
                     x[i] = y[i]
@@ -214,7 +213,7 @@ def integrate_bdf(t_out, x0, linear, p, v0, accel, track, dampers, control, y_li
                     n_fev += 1
                     for i in range(n2):
                         dy[i] = c * f[i] - psi[i] - d[i]
-                    solve_w(J, R, c, dy, scratch)
+                    solve_w(packed, c, dy, scratch)
                     norm = _rms(dy, scale)
                     if not np.isfinite(norm):
                         break
@@ -323,7 +322,7 @@ def integrate_bdf(t_out, x0, linear, p, v0, accel, track, dampers, control, y_li
         h *= factor
         equal_steps = 0
         factored = False
-    keep_alive(u_owned, work_owned, held_owned, places_owned, J_owned, R_owned, swaps_owned, D_owned, block_owned,
+    keep_alive(u_owned, work_owned, held_owned, places_owned, J_owned, LU_owned, packed_owned, D_owned, block_owned,
                rescale_owned, rows_owned, switching_owned)
     return SUCCESS, k_out, times, states, derivatives, inputs, n_steps, n_rejected, n_fev, t, h
 

@@ -113,16 +113,36 @@ def _entries(block, column_offset):
 
 VZ_ROWS, VZ_COLUMNS, VZ_J_ROWS, VZ_J_COLUMNS = _entries(_J[N_COORDINATES:, N_COORDINATES:], N_COORDINATES)
 Q_ROWS, Q_COLUMNS, Q_J_ROWS, Q_J_COLUMNS = _entries(_J[N_COORDINATES:, :N_COORDINATES], 0)
-# J_.q's entries for the right-hand side gamma J_.q b_q: permuted row, J's row, J's column.
-B_ROWS, B_J_ROWS, B_J_COLUMNS = Q_ROWS, Q_J_ROWS, Q_J_COLUMNS
+
+
+def _by_row(rows, *columns):
+    """CSR starts (n_r + 1,) of entries grouped by row, and the columns' arrays in that order."""
+    order = np.argsort(rows, kind="stable")
+    starts = np.searchsorted(rows[order], np.arange(N_REDUCED + 1)).astype(np.int64)
+    return (starts, *(np.ascontiguousarray(column[order]) for column in columns))
+
+
+# The solves read by rows (a dot product a row, no scattered writes): J_.q's entries for the right-hand
+# side gamma J_.q b_q (J's row and column), and L's multipliers (their pivot's column).
+B_STARTS, B_J_ROWS, B_J_COLUMNS = _by_row(Q_ROWS, Q_J_ROWS, Q_J_COLUMNS)
+
+_l_pivots = np.repeat(np.arange(N_REDUCED), np.diff(L_STARTS)).astype(np.int64)
+LR_STARTS, LR_COLUMNS = _by_row(L_ROWS, _l_pivots)
 ORIGINAL = (ORDER + N_COORDINATES).astype(np.int64)     # state index of each permuted row of R
 LU_ENTRIES = int(_FILLED.sum())
 
 
+# The factors, packed for the solves (contiguous, in the order the solves read them): gamma J_.q's
+# entries (B), L's multipliers by pivot, U's off-diagonal entries by row, and 1 / U's diagonal.
+N_B, N_L, N_U = B_J_ROWS.size, L_ROWS.size, U_COLUMNS.size
+PACKED_SIZE = N_B + N_L + N_U + N_REDUCED
+
+
 @numba.njit(cache=True, fastmath={"contract"}, error_model="numpy")
-def factor_w(J, gamma, LU, scale):
-    """Factor R (see the module) into ``LU`` (n_r, n_r), permuted, L's multipliers below the diagonal;
-    ``scale`` (n_r,) scratch. False where a pivot is below ``PIVOT_FLOOR`` of its row (or not finite)."""
+def factor_w(J, gamma, LU, packed):
+    """Factor R (see the module) at ``gamma`` in the work array ``LU`` (n_r, n_r; permuted, L's
+    multipliers below the diagonal) and pack the factors into ``packed`` (PACKED_SIZE,) for `solve_w`.
+    False where a pivot is below ``PIVOT_FLOOR`` of its row (or not finite)."""
     for m in range(ENTRY_ROWS.size):
         LU[ENTRY_ROWS[m], ENTRY_COLUMNS[m]] = 0.0
     for r in range(N_REDUCED):
@@ -132,6 +152,7 @@ def factor_w(J, gamma, LU, scale):
     gamma2 = gamma * gamma
     for m in range(Q_ROWS.size):
         LU[Q_ROWS[m], Q_COLUMNS[m]] -= gamma2 * J[Q_J_ROWS[m], Q_J_COLUMNS[m]]
+    scale = packed[PACKED_SIZE - N_REDUCED:]   # each row's largest entry, then 1 / the pivots
     for r in range(N_REDUCED):
         scale[r] = 0.0
     for m in range(ENTRY_ROWS.size):
@@ -141,6 +162,7 @@ def factor_w(J, gamma, LU, scale):
         if not abs(pivot) > PIVOT_FLOOR * scale[k]:
             return False
         inverse = 1.0 / pivot
+        scale[k] = inverse
         for a in range(L_STARTS[k], L_STARTS[k + 1]):
             i = L_ROWS[a]
             factor = LU[i, k] * inverse
@@ -148,26 +170,34 @@ def factor_w(J, gamma, LU, scale):
             for b in range(U_STARTS[k], U_STARTS[k + 1]):
                 j = U_COLUMNS[b]
                 LU[i, j] -= factor * LU[k, j]
+    for m in range(N_B):
+        packed[m] = gamma * J[B_J_ROWS[m], B_J_COLUMNS[m]]
+    for i in range(N_REDUCED):
+        for a in range(LR_STARTS[i], LR_STARTS[i + 1]):
+            packed[N_B + a] = LU[i, LR_COLUMNS[a]]
+    for k in range(N_REDUCED):
+        for b in range(U_STARTS[k], U_STARTS[k + 1]):
+            packed[N_B + N_L + b] = LU[k, U_COLUMNS[b]]
     return True
 
 
 @numba.njit(cache=True, fastmath={"contract"}, error_model="numpy")
-def solve_w(J, LU, gamma, b, s):
-    """Solve W k = b in place in ``b`` (n_states,) with the LU of `factor_w` (at the same gamma);
+def solve_w(packed, gamma, b, s):
+    """Solve W k = b in place in ``b`` (n_states,) with the factors `factor_w` packed (at the same gamma);
     ``s`` (n_r,) scratch."""
-    for r in range(N_REDUCED):
-        s[r] = b[ORIGINAL[r]]
-    for m in range(B_ROWS.size):
-        s[B_ROWS[m]] += gamma * J[B_J_ROWS[m], B_J_COLUMNS[m]] * b[B_J_COLUMNS[m]]
-    for k in range(N_REDUCED):                # L y = s (unit diagonal)
-        value = s[k]
-        for a in range(L_STARTS[k], L_STARTS[k + 1]):
-            s[L_ROWS[a]] -= LU[L_ROWS[a], k] * value
+    for i in range(N_REDUCED):                # s = [b_v, b_z] + gamma J_.q b_q, then L y = s (unit diagonal)
+        acc = b[ORIGINAL[i]]
+        for m in range(B_STARTS[i], B_STARTS[i + 1]):
+            acc += packed[m] * b[B_J_COLUMNS[m]]
+        for a in range(LR_STARTS[i], LR_STARTS[i + 1]):
+            acc -= packed[N_B + a] * s[LR_COLUMNS[a]]
+        s[i] = acc
+    inverse = packed[PACKED_SIZE - N_REDUCED:]
     for k in range(N_REDUCED - 1, -1, -1):    # U k = y
         acc = s[k]
         for e in range(U_STARTS[k], U_STARTS[k + 1]):
-            acc -= LU[k, U_COLUMNS[e]] * s[U_COLUMNS[e]]
-        s[k] = acc / LU[k, k]
+            acc -= packed[N_B + N_L + e] * s[U_COLUMNS[e]]
+        s[k] = acc * inverse[k]
     for r in range(N_REDUCED):
         b[ORIGINAL[r]] = s[r]
     for c in range(N_COORDINATES):
