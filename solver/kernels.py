@@ -26,6 +26,9 @@ from railsim.numba_cache import FORM_KEY, VEHICLE_KEY
 # (The track kernels do not depend on the vehicle: every instance shares railsim.inputs.track.)
 KERNEL_MODULES = {
     "dampers": "railsim.inputs.dampers",
+    "driver": "railsim.time.driver",
+    "dopri5": "railsim.time.dopri5",
+    "dop853": "railsim.time.dop853",
     "integrate": "railsim.time.integrate",
     "rk4": "railsim.time.rk4",
     "rosenbrock": "railsim.time.rosenbrock",
@@ -94,8 +97,12 @@ def passive_integrator(vehicle=DEFAULT_VEHICLE):
     return _module("integrate", vehicle, PASSIVE)
 
 
+TIME_LOOPS = ("driver", "dopri5", "dop853", "rk4", "rosenbrock", "bdf", "integrate")  # the driver, one module a method
+
+
 def time_loops(vehicle=DEFAULT_VEHICLE, passive=False):
-    """The time loops of ``vehicle`` (``.integrate``: dopri5 and dop853; ``.rk4``; ``.rosenbrock``; ``.bdf``), in
-    their full form or, with ``passive``, without the semi-active dampers."""
+    """The time loops of ``vehicle``, one module a method (``.dopri5.integrate_dopri5``, ``.dop853``,
+    ``.rosenbrock``, ``.bdf``, ``.rk4``) on their ``.driver``, and ``.integrate`` (dopri5 and dop853 by
+    code), in their full form or, with ``passive``, without the semi-active dampers."""
     form = PASSIVE if passive else None
-    return SimpleNamespace(**{short: _module(short, vehicle, form) for short in ("integrate", "rk4", "rosenbrock", "bdf")})
+    return SimpleNamespace(**{short: _module(short, vehicle, form) for short in TIME_LOOPS})

@@ -228,8 +228,8 @@ _EXERCISES = {
 
 
 # The functions whose compilation takes seconds (the others, a second or less, go unannounced)
-SLOW_TO_COMPILE = {"integrate", "integrate_rk4", "integrate_rosenbrock", "integrate_bdf", "flow", "rhs", "rhs_linear",
-                   "jacobian_nonzeros"}
+SLOW_TO_COMPILE = {"integrate", "integrate_dopri5", "integrate_dop853", "integrate_rk4", "integrate_rosenbrock",
+                   "integrate_bdf", "flow", "rhs", "rhs_linear", "jacobian_nonzeros"}
 
 
 class _CompileNotice(event.Listener):

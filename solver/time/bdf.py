@@ -37,7 +37,7 @@ from railsim.time.status import STEP_TOO_SMALL, SUCCESS, TOO_MANY_STEPS
 from railsim.time.tableaus import NDF_ALPHA as ALPHA, NDF_ERROR as ERROR_CONSTANTS, NDF_GAMMA as GAMMA_SUMS, \
     NDF_MAX_ORDER as MAX_ORDER
 
-_loop = sibling("integrate", globals(), same_form=True)
+_loop = sibling("driver", globals(), same_form=True)  # the vector field, records, checks, events
 _sparse = sibling("sparse_w", globals())
 vehicle, N_STATES, EVENT_SLIVER = _loop.vehicle, _loop.N_STATES, _loop.EVENT_SLIVER
 vector_field, vehicle_inputs, copy_into = _loop.vector_field, _loop.vehicle_inputs, _loop.copy_into

@@ -2,8 +2,10 @@
 ``Vehicle.kernels.rk4``).
 
 ``substeps`` equal steps per output interval (``railsim.time.simulate`` chooses them inside RK4's
-stability region), on the vector field, the records and the checks of ``railsim.time.integrate``
-(the same vehicle's instance, in the same form), with which it shares its arguments and returns.
+stability region), on the vector field, the records, the checks and the output sampling of
+``railsim.time.driver`` (the same vehicle's instance, in the same form), with whose adaptive loop it
+shares its arguments (``substeps`` for ``control``, ``h0`` for its ``max_steps`` and ``corners``) and
+returns. Fixed steps need no step control, events or dense output: its loop is its own.
 """
 
 import numba
@@ -15,11 +17,11 @@ from railsim.kernels import sibling
 from railsim.refcount import borrowed, keep_alive
 from railsim.time.status import SUCCESS
 
-_loop = sibling("integrate", globals(), same_form=True)
-N_STATES, N_INPUTS = _loop.N_STATES, _loop.vehicle.N_INPUTS
-field, copy_into, _check, _sample = _loop.field, _loop.copy_into, _loop._check, _loop._sample
-_run_arrays, _first_sample = _loop._run_arrays, _loop._first_sample
-check_run_arguments = _loop.check_run_arguments
+_driver = sibling("driver", globals(), same_form=True)
+N_STATES, N_INPUTS = _driver.N_STATES, _driver.vehicle.N_INPUTS
+field, copy_into, _check, _sample = _driver.field, _driver.copy_into, _driver._check, _driver._sample
+_run_arrays, _first_sample = _driver._run_arrays, _driver._first_sample
+check_run_arguments = _driver.check_run_arguments
 
 
 @numba.njit(cache=True, fastmath={"contract"}, error_model="numpy")
@@ -29,16 +31,16 @@ def integrate_rk4(t_out, x0, linear, p, v0, accel, track, dampers, substeps, y_l
     Parameters
     ----------
     t_out, x0, linear, p, v0, accel, track, dampers, y_limit
-        As ``railsim.time.integrate.integrate``'s.
+        As the adaptive loop's (``railsim.time.driver``, ``integrate_dopri5``).
     h0 : float
-        As ``integrate``'s ``control.h0``.
+        As the adaptive loop's ``control.h0``.
     substeps : int
         rk4 steps per output interval.
 
     Returns
     -------
-    The returns of ``railsim.time.integrate.integrate`` (no step is rejected; the last one's
-    ``h`` is ``integrate``'s first step from ``h0``, returned unchanged).
+    The returns of the adaptive loop (no step is rejected; the last one's ``h`` is the adaptive
+    loop's first step from ``h0``, returned unchanged).
     """
     kind, coeffs, samples, offsets = track
     law_kind, law = dampers

@@ -557,19 +557,20 @@ def flange_corners(params, options):
 def run_time_loop(loops, method, t_out, x0, linear, p, speed, acceleration, track, offsets, law, rtol, atol, substeps,
                   y_limit, max_steps, corners, h0, max_step):
     """One call of the time loop of ``method`` (a key of METHODS) of ``loops``
-    (``railsim.kernels.time_loops``): ``rk4.integrate_rk4``, ``rosenbrock.integrate_rosenbrock`` and
-    ``bdf.integrate_bdf``, which take no ``max_step`` (``step_bound``), or ``integrate.integrate``.
+    (``railsim.kernels.time_loops``): ``rk4.integrate_rk4``, ``bdf.integrate_bdf``, or the driver's
+    adaptive loop with the method's step (``max_step`` from ``step_bound``; bdf and rosenbrock take
+    none): ``rosenbrock.integrate_rosenbrock``, and dopri5's and dop853's through
+    ``integrate.integrate`` (which the warm-up compiles with both, and a sweep's worker loads).
     Returns its returns."""
     run = (t_out, x0, linear, p, speed, acceleration, TrackInput(track.kind, track.coeffs, track.samples, offsets),
            DamperInput(*law))
     if method == "rk4":
         return loops.rk4.integrate_rk4(*run, substeps, y_limit, h0)
     control = StepControl(rtol, atol, h0, max_step)
-    if method == "rosenbrock":
-        return loops.rosenbrock.integrate_rosenbrock(*run, control, y_limit, max_steps, corners)
-    if method == "bdf":
-        return loops.bdf.integrate_bdf(*run, control, y_limit, max_steps, corners)
-    return loops.integrate.integrate(METHODS[method], *run, control, y_limit, max_steps, corners)
+    if method in ("dopri5", "dop853"):
+        return loops.integrate.integrate(METHODS[method], *run, control, y_limit, max_steps, corners)
+    loop = getattr(getattr(loops, method), f"integrate_{method}")
+    return loop(*run, control, y_limit, max_steps, corners)
 
 
 def _run_chunks(options, x0, p, track, offsets, law, substeps, max_step, corners, progress, interrupted,
