@@ -19,7 +19,7 @@ from railsim.inputs.track import make_track
 from railsim.parameters import load_parameter_set
 from railsim.time.simulate import SimulationOptions, simulate
 
-METHODS = ("dopri5", "dop853", "rk4", "rosenbrock")
+METHODS = ("dopri5", "dop853", "rk4", "rosenbrock", "bdf")
 TRACKS = {"psd": {"spectrum": "erri-low", "seed": 1, "track_length": 600.0},
           "periodic": {"amplitude": 0.003, "wavelength": 20.0}}
 

@@ -155,28 +155,3 @@ def test_auto_takes_an_implicit_method_where_dopri5_is_held_by_stability(table1)
     result = simulate(table1, SimulationOptions(speed=20 / KMH, duration=0.2, initial={"y_1": 0.001}))
     assert result.options["method"] == "auto" and result.options["method_used"] == "bdf"
     assert "stability limit" in result.options["method_choice"]
-
-
-def test_the_reduced_inverse_solves_w(table1):
-    """factor_w and solve_w against a dense solve of W = I - gamma J (34 x 34) with the car's Jacobian
-    in flange contact, for a step far inside and far beyond dopri5's stability limit; and invert's
-    pivoting on a matrix with a zero diagonal, and its refusal of a singular one."""
-    model, it = table1.vehicle.module, table1.vehicle.kernels.rosenbrock
-    x = np.zeros(model.N_STATES)
-    x[model.WHEELSET_LATERAL] = table1["delta_fl"] + 1e-3
-    J = np.zeros((model.N_STATES, model.N_STATES))
-    model.jacobian(0.0, x, 30 / KMH, table1.vector(), np.zeros(model.N_INPUTS), J)
-    n_r = model.N_STATES - model.N_COORDINATES
-    b = np.linspace(-1.0, 2.0, model.N_STATES)
-    for gamma in (1e-6, 1e-1):
-        R, swaps, scratch = np.zeros((n_r, n_r)), np.zeros(n_r, dtype=np.int64), np.zeros(n_r)
-        assert it.factor_w(J, gamma, R, swaps)
-        k = b.copy()
-        it.solve_w(J, R, gamma, k, scratch)
-        expected = np.linalg.solve(np.eye(model.N_STATES) - gamma * J, b)
-        assert np.abs(k - expected).max() <= 1e-10 * np.abs(expected).max()
-    A = np.array([[0.0, 2.0, 1.0], [1.0, 0.0, 3.0], [4.0, 1.0, 0.0]])
-    inverse = A.copy()
-    assert it.invert(inverse, np.zeros(3, dtype=np.int64))
-    np.testing.assert_allclose(inverse @ A, np.eye(3), atol=1e-14)
-    assert not it.invert(np.array([[1.0, 2.0], [2.0, 4.0]]), np.zeros(2, dtype=np.int64))

@@ -277,7 +277,7 @@ def integrate_bdf(t_out, x0, linear, p, v0, accel, track, dampers, control, y_li
         for k in range(order, -1, -1):
             for i in range(n2):
                 D[k, i] += D[k + 1, i]
-        t_old, t = t, t_new
+        t = t_new
         n_steps += 1
         equal_steps += 1
         if not sampled:

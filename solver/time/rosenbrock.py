@@ -3,7 +3,7 @@ template: ``Vehicle.kernels.rosenbrock``).
 
 A linearly implicit method for the runs whose fast modes (the creep forces' at low speed) hold the
 explicit methods to their stability limit: its tableau is ``railsim.time.tableaus``' RODAS3, its
-step kernel below (W inverted once a step, the stages, the error estimate, the cubic Hermite dense
+step kernel below (W factored once a step by ``railsim.time.sparse_w``, the stages, the error estimate, the cubic Hermite dense
 output), and its loop, ``integrate_rosenbrock``, the adaptive driver loop of ``railsim.time.driver``
 (the same vehicle's instance, in the same form) with this step: its vector field, records, checks
 and flange-corner events. The Jacobian and df/dt are evaluated once per accepted state, and a step
@@ -24,86 +24,12 @@ from railsim.time.tableaus import (ROS_A, ROS_AT_START, ROS_C, ROS_E, ROS_GAMMA,
 _driver = sibling("driver", globals(), same_form=True)
 vehicle, N_STATES = _driver.vehicle, _driver.N_STATES
 vector_field, copy_into, check_run_arguments = _driver.vector_field, _driver.copy_into, _driver.check_run_arguments
+_sparse = sibling("sparse_w", globals())  # W's reduced form by its sparse LU
+factor_w, solve_w, PACKED_SIZE = _sparse.factor_w, _sparse.solve_w, _sparse.PACKED_SIZE
 
 
 ROS_SAFETY, ROS_MAX_GROW, ROS_MAX_SHRINK = 0.9, 5.0, 0.2
 TIME_DERIVATIVE_STEP = 1.5e-8  # relative step of the finite difference for df/dt (sqrt of eps)
-
-
-@numba.njit(cache=True, fastmath={"contract", "reassoc"}, error_model="numpy")
-def invert(A, swaps):
-    """Invert A (n, n) in place by Gauss-Jordan elimination with partial pivoting (row swaps
-    recorded in ``swaps``, undone on the columns at the end); False if A is singular.
-
-    Four solves a step with the inverse are matrix-vector products that vectorize. That is
-    cheaper than forward and back substitution with an LU, whose dependent chains do not."""
-    n = A.shape[0]
-    for k in range(n):
-        best, row = abs(A[k, k]), k
-        for i in range(k + 1, n):
-            if abs(A[i, k]) > best:
-                best, row = abs(A[i, k]), i
-        if not best > 0.0:
-            return False
-        swaps[k] = row
-        if row != k:
-            for c in range(n):
-                A[k, c], A[row, c] = A[row, c], A[k, c]
-        inverse = 1.0 / A[k, k]
-        A[k, k] = 1.0
-        for c in range(n):
-            A[k, c] *= inverse
-        for i in range(n):
-            if i != k:
-                factor = A[i, k]
-                if factor != 0.0:
-                    A[i, k] = 0.0
-                    for c in range(n):
-                        A[i, c] -= factor * A[k, c]
-    for k in range(n - 1, -1, -1):
-        row = swaps[k]
-        if row != k:
-            for i in range(n):
-                A[i, k], A[i, row] = A[i, row], A[i, k]
-    return True
-
-
-@numba.njit(cache=True, fastmath={"contract", "reassoc"}, error_model="numpy")
-def factor_w(J, gamma, R, swaps):
-    """Invert W = I - gamma J through its reduced form: R^-1 (n_x - n_q, n_x - n_q) in place in R.
-
-    The first n_q rows of every generated model's J are [0, I, 0] (q' = the velocities), so W k = b
-    gives k_q = b_q + gamma k_v, and the remaining rows are R [k_v, k_z] = [b_v, b_z] + gamma J_.q b_q
-    with R = I - gamma J_.(v, z) - gamma^2 [J_.q, 0]: half the size, an eighth of the work of W.
-    False if R is singular."""
-    nq = vehicle.N_COORDINATES
-    nr = R.shape[0]
-    for r in range(nr):
-        for c in range(nr):
-            R[r, c] = -gamma * J[nq + r, nq + c]
-        for c in range(nq):
-            R[r, c] -= gamma * gamma * J[nq + r, c]
-        R[r, r] += 1.0
-    return invert(R, swaps)
-
-
-@numba.njit(cache=True, fastmath={"contract", "reassoc"}, error_model="numpy")
-def solve_w(J, R, gamma, b, scratch):
-    """Solve W k = b in place in ``b`` with R^-1 from `factor_w`; ``scratch`` (n_x - n_q,)."""
-    nq = vehicle.N_COORDINATES
-    nr = R.shape[0]
-    for r in range(nr):
-        acc = 0.0
-        for c in range(nq):
-            acc += J[nq + r, c] * b[c]
-        scratch[r] = b[nq + r] + gamma * acc
-    for r in range(nr):
-        acc = 0.0
-        for c in range(nr):
-            acc += R[r, c] * scratch[c]
-        b[nq + r] = acc
-    for c in range(nq):
-        b[c] += gamma * b[nq + c]
 
 
 @numba.njit(cache=True)
@@ -128,10 +54,10 @@ SINGULAR = math.inf  # ``attempt``'s error norm when W is singular (a finite one
 
 @numba.njit(cache=True)
 def scratch():
-    """J (n_x, n_x), R^-1 (n_x - n_q, n_x - n_q), its row swaps, ``solve_w``'s scratch and whether J and
-    df/dt are those of the current (t, x) (``fresh``, one element)."""
+    """J (n_x, n_x), the LU's work array (n_x - n_q, n_x - n_q), its packed factors (``sparse_w``),
+    ``solve_w``'s scratch and whether J and df/dt are those of the current (t, x) (``fresh``, one element)."""
     nr = N_STATES - vehicle.N_COORDINATES
-    return (np.zeros((N_STATES, N_STATES)), np.zeros((nr, nr)), np.zeros(nr, dtype=np.int64), np.zeros(nr),
+    return (np.zeros((N_STATES, N_STATES)), np.zeros((nr, nr)), np.zeros(PACKED_SIZE), np.zeros(nr),
             np.zeros(1, dtype=np.bool_))
 
 
@@ -151,7 +77,7 @@ def attempt(t, step, x, x_new, stage, K, space, linear, p, v0, accel, kind, coef
     """One step of ``step`` [s] from (t, x): J and df/dt if not fresh, W's inverse, the stages, x_new,
     and on acceptance f at x_new into K[START_ROW + 1]; returns the error norm (SINGULAR if W is) and
     the right-hand side calls."""
-    J, R, swaps, scratch, fresh = space
+    J, LU, packed, scratch, fresh = space
     U, f0, f_new, fi, dfdt = K[:ROS_STAGES], K[ROS_STAGES], K[ROS_STAGES + 1], K[ROS_STAGES + 2], K[ROS_STAGES + 3]
     n2 = N_STATES
     n_fev = 0
@@ -168,7 +94,7 @@ def attempt(t, step, x, x_new, stage, K, space, linear, p, v0, accel, kind, coef
         n_fev += 1
         fresh[0] = True
     gamma = step * ROS_GAMMA
-    if not factor_w(J, gamma, R, swaps):
+    if not factor_w(J, gamma, LU, packed):
         return SINGULAR, n_fev
     for s in range(ROS_STAGES):
         if ROS_AT_START[s]:
@@ -188,7 +114,7 @@ def attempt(t, step, x, x_new, stage, K, space, linear, p, v0, accel, kind, coef
             for r in range(s):
                 acc += ROS_C[s, r] * U[r, i] / step
             row[i] = gamma * acc
-        solve_w(J, R, gamma, row, scratch)
+        solve_w(packed, gamma, row, scratch)
     err = 0.0
     for i in range(n2):
         acc = x[i]

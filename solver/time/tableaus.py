@@ -42,9 +42,9 @@ DOP853_RADIUS = 5.0
 #     (I - h gamma J) k_i = h f(t + alpha_i h, x + sum_j ALPHA_ij k_j) + h J sum_j GAMMA_ij k_j
 #                           + gamma_i h^2 df/dt,   x_new = x + sum_i B_i k_i,
 # and the order conditions, the stiff accuracy (B is GAMMA + ALPHA's last row) and L-stability are
-# checked in tests/test_rosenbrock.py. The loop (``railsim.time.integrate``) runs the equivalent form without products with J
-# (Hairer & Wanner, eq. 7.25) in u = GAMMA k: ROS_A, ROS_C, ROS_M and ROS_E below. W is inverted
-# once a step (``railsim.time.rosenbrock.factor_w``), and each stage's solve is a product with the inverse.
+# checked in tests/test_rosenbrock.py. The step (``railsim.time.rosenbrock``) runs the equivalent form
+# without products with J (Hairer & Wanner, eq. 7.25) in u = GAMMA k: ROS_A, ROS_C, ROS_M and ROS_E
+# below. W is factored once a step (``railsim.time.sparse_w``), and each stage is a solve with the factors.
 ROS_GAMMA = 0.5
 ROS_ALPHA = np.array([[0, 0, 0, 0], [0, 0, 0, 0], [1, 0, 0, 0], [3 / 4, -1 / 4, 1 / 2, 0]])
 ROS_GAMMAS = np.array([[0.5, 0, 0, 0], [1, 0.5, 0, 0], [-1 / 4, -1 / 4, 0.5, 0], [1 / 12, 1 / 12, -2 / 3, 0.5]])
