@@ -13,9 +13,8 @@ tolerances checks the reference.
 
 Solvers, each scanned over rtol 1e-3 ... 1e-9 with atol = ATOL_FACTOR * rtol:
 
-- railsim: its kernels ``integrate`` (dopri5) and ``integrate_rosenbrock`` called once
-  over the output times: every method of ``railsim.time.simulate.METHODS`` but the
-  fixed-step rk4;
+- railsim: its time loops called once over the output times (``run_time_loop``): every
+  method of ``railsim.time.simulate.METHODS`` but the fixed-step rk4;
 - CyRK: ``nbsolve_ivp`` (numba; RK45, DOP853; it interpolates t_eval linearly
   between steps) and ``nbsolve2_ivp`` (its C++ solvers called from numba, with dense
   output: RK45, Tsit5, DOP853, Vern7, Vern8 and the implicit BDF, LSODA and Radau), the
@@ -31,7 +30,7 @@ timed); the runs are interleaved (one run of each solver in turn at a setting)
 and each time is the median of REPEATS runs, of one only where a run takes
 longer than SLOW_RUN_S. Rows: railsim's time / the fastest peer's, each solver
 taking its fastest run with max |dy_1| <= ACCURACY, on every case; on the periodic
-case railsim's time / (its rhs calls x one rhs call's cost), the target row against
+case dopri5's time / (its rhs calls x one rhs call's cost), the target row against
 the rhs compiled into the loop (as dopri5's stage loop evaluates it, without a call),
 and for information the same over one call of the rhs from a loop and over one call
 of its vector field (the rhs with the track input, which every peer's field computes too).
@@ -332,7 +331,8 @@ def figure(all_runs, path=FIGURE_PATH):
 
 
 def overhead_rows(case, railsim, reference):
-    """railsim's fastest run over its rhs calls x one rhs evaluation: the target row
+    """dopri5's fastest run over its rhs calls x one rhs evaluation (the explicit loop, whose cost
+    besides the rhs is the loop's own; an implicit method's goes to its linear algebra): the target row
     ``integrator_overhead_over_rhs`` against the rhs compiled into an njit loop (as dopri5's stage loop
     evaluates it, without a call), and for information against the rhs called from a loop and against
     one call of the vector field.
@@ -341,7 +341,7 @@ def overhead_rows(case, railsim, reference):
     ----------
     case : peer_cases.Case
     railsim : dict
-        railsim's fastest accurate run (``fastest_accurate``).
+        dopri5's fastest accurate run (``fastest_accurate``).
     reference : ndarray, shape (k, n)
         The reference run's states, over which the cost loops evaluate.
 
@@ -404,7 +404,7 @@ def bench_peers():
                         f"{case.description}; fastest runs with max |dy_1| <= {ACCURACY:g} m: "
                         f"{_describe(railsim)} against the best peer, {_describe(peer)}; {rule}"))
         if name == "periodic":
-            rows += overhead_rows(case, railsim, reference)
+            rows += overhead_rows(case, best["railsim dopri5"], reference)
     path = figure(all_runs)
     progress(f"wrote {path.relative_to(ROOT)}; {time.perf_counter() - start:.0f} s in all")
     return rows
