@@ -5,15 +5,15 @@ For the stiff runs, whose fast modes (the creep forces' at low speed) hold the e
 their stability limit and whose smooth solution lets a multistep method take long steps of high
 order. The method is the quasi-constant step size NDF/BDF of Shampine and Reichelt (The MATLAB ODE
 suite, SIAM J. Sci. Comput. 18, 1997), in the form of scipy's ``solve_ivp(method="BDF")``: the
-history is the array D of the modified divided differences of the interpolating polynomial
-(D[0] = x_n, D[k] the k-th backward difference), a step size change rescales D (``change_history``),
+history is the array D of the backward differences of the solution at the last points, spaced by
+the step (D[0] = x_n, D[k] = nabla^k x_n), a step size change rescales D (``change_history``),
 and each step solves its implicit equation by a simplified Newton iteration
 
     W dx = c f(t_new, x) - psi - d,    W = I - c J,    c = h / alpha_k,
 
 whose matrix W is factored only when the step size or the order changes, and whose Jacobian J (the
 generated ``jacobian_nonzeros``, the linear model's state matrix) is refreshed only where the
-iteration fails to converge with the one held. W is inverted through its reduced form, half the
+iteration fails to converge with the one held. W is factored through its reduced form, half the
 size and sparse the way the vehicle is (``railsim.time.sparse_w``), so each Newton iteration is a
 right-hand side and two sparse triangular solves.
 
@@ -21,8 +21,8 @@ Output: the states at the output times from the step's interpolating polynomial 
 their derivatives from its derivative, the inputs at the interpolated state. Flange corners end a step
 as in the other loops, and the history restarts at order 1 after one (the field's derivative jumps
 there); with a damper law the steps end on every output time, where the held rates change, and the
-history restarts there too (a controlled run is therefore better served by dopri5: ``auto`` does not
-choose bdf for one). Same arguments (less ``method``; ``control.max_step`` is not used) and returns as
+history restarts there too (so ``auto`` takes rosenbrock, a one-step method, for a stiff controlled
+run). Same arguments (less ``method``; ``control.max_step`` is not used) and returns as
 ``railsim.time.integrate.integrate``.
 """
 
