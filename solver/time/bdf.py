@@ -40,7 +40,8 @@ from railsim.time.tableaus import NDF_ALPHA as ALPHA, NDF_ERROR as ERROR_CONSTAN
 _loop = sibling("driver", globals(), same_form=True)  # the vector field, records, checks, events
 _sparse = sibling("sparse_w", globals())
 vehicle, N_STATES, EVENT_SLIVER = _loop.vehicle, _loop.N_STATES, _loop.EVENT_SLIVER
-vector_field, vehicle_inputs, copy_into = _loop.vector_field, _loop.vehicle_inputs, _loop.copy_into
+vector_field, vehicle_inputs, copy_into, jacobian = _loop.vector_field, _loop.vehicle_inputs, _loop.copy_into, \
+    _loop.jacobian
 _check, _sample, _switching, _crossing = _loop._check, _loop._sample, _loop._switching, _loop._crossing
 _run_arrays, _first_sample = _loop._run_arrays, _loop._first_sample
 check_run_arguments = _loop.check_run_arguments
@@ -166,10 +167,7 @@ def integrate_bdf(t_out, x0, linear, p, v0, accel, track, dampers, control, y_li
     order, equal_steps = 1, 0
     factored = False        # W is factored for the current c
     _switching(x, u, corners, g_old)
-    if linear:
-        vehicle.state_matrix(v0 + accel * t, p, J)
-    else:
-        vehicle.jacobian_nonzeros(t, x, v0 + accel * t, p, u, J)  # J starts at zero
+    jacobian(t, x, linear, p, v0, accel, u, J)
     j = 1
     forced = False          # the step was cut to end on a flange corner
     while j < k_out:
@@ -232,10 +230,7 @@ def integrate_bdf(t_out, x0, linear, p, v0, accel, track, dampers, control, y_li
                 break
             # A fresh Jacobian at the predicted state, then the iteration again.
             vehicle_inputs(t_new, y, p, v0, accel, kind, coeffs, samples, places, law_kind, held, work, u)
-            if linear:
-                vehicle.state_matrix(v0 + accel * t_new, p, J)
-            else:
-                vehicle.jacobian_nonzeros(t_new, y, v0 + accel * t_new, p, u, J)
+            jacobian(t_new, y, linear, p, v0, accel, u, J)
             current = True
             factored = False
         if not converged:
@@ -309,13 +304,15 @@ def integrate_bdf(t_out, x0, linear, p, v0, accel, track, dampers, control, y_li
         if equal_steps < order + 1 or last:
             continue
         # A new order and step size, from the error estimates of the orders next to this one.
+        # (An order that cannot be taken has an infinite error, which allows a growth of 0.)
         errors_down = ERROR_CONSTANTS[order - 1] * _rms(D[order], scale) if order > 1 else np.inf
         errors_up = ERROR_CONSTANTS[order + 1] * _rms(D[order + 2], scale) if order < MAX_ORDER else np.inf
         best, change = _growth(err, order + 1), 0
-        if errors_down < np.inf and _growth(errors_down, order) > best:
-            best, change = _growth(errors_down, order), -1
-        if errors_up < np.inf and _growth(errors_up, order + 2) > best:
-            best, change = _growth(errors_up, order + 2), 1
+        down, up = _growth(errors_down, order), _growth(errors_up, order + 2)
+        if down > best:
+            best, change = down, -1
+        if up > best:
+            best, change = up, 1
         order += change
         factor = min(MAX_FACTOR, safety * best)
         change_history(D, order, factor, rescale, rows)

@@ -24,8 +24,7 @@ from railsim.time.tableaus import A853, B853, C853, D853, E3_853, E5_853, N_DENS
 _driver = sibling("driver", globals(), same_form=True)
 vehicle, N_STATES = _driver.vehicle, _driver.N_STATES
 copy_into, vector_field, field = _driver.copy_into, _driver.vector_field, _driver.field
-next_step, log_norm, dense_value, LOG_ERR_FLOOR = (_driver.next_step, _driver.log_norm, _driver.dense_value,
-                                                   _driver.LOG_ERR_FLOOR)
+pi_retry, pi_accept, dense_value = _driver.pi_retry, _driver.pi_accept, _driver.dense_value
 
 # The step controller's constants (Hairer & Wanner's DOP853 code): exponent 1/8, no PI term, steps
 # shrink at most 3x, grow 6x.
@@ -121,14 +120,12 @@ def attempt(t, step, x, x_new, stage, K, space, linear, p, v0, accel, kind, coef
 
 @numba.njit(cache=True, inline="always")
 def retry_step(step, err, log_err_previous):
-    return next_step(step, log_norm(err), log_err_previous, True, ALPHA853, BETA853, MAX_SHRINK853, MAX_GROW853)
+    return pi_retry(step, err, log_err_previous, ALPHA853, BETA853, MAX_SHRINK853, MAX_GROW853)
 
 
 @numba.njit(cache=True, inline="always")
 def accept_step(step, err, log_err_previous, rejected):
-    log_err = log_norm(err)
-    return (next_step(step, log_err, log_err_previous, rejected, ALPHA853, BETA853, MAX_SHRINK853, MAX_GROW853),
-            max(log_err, LOG_ERR_FLOOR))
+    return pi_accept(step, err, log_err_previous, rejected, ALPHA853, BETA853, MAX_SHRINK853, MAX_GROW853)
 
 
 @numba.njit(cache=True, fastmath={"contract"}, error_model="numpy", inline="always")

@@ -20,8 +20,7 @@ from railsim.time.tableaus import A, C, D5, E
 _driver = sibling("driver", globals(), same_form=True)
 vehicle, N_STATES, CONTROLLED = _driver.vehicle, _driver.N_STATES, _driver.CONTROLLED
 copy_into, damper_inputs, stage_track = _driver.copy_into, _driver.damper_inputs, _driver.stage_track
-next_step, log_norm, dense_value, LOG_ERR_FLOOR = (_driver.next_step, _driver.log_norm, _driver.dense_value,
-                                                   _driver.LOG_ERR_FLOOR)
+pi_retry, pi_accept, dense_value = _driver.pi_retry, _driver.pi_accept, _driver.dense_value
 
 # The PI controller's constants (Hairer & Wanner's DOPRI5 code, ``railsim.time.driver.next_step``).
 BETA, MAX_SHRINK, MAX_GROW = 0.04, 0.2, 10.0
@@ -148,14 +147,12 @@ def attempt(t, step, x, x_new, stage, K, space, linear, p, v0, accel, kind, coef
 
 @numba.njit(cache=True, inline="always")
 def retry_step(step, err, log_err_previous):
-    return next_step(step, log_norm(err), log_err_previous, True, ALPHA, BETA, MAX_SHRINK, MAX_GROW)
+    return pi_retry(step, err, log_err_previous, ALPHA, BETA, MAX_SHRINK, MAX_GROW)
 
 
 @numba.njit(cache=True, inline="always")
 def accept_step(step, err, log_err_previous, rejected):
-    log_err = log_norm(err)
-    return (next_step(step, log_err, log_err_previous, rejected, ALPHA, BETA, MAX_SHRINK, MAX_GROW),
-            max(log_err, LOG_ERR_FLOOR))
+    return pi_accept(step, err, log_err_previous, rejected, ALPHA, BETA, MAX_SHRINK, MAX_GROW)
 
 
 @numba.njit(cache=True, fastmath={"contract"}, error_model="numpy", inline="always")

@@ -111,6 +111,22 @@ def log_norm(err):
 
 
 @numba.njit(cache=True, inline="always")
+def pi_retry(step, err, log_err_previous, alpha, beta, max_shrink, max_grow):
+    """The PI controller's step [s] after a rejected one of ``step`` with error norm ``err``: an explicit
+    method's ``retry_step`` with its constants."""
+    return next_step(step, log_norm(err), log_err_previous, True, alpha, beta, max_shrink, max_grow)
+
+
+@numba.njit(cache=True, inline="always")
+def pi_accept(step, err, log_err_previous, rejected, alpha, beta, max_shrink, max_grow):
+    """The PI controller's step [s] after an accepted one, and the log norm its next PI term takes
+    (floored at LOG_ERR_FLOOR): an explicit method's ``accept_step`` with its constants."""
+    log_err = log_norm(err)
+    return (next_step(step, log_err, log_err_previous, rejected, alpha, beta, max_shrink, max_grow),
+            max(log_err, LOG_ERR_FLOOR))
+
+
+@numba.njit(cache=True, inline="always")
 def copy_into(out, x):
     """out[i] = x[i] for every element of the 1-d ``out``: one loop that vectorizes (a slice
     assignment, ``out[:] = x``, compiles to a scalar loop clamping the source index for broadcasting)."""
@@ -153,6 +169,17 @@ def vector_field(t, x, linear, p, v0, accel, kind, coeffs, samples, places, law_
         vehicle.rhs_linear(t, x, v0 + accel * t, p, u, out)
     else:
         vehicle.rhs(t, x, v0 + accel * t, p, u, out)
+
+
+@numba.njit(cache=True, inline="always")
+def jacobian(t, x, linear, p, v0, accel, u, J):
+    """The vector field's Jacobian d x' / d x at time t [s] and state x into J (n_states, n_states): the
+    generated ``jacobian_nonzeros`` with the inputs ``u`` at (t, x) (it writes the structural nonzeros
+    only; J starts at zero), or the linear model's state matrix."""
+    if linear:
+        vehicle.state_matrix(v0 + accel * t, p, J)
+    else:
+        vehicle.jacobian_nonzeros(t, x, v0 + accel * t, p, u, J)
 
 
 @numba.njit(cache=True, fastmath={"contract"}, error_model="numpy")  # the explicit loops', for the same arithmetic

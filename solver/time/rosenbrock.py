@@ -24,6 +24,7 @@ from railsim.time.tableaus import (ROS_A, ROS_AT_START, ROS_C, ROS_E, ROS_GAMMA,
 _driver = sibling("driver", globals(), same_form=True)
 vehicle, N_STATES = _driver.vehicle, _driver.N_STATES
 vector_field, copy_into, check_run_arguments = _driver.vector_field, _driver.copy_into, _driver.check_run_arguments
+jacobian = _driver.jacobian
 _sparse = sibling("sparse_w", globals())  # W's reduced form by its sparse LU
 factor_w, solve_w, PACKED_SIZE = _sparse.factor_w, _sparse.solve_w, _sparse.PACKED_SIZE
 
@@ -82,10 +83,7 @@ def attempt(t, step, x, x_new, stage, K, space, linear, p, v0, accel, kind, coef
     n2 = N_STATES
     n_fev = 0
     if not fresh[0]:  # u holds the inputs at (t, x): from f0's call
-        if linear:
-            vehicle.state_matrix(v0 + accel * t, p, J)
-        else:
-            vehicle.jacobian_nonzeros(t, x, v0 + accel * t, p, u, J)  # J starts at zero
+        jacobian(t, x, linear, p, v0, accel, u, J)
         delta = TIME_DERIVATIVE_STEP * max(abs(t), step)
         vector_field(t + delta, x, linear, p, v0, accel, kind, coeffs, samples, places, law_kind, held, work,
                      u, dfdt)

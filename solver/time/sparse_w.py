@@ -125,7 +125,6 @@ def _by_row(rows, *columns):
 # The solves read by rows (a dot product a row, no scattered writes): J_.q's entries for the right-hand
 # side gamma J_.q b_q (J's row and column), and L's multipliers (their pivot's column).
 B_STARTS, B_J_ROWS, B_J_COLUMNS = _by_row(Q_ROWS, Q_J_ROWS, Q_J_COLUMNS)
-
 _l_pivots = np.repeat(np.arange(N_REDUCED), np.diff(L_STARTS)).astype(np.int64)
 LR_STARTS, LR_COLUMNS = _by_row(L_ROWS, _l_pivots)
 ORIGINAL = (ORDER + N_COORDINATES).astype(np.int64)     # state index of each permuted row of R
@@ -133,7 +132,7 @@ LU_ENTRIES = int(_FILLED.sum())
 
 
 # The factors, packed for the solves (contiguous, in the order the solves read them): gamma J_.q's
-# entries (B), L's multipliers by pivot, U's off-diagonal entries by row, and 1 / U's diagonal.
+# entries (B) and L's multipliers, both by row, U's off-diagonal entries by row, and 1 / U's diagonal.
 N_B, N_L, N_U = B_J_ROWS.size, L_ROWS.size, U_COLUMNS.size
 PACKED_SIZE = N_B + N_L + N_U + N_REDUCED
 
