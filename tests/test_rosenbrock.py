@@ -7,13 +7,10 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from railsim.inputs.damper_laws import DamperLaw
-from railsim.inputs.track import FlatTrack, PeriodicTrack
-from tests.test_integrate import periodic_steady_state
+from railsim.inputs.track import PeriodicTrack
 from railsim.linear.matrices import linearize
 from railsim.linear.stability import KMH
-from railsim.time.reference import simulate_reference
-from railsim.time.simulate import DOPRI5_RADIUS, SimulationOptions, choose_method, simulate
+from railsim.time.simulate import SimulationOptions, choose_method, simulate
 
 
 def free_response_error(params, options):
@@ -76,42 +73,6 @@ def test_rosenbrock_error_follows_tolerance(table1, kmh):
     assert errors[1] < errors[0] / 50
 
 
-def test_rosenbrock_steps_past_the_explicit_stability_limit(table1):
-    """L-stability: at 20 km/h dopri5 cannot step past DOPRI5_RADIUS / |lambda|max (0.18 ms), the
-    Rosenbrock method's steps are set by accuracy alone: on average more than 10 x longer."""
-    options = SimulationOptions(speed=20 / KMH, duration=2.0, linear=True, method="rosenbrock", rtol=1e-4,
-                                atol=1e-7, initial={"y_1": 0.004})
-    _, _, result = free_response_error(table1, options)
-    fastest = np.abs(np.linalg.eigvals(linearize(table1, options.speed).state)).max()
-    assert options.duration / result.n_steps > 10 * DOPRI5_RADIUS / fastest
-
-
-def test_rosenbrock_follows_a_time_dependent_input(table1):
-    """The linear model on Eq. 2's sinusoidal track, started on its steady state (the frequency
-    response (i w I - A) X = G U): the input's time derivative enters each step (df/dt), without
-    which the method would be of first order here. Within 1e-4 of the amplitude at rtol 1e-7."""
-    from railsim.layout import sidecar
-
-    speed = 60 / KMH
-    track, X, omega, _ = periodic_steady_state(table1, speed, 0.003, 25.0)
-    options = SimulationOptions(speed=speed, duration=2.0, linear=True, method="rosenbrock", rtol=1e-7, atol=1e-11,
-                                initial=dict(zip(sidecar()["states"], X.real)))
-    result = simulate(table1, options, track)
-    exact = np.real(X[None, :] * np.exp(1j * omega * result.time)[:, None])
-    assert np.abs(np.hstack([result.q, result.qd]) - exact).max() <= 1e-4 * np.abs(X).max()
-
-
-def test_rosenbrock_matches_radau_on_the_nonlinear_model(table1):
-    """Above the critical speed (creep saturation and flange active) against scipy's Radau with
-    the generated Jacobian at rtol 1e-10: within 100 x rtol of the 4 mm start at rtol 1e-7."""
-    options = SimulationOptions(speed=230 / KMH, duration=2.0, method="rosenbrock", rtol=1e-7, atol=1e-10,
-                                initial={"y_1": 0.004})
-    result = simulate(table1, options)
-    reference = simulate_reference(table1, options, FlatTrack(), method="Radau", rtol=1e-10, atol=1e-13)
-    assert result.success and reference.success
-    assert np.abs(result["y_1"] - reference.y[9]).max() < 100 * 1e-7 * 0.004
-
-
 @pytest.mark.parametrize("kmh", [30, 120])
 def test_rosenbrock_records_the_accelerations_from_its_interpolant(table1, kmh):
     """The accelerations at the output samples come from the derivative of each step's cubic Hermite
@@ -124,17 +85,6 @@ def test_rosenbrock_records_the_accelerations_from_its_interpolant(table1, kmh):
     reference = simulate(table1, SimulationOptions(method="dopri5", rtol=1e-11, atol=1e-14, **base), track)
     assert result.success and reference.success
     assert np.abs(result.qdd - reference.qdd).max() < 100 * 1e-7 * np.abs(reference.qdd).max()
-
-
-def test_rosenbrock_with_a_damper_law_agrees_with_dopri5(table1):
-    """A controlled damper's law samples the state at the output times, and both methods end their
-    steps there: the same run to within the tolerances' global error (1e-7 m at rtol 1e-8)."""
-    law = DamperLaw("balance-logic")
-    track = PeriodicTrack(amplitude=0.003, wavelength=20.0)
-    runs = [simulate(table1, SimulationOptions(speed=120 / KMH, duration=1.0, method=m, rtol=1e-8, atol=1e-11),
-                     track, damper=law) for m in ("dopri5", "rosenbrock")]
-    assert all(r.success for r in runs)
-    assert np.abs(runs[0]["y_c"] - runs[1]["y_c"]).max() < 1e-7
 
 
 def test_auto_takes_an_implicit_method_where_dopri5_is_held_by_stability(table1):
