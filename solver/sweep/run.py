@@ -457,6 +457,7 @@ class _LocalPool:
         if self.pool is None:
             return
         processes = list((getattr(self.pool, "_processes", None) or {}).values())
+        manager = getattr(self.pool, "_executor_manager_thread", None)  # shutdown() forgets it
         self.pool.shutdown(wait=False, cancel_futures=True)
         for process in processes:
             process.terminate()
@@ -465,6 +466,10 @@ class _LocalPool:
             if process.is_alive():
                 process.kill()
                 process.join(5)
+        # The pool's manager thread closes its wake-up pipe as it ends; left running, it races the
+        # interpreter's exit hook, which writes to that pipe (EBADF traceback on Python < 3.12).
+        if manager is not None:
+            manager.join(5)
         self.pool = None
 
     def __exit__(self, exc_type, *exc):
