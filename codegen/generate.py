@@ -146,6 +146,10 @@ def build_sources(vehicle="paper"):
         ("wheelset_positions", "p, out",
          doc(f"Fill out ({n_w},) with x of each wheelset along the car [m], leading first.", p_doc),
          layout.positions, "out[:] = 0.0", [n_w]),
+        ("body_positions", "p, out",
+         doc(f"Fill out ({len(model.curves)},) with x of each moving body's centre of mass along the car [m], in "
+             "the order of CURVATURE_INPUTS.", p_doc),
+         layout.body_positions, "out[:] = 0.0", [len(model.curves)]),
         ("damper_state", "x, p, out",
          doc(f"Fill out ({n_d}, 4) with each controlled damper's deflection dy [m], its rate dy' [m/s] and "
              "the lateral velocities of its upper and lower attachment points [m/s].", state_doc, p_doc),
@@ -221,6 +225,7 @@ def build_sources(vehicle="paper"):
         "inputs": layout.inputs,
         "wheelsets": layout.wheelsets,
         "dampers": layout.dampers,
+        "curves": layout.curves,
         "parameter_vector": vector,
         "parameters": {name: {"unit": unit, "kind": kind, "description": text_,
                               "index": vector.index(name) if name in vector else None}

@@ -22,9 +22,11 @@ class Layout:
     wheelset_lateral, wheelset_yaw, track_inputs, damper_inputs : tuple of int
         State index of y_i and psi_i, input index of eta_i (leading wheelset first) and input
         index of each controlled damper's force.
-    positions, damper_state, stiffness, floor, frames : list of (str, sympy.Expr)
+    curvature_inputs, cant_inputs : tuple of int
+        Input index of each moving body's curvature and cant ratio (``VehicleModel.curves``).
+    positions, damper_state, stiffness, floor, frames, body_positions : list of (str, sympy.Expr)
         Assignments of the layout kernels (``codegen.printer.function_source``).
-    inputs, wheelsets, dampers : list of dict
+    inputs, wheelsets, dampers, curves : list of dict
         The sidecar's description of them.
     table_quantities : tuple of str
         The contact quantities tabulated against w = y - eta (``model.wheel_rail.TABLE_NAMES``)
@@ -39,6 +41,8 @@ class Layout:
     wheelset_yaw: tuple
     track_inputs: tuple
     damper_inputs: tuple
+    curvature_inputs: tuple
+    cant_inputs: tuple
     positions: list
     damper_state: list
     stiffness: list
@@ -48,10 +52,12 @@ class Layout:
     wheelsets: list
     dampers: list
     table_quantities: tuple
+    body_positions: list
+    curves: list
 
     def assignments(self):
         """Every layout kernel's (target, expression), for the parameter vector's contents."""
-        return [*self.positions, *self.damper_state, *self.stiffness, *self.floor, *self.frames]
+        return [*self.positions, *self.damper_state, *self.stiffness, *self.floor, *self.frames, *self.body_positions]
 
     def constants(self, n, n_parameters, vector):
         """Python source of the module constants."""
@@ -79,6 +85,9 @@ class Layout:
             f"WHEELSET_YAW = {indices(self.wheelset_yaw)}  # state index of psi_i\n"
             f"TRACK_INPUTS = {indices(self.track_inputs)}  # u index of the track deviation under each wheelset\n"
             f"DAMPER_INPUTS = {indices(self.damper_inputs)}  # u index of each controlled damper pair's force\n"
+            f"N_CURVE_BODIES = {len(self.curvature_inputs)}  # moving bodies, each with the designed track under it\n"
+            f"CURVATURE_INPUTS = {indices(self.curvature_inputs)}  # u index of each body's track curvature [1/m]\n"
+            f"CANT_INPUTS = {indices(self.cant_inputs)}  # u index of each body's cant ratio, cant / gauge [1]\n"
             f"GRAVITY = {GRAVITY!r}  # [m/s^2], in the accelerometers' specific force y'' + g phi\n"
             f"TABLE_QUANTITIES = {names(self.table_quantities)}  # contact tables of w = y - eta, if any\n"
             f"TABLE_OFFSET = {n_parameters}  # p[TABLE_OFFSET:]: n, w0, dw, then each table's values and slopes\n"
@@ -111,9 +120,13 @@ def build_layout(model, eom):
     def plain(expr):
         return _plain(eom, second, sympy.sympify(expr))
 
+    # A controlled damper's law reads its deflection on straight track: the curve's chord offsets
+    # (inputs, not in the state) are left out of damper_state (docs/model.md, "Curves").
+    straight = {symbol: 0 for _, kappa, cant, _ in model.curves for symbol in (kappa, cant)}
     damper_state = []
     for j, d in enumerate(model.dampers):
-        rows = (d.upper - d.lower, (d.upper - d.lower).diff(t), d.upper.diff(t), d.lower.diff(t))
+        upper, lower = sympy.sympify(d.upper).xreplace(straight), sympy.sympify(d.lower).xreplace(straight)
+        rows = (upper - lower, (upper - lower).diff(t), upper.diff(t), lower.diff(t))
         damper_state += [(f"out[{j}, {c}]", plain(expr)) for c, expr in enumerate(rows)]
 
     input_info = []
@@ -125,8 +138,13 @@ def build_layout(model, eom):
         for d in model.dampers:
             if d.force_input == symbol:
                 entry.update(kind="damper force", element=d.element, unit="N")
+        for body, kappa, cant, _ in model.curves:
+            if symbol == kappa:
+                entry.update(kind="curvature", body=body, unit="1/m")
+            elif symbol == cant:
+                entry.update(kind="cant", body=body, unit="1")
         if "kind" not in entry:
-            raise ValueError(f"input {symbol} is neither a track input nor a damper force")
+            raise ValueError(f"input {symbol} is neither a track input, a damper force nor a curve input")
         input_info.append(entry)
 
     return Layout(
@@ -138,6 +156,8 @@ def build_layout(model, eom):
         wheelset_yaw=tuple(coordinates.index(w.yaw.func.__name__) for w in model.wheelsets),
         track_inputs=tuple(inputs.index(w.track_input) for w in model.wheelsets),
         damper_inputs=tuple(inputs.index(d.force_input) for d in model.dampers),
+        curvature_inputs=tuple(inputs.index(kappa) for _, kappa, _, _ in model.curves),
+        cant_inputs=tuple(inputs.index(cant) for _, _, cant, _ in model.curves),
         positions=[(f"out[{i}]", plain(w.position)) for i, w in enumerate(model.wheelsets)],
         damper_state=damper_state,
         stiffness=[(f"out[{j}]", plain(d.parallel_stiffness)) for j, d in enumerate(model.dampers)],
@@ -150,4 +170,7 @@ def build_layout(model, eom):
         dampers=[{"element": d.element, "input": inputs.index(d.force_input), "upper_body": d.upper_body,
                   "lower_body": d.lower_body} for d in model.dampers],
         table_quantities=TABLE_NAMES if any(w.contact == "tables" for w in model.wheelsets) else (),
+        body_positions=[(f"out[{k}]", plain(position)) for k, (_, _, _, position) in enumerate(model.curves)],
+        curves=[{"body": body, "curvature_input": inputs.index(kappa), "cant_input": inputs.index(cant)}
+                for body, kappa, cant, _ in model.curves],
     )

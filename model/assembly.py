@@ -5,7 +5,8 @@ from dataclasses import dataclass, replace
 import sympy
 from sympy.physics.mechanics import dynamicsymbols
 
-from .kinematics import lateral_specific_force
+from .components import cant_deficiency_force, curve_inputs
+from .kinematics import GRAVITY, lateral_specific_force
 from .parameters import PARAMETERS
 from .vehicles import CONTACT
 
@@ -57,7 +58,8 @@ class VehicleModel:
     v : sympy.Symbol
         Speed [m/s].
     inputs : tuple of sympy.Symbol
-        The track deviation under each wheelset [m], then each controlled damper's force [N].
+        The track deviation under each wheelset [m], then each controlled damper's force [N], then
+        the designed track under each body: its curvature [1/m] and cant ratio [1] (``curves``).
     parameters : dict of str to sympy.Symbol
         Every parameter of ``model.parameters.PARAMETERS`` by name.
     kinetic_energy, potential_energy, dissipation : sympy.Expr
@@ -76,6 +78,9 @@ class VehicleModel:
     dampers : tuple of model.components.ControlledDamper
         In the order of their force inputs.
     sensors : RideSensors
+    curves : tuple of (str, sympy.Symbol, sympy.Symbol, sympy.Expr)
+        For each moving body: its name, its curvature and cant inputs
+        (``model.components.curve_inputs``) and the x of its centre of mass along the car [m].
     """
 
     name: str
@@ -95,6 +100,7 @@ class VehicleModel:
     wheelsets: tuple
     dampers: tuple
     sensors: RideSensors
+    curves: tuple = ()
 
 
 class Parameters(dict):
@@ -194,25 +200,48 @@ def assemble(name, t, v, q, p, u, bodies, springs, wheelsets, dampers, sensors):
             forces[coordinate] += force
         nonlinear.update(placeholders)
         linear.update(values)
+    curves = _curves(name, bodies)
+    for body in bodies:  # the quasi-static force of the curve's cant deficiency
+        force = cant_deficiency_force(body, v, GRAVITY)
+        if force != 0:
+            forces[body.lateral] += force
     for damper in dampers:  # a damper force F along upper - lower does virtual work F d(upper - lower)
         deflection = damper.upper - damper.lower
         for coordinate in q.values():
             forces[coordinate] += damper.force_input * deflection.diff(coordinate)
     generalized = sympy.Matrix([forces[c] for c in q.values()])
-    known = {t, v, *p.values(), *u.values(), *nonlinear}
+    curve_symbols = tuple(symbol for _, kappa, cant, _ in curves for symbol in (kappa, cant))
+    known = {t, v, *p.values(), *u.values(), *curve_symbols, *nonlinear}
     stray = sorted(map(str, set().union(T.free_symbols, V.free_symbols, D.free_symbols, generalized.free_symbols)
                        - known))
     if stray:
         raise ValueError(f"{name}: symbol {', '.join(stray)} is neither a parameter nor an input; take every "
                          "parameter from the p of symbols() (declare a new one in the file's PARAMETERS)")
     return VehicleModel(
-        name=name, t=t, q=tuple(q.values()), internal=internal, v=v, inputs=tuple(u.values()), parameters=p,
+        name=name, t=t, q=tuple(q.values()), internal=internal, v=v, inputs=(*u.values(), *curve_symbols),
+        parameters=p,
         kinetic_energy=T, potential_energy=V, dissipation=D,
         generalized_forces=generalized,
         nonlinear_terms=nonlinear, linear_terms=linear,
         bodies={body.name: tuple(c.func.__name__ for c in body.coordinates) for body in bodies if body.coordinates},
-        wheelsets=tuple(wheelsets), dampers=tuple(dampers), sensors=sensors,
+        wheelsets=tuple(wheelsets), dampers=tuple(dampers), sensors=sensors, curves=curves,
     )
+
+
+def _curves(name, bodies):
+    """(body name, kappa, cant, position) of each moving body, its inputs' names its own
+    (ValueError naming two bodies whose first coordinates share a suffix)."""
+    curves, owner = [], {}
+    for body in bodies:
+        inputs = curve_inputs(body)
+        if inputs is None:
+            continue
+        if inputs[0] in owner:
+            raise ValueError(f"{name}: bodies '{owner[inputs[0]]}' and '{body.name}' would share the curve input "
+                             f"{inputs[0]}; name their first coordinates with different suffixes (y_b1, y_b2)")
+        owner[inputs[0]] = body.name
+        curves.append((body.name, *inputs, sympy.sympify(body.position)))
+    return tuple(curves)
 
 
 def _check_ownership(name, q, bodies):

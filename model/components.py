@@ -69,8 +69,78 @@ class Body:
 
 
 def fixed_frame(name="fixed frame"):
-    """A body that does not move: the frame of reference springs may be tied to."""
+    """A body that does not move relative to the track: the frame of reference springs may be tied
+    to. In a curve it follows the track at every point it holds (no geometric offsets)."""
     return Body(name)
+
+
+# --- the designed track under each body (docs/model.md, "Curves") ----------------------------------
+
+
+def curve_inputs(body):
+    """The designed track under a body's centre of mass, as two inputs: the curvature kappa [1/m]
+    (positive to the left) and the cant ratio c = cant / gauge = sin(theta) [1] (positive with the
+    right rail up, the superelevation of a curve to the left), named after the body's first
+    coordinate (``y_c`` -> ``kappa_c``, ``cant_c``). None for a fixed frame.
+
+    Every body's coordinates are measured from the track at its own place along the car: y from the
+    centreline, psi from the tangent, phi from the canted track plane.
+    """
+    if not body.coordinates:
+        return None
+    name = body.coordinates[0].func.__name__
+    suffix = name.split("_", 1)[1] if "_" in name else name
+    return sympy.Symbol(f"kappa_{suffix}", real=True), sympy.Symbol(f"cant_{suffix}", real=True)
+
+
+def track_lateral(body, x, z, other):
+    """Lateral displacement [m] of the point x ahead of and z above ``body``'s centre of mass from
+    the track's centreline at that point, the point held by an element to ``other``.
+
+    ``Body.point`` less the track's offset at x from its tangent at the body's centre: the chord
+    offset x^2 (2 kappa_body + kappa_other) / 6, exact for kappa linear in s where the point lies at
+    the other body's centre (the suspension's points do), x^2 kappa / 2 in a circle.
+    """
+    mine = curve_inputs(body)
+    if mine is None:
+        return body.point(x, z)
+    theirs = curve_inputs(other)
+    kappa_other = mine[0] if theirs is None else theirs[0]
+    return body.point(x, z) - x**2 * (2 * mine[0] + kappa_other) / 6
+
+
+def relative_yaw(upper, lower):
+    """psi_upper - psi_lower as the two bodies turn against each other [rad]: each yaw is taken from
+    the track's tangent at its own centre, so the track's turn between the centres,
+    (X_upper - X_lower) (kappa_upper + kappa_lower) / 2 (exact for kappa linear in s), is added.
+    Against a fixed frame, the yaw itself."""
+    turn = 0
+    ends = curve_inputs(upper), curve_inputs(lower)
+    if None not in ends:
+        turn = (upper.position - lower.position) * (ends[0][0] + ends[1][0]) / 2
+    return upper.angle("yaw") - lower.angle("yaw") + turn
+
+
+def relative_roll(upper, lower):
+    """phi_upper - phi_lower as the two bodies roll against each other [rad]: each roll is taken
+    from the canted track plane at its own centre (the track there rolled by -theta), so the
+    track's twist between them, -(c_upper - c_lower) with c = sin(theta) ~ theta, is added."""
+    twist = 0
+    ends = curve_inputs(upper), curve_inputs(lower)
+    if None not in ends:
+        twist = -(ends[0][1] - ends[1][1])
+    return upper.angle("roll") - lower.angle("roll") + twist
+
+
+def cant_deficiency_force(body, v, gravity):
+    """The quasi-static lateral force [N] of the curve on a body with a lateral coordinate, in the
+    track plane: -m (v^2 kappa - g c), centrifugal less gravity's share on the canted track
+    (0 at the balance speed, v^2 kappa = g sin(theta)); 0 for a fixed frame or a body without one."""
+    inputs = curve_inputs(body)
+    if inputs is None or not _is_coordinate(body.lateral):
+        return sympy.S.Zero
+    kappa, cant = inputs
+    return -body.mass * (v**2 * kappa - gravity * cant)
 
 
 def _is_coordinate(value):
@@ -144,28 +214,33 @@ def lateral_pair(name, upper, lower, stiffness, damping, upper_at=(0, 0), lower_
     """Lateral springs and dampers between points of two bodies (or a body and a fixed frame).
 
     The deflection is upper point minus lower point, each point given as (x, z) from its
-    body's centre of mass [m] (``Body.point``).
+    body's centre of mass [m], each from the track at that point (``track_lateral``).
     """
-    return Spring(name, upper.point(*upper_at) - lower.point(*lower_at), stiffness, damping, count)
+    return Spring(name, pair_deflection(upper, lower, upper_at, lower_at), stiffness, damping, count)
+
+
+def pair_deflection(upper, lower, upper_at=(0, 0), lower_at=(0, 0)):
+    """Upper point minus lower point [m], points (x, z) from each body's centre of mass, each
+    from the track's centreline there (``track_lateral``)."""
+    return track_lateral(upper, *upper_at, lower) - track_lateral(lower, *lower_at, upper)
 
 
 def yaw_pair(name, upper, lower, stiffness, damping, half_distance, count=2):
     """A longitudinal pair at +-``half_distance`` [m] resisting the relative yaw:
-    deflection d (psi_upper - psi_lower)."""
-    return Spring(name, half_distance * (upper.angle("yaw") - lower.angle("yaw")), stiffness, damping, count)
+    deflection d (psi_upper - psi_lower) (``relative_yaw``)."""
+    return Spring(name, half_distance * relative_yaw(upper, lower), stiffness, damping, count)
 
 
 def roll_pair(name, upper, lower, stiffness, damping, half_distance, count=2):
     """A vertical pair at +-``half_distance`` [m] resisting the relative roll:
-    deflection d (phi_upper - phi_lower)."""
-    return Spring(name, half_distance * (upper.angle("roll") - lower.angle("roll")), stiffness, damping, count)
+    deflection d (phi_upper - phi_lower) (``relative_roll``)."""
+    return Spring(name, half_distance * relative_roll(upper, lower), stiffness, damping, count)
 
 
 def series_yaw_pair(name, upper, lower, stiffness, damping, half_distance, internal, count=2):
     """A longitudinal pair of Maxwell elements (`SeriesDamper`) at +-``half_distance`` [m] across the
-    relative yaw: deflection d (psi_upper - psi_lower), internal coordinate ``internal``."""
-    return SeriesDamper(name, half_distance * (upper.angle("yaw") - lower.angle("yaw")), internal, stiffness,
-                        damping, count)
+    relative yaw: deflection d (psi_upper - psi_lower) (``relative_yaw``), internal coordinate ``internal``."""
+    return SeriesDamper(name, half_distance * relative_yaw(upper, lower), internal, stiffness, damping, count)
 
 
 @dataclass(frozen=True)
@@ -198,9 +273,10 @@ class ControlledDamper:
 
 def controlled_lateral_damper(element, force_input, upper, lower, parallel_stiffness, upper_at=(0, 0),
                               lower_at=(0, 0)):
-    """A `ControlledDamper` across a lateral pair between two bodies' points (x, z) [m]."""
-    return ControlledDamper(element, force_input, upper.point(*upper_at), lower.point(*lower_at),
-                            upper.name, lower.name, parallel_stiffness)
+    """A `ControlledDamper` across a lateral pair between two bodies' points (x, z) [m], each from
+    the track there (``track_lateral``)."""
+    return ControlledDamper(element, force_input, track_lateral(upper, *upper_at, lower),
+                            track_lateral(lower, *lower_at, upper), upper.name, lower.name, parallel_stiffness)
 
 
 @dataclass(frozen=True)
@@ -250,12 +326,13 @@ class WheelsetOnTrack:
     def forces(self, v, p, t):
         """(generalized forces {coordinate: Q}, nonlinear placeholders {symbol: expr}, linear ones)."""
         y, psi = self.body.lateral, self.body.yaw
+        kappa = curve_inputs(self.body)[0]
         if self.contact == "tables":
             eps = sympy.symbols(f"eps_{self.index}L eps_{self.index}R", real=True)
-            Q_y, Q_psi = table_wheelset_forces(y, psi, self.track_input, v, p, t, *eps)
-            factors = table_nonlinear_terms(y, psi, self.track_input, v, p, t)
+            Q_y, Q_psi = table_wheelset_forces(y, psi, self.track_input, v, p, t, *eps, curvature=kappa)
+            factors = table_nonlinear_terms(y, psi, self.track_input, v, p, t, kappa)
             return {y: Q_y, psi: Q_psi}, dict(zip(eps, factors)), dict.fromkeys(eps, 1)
         eps, F_fl = sympy.symbols(f"eps_{self.index} F_fl_{self.index}", real=True)
-        Q_y, Q_psi = wheelset_forces(y, psi, self.track_input, v, p, t, eps, F_fl)
-        eps_expr, F_fl_expr = nonlinear_terms(y, psi, self.track_input, v, p, t)
+        Q_y, Q_psi = wheelset_forces(y, psi, self.track_input, v, p, t, eps, F_fl, kappa)
+        eps_expr, F_fl_expr = nonlinear_terms(y, psi, self.track_input, v, p, t, kappa)
         return {y: Q_y, psi: Q_psi}, {eps: eps_expr, F_fl: F_fl_expr}, {eps: 1, F_fl: 0}

@@ -60,8 +60,13 @@ def flange_force(w, delta, k, width):
     return -k * (smooth_ramp(w - delta, width) - smooth_ramp(-w - delta, width))
 
 
-def wheelset_forces(y, psi, eta, v, p, t, eps, F_fl):
+def wheelset_forces(y, psi, eta, v, p, t, eps, F_fl, curvature=0):
     """Generalized forces Q_y [N] and Q_psi [N m] of one wheelset (Eq. 14).
+
+    In a curve of curvature kappa (``curvature``) the wheelset's yaw psi is measured from the track's local
+    tangent, which turns at v kappa: the spin terms take the absolute yaw rate psi' + v kappa
+    (``absolute_yaw_rate``), so that the longitudinal creepage lam w / r0 + e psi' / v gains e kappa,
+    the curve's path difference between the wheels (docs/model.md, "Curves").
 
     Parameters
     ----------
@@ -75,8 +80,10 @@ def wheelset_forces(y, psi, eta, v, p, t, eps, F_fl):
     t : sympy.Symbol
     eps, F_fl : sympy.Symbol
         Placeholders for the saturation factor and the flange force.
+    curvature : sympy.Symbol or 0
+        kappa of the track under the wheelset [1/m], positive to the left.
     """
-    yd, psid = y.diff(t), psi.diff(t)
+    yd, psid = y.diff(t), absolute_yaw_rate(psi, v, t, curvature)
     lam, e, r0, Q, I_oy = p["lam"], p["e"], p["r0"], p["Q"], p["I_oy"]
     f11, f12, f22, f33 = p["f11"], p["f12"], p["f22"], p["f33"]
     kappa = 1 + r0 * lam / e
@@ -90,7 +97,12 @@ def wheelset_forces(y, psi, eta, v, p, t, eps, F_fl):
     return Q_y, Q_psi
 
 
-def nonlinear_terms(y, psi, eta, v, p, t):
+def absolute_yaw_rate(psi, v, t, curvature=0):
+    """The wheelset's yaw rate in the ground [rad/s]: psi' + v kappa, psi from the track's tangent."""
+    return psi.diff(t) + v * curvature
+
+
+def nonlinear_terms(y, psi, eta, v, p, t, curvature=0):
     """Expressions of the saturation factor and the flange force of one wheelset.
 
     Returns
@@ -102,7 +114,7 @@ def nonlinear_terms(y, psi, eta, v, p, t):
     """
     lam, e, r0 = p["lam"], p["e"], p["r0"]
     kappa = 1 + r0 * lam / e
-    F_x = p["f33"] * (e * psi.diff(t) / v + lam * (y - eta) / r0)
+    F_x = p["f33"] * (e * absolute_yaw_rate(psi, v, t, curvature) / v + lam * (y - eta) / r0)
     F_y = p["f11"] * (kappa * y.diff(t) / v - psi)
     u = SafeHypot(F_x, F_y) / (p["mu"] * p["Q"])
     F_fl = flange_force(y - eta, p["delta_fl"], p["k_fl"], p["flange_smoothing"])
@@ -132,7 +144,7 @@ def _tables(w):
     return values
 
 
-def _table_creepages(y, psi, eta, v, p, t):
+def _table_creepages(y, psi, eta, v, p, t, curvature=0):
     """Each wheel's longitudinal creepage and the lateral one, on tables: (xi_left, xi_right, xi_y).
 
     The longitudinal creepages generalise Eq. 14's lam w / r0 to each wheel's own radius
@@ -140,33 +152,35 @@ def _table_creepages(y, psi, eta, v, p, t):
     """
     c = _tables(y - eta)
     e, r0 = p["e"], p["r0"]
-    spin = e * psi.diff(t) / v
+    spin = e * absolute_yaw_rate(psi, v, t, curvature) / v
     kappa = 1 + r0 * c["roll_slope"]
     return c["r_left"] / r0 + spin, -c["r_right"] / r0 + spin, kappa * y.diff(t) / v - psi, c
 
 
-def table_wheelset_forces(y, psi, eta, v, p, t, eps_left, eps_right):
+def table_wheelset_forces(y, psi, eta, v, p, t, eps_left, eps_right, curvature=0):
     """Generalized forces Q_y [N] and Q_psi [N m] of a wheelset on tabulated contact.
 
     Eq. 14's creep terms with each wheel's own creep coefficients, rolling radius and saturation
     factor (placeholders ``eps_left``, ``eps_right``); the gravitational force and yaw moment from
     each wheel's contact angle in the track (normal force Q / cos delta): Q_y = -Q (tan d_L - tan d_R),
     Q_psi = e Q psi (tan d_L + tan d_R). A flange is the steep rise of the contact angle, so there is
-    no separate flange force. The spin terms (f12, f22) are left out.
+    no separate flange force. The spin terms (f12, f22) are left out. In a curve (``curvature``) the
+    longitudinal creepages and the gyroscopic term take the absolute yaw rate (``wheelset_forces``).
     """
-    xi_left, xi_right, xi_y, c = _table_creepages(y, psi, eta, v, p, t)
+    xi_left, xi_right, xi_y, c = _table_creepages(y, psi, eta, v, p, t, curvature)
     e, Q, I_oy, r0 = p["e"], p["Q"], p["I_oy"], p["r0"]
     lateral = eps_left * c["f_lateral_left"] + eps_right * c["f_lateral_right"]
     gyro = I_oy * (v / r0) * c["roll_slope"]
-    Q_y = -lateral * xi_y - Q * (c["tan_left"] - c["tan_right"]) + p["gyro_lateral"] * gyro * psi.diff(t)
+    Q_y = (-lateral * xi_y - Q * (c["tan_left"] - c["tan_right"])
+           + p["gyro_lateral"] * gyro * absolute_yaw_rate(psi, v, t, curvature))
     Q_psi = (-e * (eps_left * c["f_longitudinal_left"] * xi_left + eps_right * c["f_longitudinal_right"] * xi_right)
              - gyro * y.diff(t) + e * Q * psi * (c["tan_left"] + c["tan_right"]))
     return Q_y, Q_psi
 
 
-def table_nonlinear_terms(y, psi, eta, v, p, t):
+def table_nonlinear_terms(y, psi, eta, v, p, t, curvature=0):
     """Each wheel's saturation factor on tabulated contact (``saturation_factor``), normal force Q / cos delta."""
-    xi_left, xi_right, xi_y, c = _table_creepages(y, psi, eta, v, p, t)
+    xi_left, xi_right, xi_y, c = _table_creepages(y, psi, eta, v, p, t, curvature)
     factors = []
     for side, xi_x in (("left", xi_left), ("right", xi_right)):
         F_x, F_y = c[f"f_longitudinal_{side}"] * xi_x, c[f"f_lateral_{side}"] * xi_y

@@ -59,7 +59,8 @@ def test_linearize_files(run_cli, tmp_path, suffix):
     assert run_cli("linearize", "--speed", 200, "--out", path).exit_code == 0
     data = dict(np.load(path)) if suffix == ".npz" else scipy.io.loadmat(path)
     assert data["M"].shape == data["K"].shape == data["C"].shape == (17, 17)
-    assert data["A"].shape == (34, 34) and data["B"].shape == (17, 6)
+    # B: 4 track inputs, 2 damper forces, then a curvature and a cant under each of the 7 bodies
+    assert data["A"].shape == (34, 34) and data["B"].shape == (17, 4 + 2 + 2 * 7)
     assert [str(s).strip() for s in data["dofs"]][:3] == ["y_c", "psi_c", "phi_c"]
     # A is assembled from M, C, K (Eq. 17) to round-off.
     Minv = np.linalg.inv(data["M"])

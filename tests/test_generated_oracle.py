@@ -112,7 +112,8 @@ def samples(seed=20240611):
         smoothing = 0.0 if k % 2 == 0 else rng.uniform(1e-4, 2e-3)
         p = random_parameters(rng, smoothing)
         x = rng.uniform(-1, 1, 2 * N) * state_ranges(amplitude)
-        u = np.concatenate([rng.uniform(-5e-3, 5e-3, 4) * amplitude, rng.uniform(-5e3, 5e3, 2)])
+        curves = np.column_stack([rng.uniform(-1 / 150, 1 / 150, 7), rng.uniform(-0.13, 0.13, 7)]).ravel()
+        u = np.concatenate([rng.uniform(-5e-3, 5e-3, 4) * amplitude, rng.uniform(-5e3, 5e3, 2), curves])
         v = rng.uniform(5.0, 80.0)
         out.append((x, v, p, u))
     return out
@@ -146,7 +147,7 @@ def term_scale(gv, x, v, p, pv, u):
     the creep terms, eps <= 1), plus the flange terms k_fl (|w| + delta_fl) / m_o,
     which the smoothed form computes as differences of that size.
     """
-    E, M, B = np.empty((2 * N, 2 * N)), np.empty((N, N)), np.empty((N, 6))
+    E, M, B = np.empty((2 * N, 2 * N)), np.empty((N, N)), np.empty((N, u.size))
     gv.state_matrix(v, pv, E)
     gv.mass_matrix(pv, M)
     gv.input_matrix(v, pv, B)
@@ -185,7 +186,7 @@ def test_rhs_linear_is_state_matrix_plus_inputs(setup):
     gv, vector = setup["gv"], setup["vector"]
     for x, v, p, u in SAMPLES[::4]:
         pv = _vector(p, vector)
-        E, M, B = np.empty((2 * N, 2 * N)), np.empty((N, N)), np.empty((N, 6))
+        E, M, B = np.empty((2 * N, 2 * N)), np.empty((N, N)), np.empty((N, u.size))
         gv.state_matrix(v, pv, E)
         gv.mass_matrix(pv, M)
         gv.input_matrix(v, pv, B)
@@ -248,7 +249,7 @@ def test_jacobian_at_centre_is_state_matrix(setup):
         p = random_parameters(rng, 0.0)
         pv = _vector(p, vector)
         v = rng.uniform(5.0, 80.0)
-        u = np.array([0, 0, 0, 0, *rng.uniform(-5e3, 5e3, 2)])  # F_d enter linearly
+        u = np.array([0, 0, 0, 0, *rng.uniform(-5e3, 5e3, 2), *np.zeros(14)])  # F_d enter linearly; no curve
         J, E = np.empty((2 * N, 2 * N)), np.empty((2 * N, 2 * N))
         gv.jacobian(0.0, np.zeros(2 * N), v, pv, u, J)
         gv.state_matrix(v, pv, E)

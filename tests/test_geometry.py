@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from railsim.errors import RailsimInputError
-from railsim.inputs.geometry import DesignedTrack, designed_at, parse_curve_options
+from railsim.cli.curve_options import parse_curve_options
+from railsim.inputs.geometry import DesignedTrack, designed_at
 
 G = 9.81
 R, CANT, T, LC, SB, SA = 600.0, 0.150, 80.0, 300.0, 50.0, 40.0  # the curve the tests look at [m]

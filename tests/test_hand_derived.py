@@ -8,7 +8,8 @@ the model's energy functions or Lagrange's equations. They are compared with
   symbolic equality), and
 - the generated numba functions at Table 1 (numerically, rtol 1e-12).
 
-Convention: M q'' + C q' + K q = B u, u = [eta_1..eta_4, F_d1, F_d2], F_dj a
+Convention: M q'' + C q' + K q = B u, u = [eta_1..eta_4, F_d1, F_d2, then the
+curvature kappa_b and cant ratio cant_b = cant / gauge under each body b], F_dj a
 force along the secondary lateral deflection dy_j of bogie j.
 """
 
@@ -27,7 +28,10 @@ ROOT = Path(__file__).resolve().parent.parent
 ORDER = ("y_c", "psi_c", "phi_c",
          "y_b1", "psi_b1", "phi_b1", "y_b2", "psi_b2", "phi_b2",
          "y_1", "psi_1", "y_2", "psi_2", "y_3", "psi_3", "y_4", "psi_4")
-INPUT_ORDER = ("eta_1", "eta_2", "eta_3", "eta_4", "F_d1", "F_d2")
+BODY_SUFFIXES = ("c", "b1", "b2", "1", "2", "3", "4")  # carbody, bogies, wheelsets: docs/model.md's body order
+INPUT_ORDER = ("eta_1", "eta_2", "eta_3", "eta_4", "F_d1", "F_d2",
+               *(f"{kind}_{b}" for b in BODY_SUFFIXES for kind in ("kappa", "cant")))
+GRAVITY = 9.81  # [m/s^2], docs/model.md
 IDX = {name: k for k, name in enumerate(ORDER)}
 IN = {name: k for k, name in enumerate(INPUT_ORDER)}
 N, M_IN = len(ORDER), len(INPUT_ORDER)
@@ -131,7 +135,62 @@ def hand_matrices(P, v, zeros):
         B[IDX["phi_c"], col] = P["h_cc"]
         B[IDX[f"y_b{j}"], col] = -1
         B[IDX[f"phi_b{j}"], col] = P["h_cb"]
+    curve_columns(B, P, v)
     return M, C, K, B
+
+
+def curve_columns(B, P, v):
+    """B's curvature and cant columns, by hand from docs/model.md's "Curves".
+
+    A pair of deflection x(q) + x_u(u) stores V = k x^2, so its force on q is -2 k (dx/dq) x_u:
+    column u gets -2 k (dx/dq) (dx_u/du). The chord offset of a point x ahead of a body's
+    centre, held to another body's centre, is x^2 (2 kappa_self + kappa_other) / 6; a yaw pair
+    gains the track's turn (X_upper - X_lower)(kappa_upper + kappa_lower) / 2, a roll pair the
+    twist -(cant_upper - cant_lower).
+    """
+    def add(row, column, value):
+        B[IDX[row], IN[column]] += value
+
+    l, a, d_s, d_o = P["l"], P["a"], P["d_s"], P["d_o"]
+    w, lam, e, r0 = P["wheelset_roll_primary"], P["lam"], P["e"], P["r0"]
+    for j, s in BOGIE_SIGN.items():
+        b = f"b{j}"
+        # secondary lateral: dy_j = y_c + s l psi_c + h_cc phi_c - l^2 (2 kappa_c + kappa_bj) / 6 - y_bj + h_cb phi_bj
+        for row, slope in (("y_c", 1), ("psi_c", s * l), ("phi_c", P["h_cc"]), (f"y_{b}", -1),
+                           (f"phi_{b}", P["h_cb"])):
+            add(row, "kappa_c", 2 * P["k_cy"] * slope * l**2 / 3)
+            add(row, f"kappa_{b}", 2 * P["k_cy"] * slope * l**2 / 6)
+        # secondary yaw: d_s (psi_c - psi_bj - s l (kappa_c + kappa_bj) / 2)
+        for row, slope in (("psi_c", d_s), (f"psi_{b}", -d_s)):
+            for column in ("kappa_c", f"kappa_{b}"):
+                add(row, column, P["k_cx"] * slope * d_s * s * l)
+        # secondary roll: d_s (phi_c - phi_bj - (cant_c - cant_bj))
+        for row, slope in (("phi_c", d_s), (f"phi_{b}", -d_s)):
+            add(row, "cant_c", 2 * P["k_cz"] * slope * d_s)
+            add(row, f"cant_{b}", -2 * P["k_cz"] * slope * d_s)
+    for i, (j, s_i) in WHEELSETS.items():
+        b, n = f"b{j}", str(i)
+        # primary lateral: dy_i = y_bj + s_i a psi_bj + h_ob phi_bj - a^2 (2 kappa_bj + kappa_i) / 6 - y_i
+        for row, slope in ((f"y_{b}", 1), (f"psi_{b}", s_i * a), (f"phi_{b}", P["h_ob"]), (f"y_{n}", -1)):
+            add(row, f"kappa_{b}", 2 * P["k_oy"] * slope * a**2 / 3)
+            add(row, f"kappa_{n}", 2 * P["k_oy"] * slope * a**2 / 6)
+        # primary yaw: d_o (psi_bj - psi_i - s_i a (kappa_bj + kappa_i) / 2)
+        for row, slope in ((f"psi_{b}", d_o), (f"psi_{n}", -d_o)):
+            for column in (f"kappa_{b}", f"kappa_{n}"):
+                add(row, column, P["k_ox"] * slope * d_o * s_i * a)
+        # primary roll: d_o (phi_bj - w lam / e y_i - (cant_bj - cant_i))
+        for row, slope in ((f"phi_{b}", d_o), (f"y_{n}", -d_o * w * lam / e)):
+            add(row, f"cant_{b}", 2 * P["k_oz"] * slope * d_o)
+            add(row, f"cant_{n}", -2 * P["k_oz"] * slope * d_o)
+        # wheel-rail: the spin terms take psi' + v kappa_i (Eq. 14's psi'/v -> psi'/v + kappa_i)
+        gyro = P["I_oy"] * v * lam / (r0 * e)
+        add(f"y_{n}", f"kappa_{n}", -2 * P["f12"] + P["gyro_lateral"] * gyro * v)
+        add(f"psi_{n}", f"kappa_{n}", -2 * P["f33"] * e**2 - 2 * P["f22"])
+    # the cant deficiency's force on every body: -m (v^2 kappa - g cant)
+    masses = {"c": P["m_c"], "b1": P["m_b"], "b2": P["m_b"], **{str(i): P["m_o"] for i in WHEELSETS}}
+    for b, m in masses.items():
+        add(f"y_{b}", f"kappa_{b}", -m * v**2)
+        add(f"y_{b}", f"cant_{b}", m * GRAVITY)
 
 
 # ---------------------------------------------------------------- symbolic
@@ -141,7 +200,7 @@ def hand_matrices(P, v, zeros):
 def symbolic():
     from railsim.codegen.lagrange import form_lagranges_equations
     from railsim.codegen.linearize import linear_matrices
-    from railsim.model.coordinates import COORDINATES, INPUTS
+    from railsim.model.coordinates import COORDINATES
     from railsim.model.vehicles import build_model
 
     model = build_model()
@@ -151,7 +210,7 @@ def symbolic():
     v = sympy.Symbol("v", real=True)
     hand = hand_matrices(P, v, sympy.zeros)
     return dict(model=model, lin=lin, hand=hand, P=P, v=v,
-                coordinates=COORDINATES, inputs=INPUTS)
+                coordinates=COORDINATES, inputs=tuple(map(str, model.inputs)))
 
 
 def test_orders_match_model_md(symbolic):
@@ -169,7 +228,7 @@ def _difference(A, B):
 @pytest.mark.parametrize("which, k", [("mass", 0), ("damping", 1), ("stiffness", 2), ("input", 3)])
 def test_symbolic_equals_hand(symbolic, which, k):
     derived, hand = getattr(symbolic["lin"], which), symbolic["hand"][k]
-    assert derived.shape == hand.shape  # exact: 17x17, or 17x6 for B
+    assert derived.shape == hand.shape  # exact: 17x17, or 17x20 for B
     diff = _difference(derived, hand)
     wrong = [(ORDER[r], (ORDER if k < 3 else INPUT_ORDER)[c], diff[r, c])
              for r in range(diff.rows) for c in range(diff.cols) if diff[r, c] != 0]

@@ -79,8 +79,8 @@ def test_stiff_contact_at_tight_tolerances_agrees_with_lsoda(run_cli, tmp_path, 
 @pytest.mark.parametrize("duration", ["1e6", "1e300"])
 def test_run_too_big_for_memory_is_refused(run_cli, monkeypatch, duration):
     """With 8 GB available a run may hold 4 GB. 1e6 s at 200 Hz is 2e8 samples of
-    (1 + 34 + 34 + 6) x 8 = 600 B, held three times at the peak (its chunks, the result and the
-    error check's companion): 2e8 x 1800 B = 360 GB. Refused at once with the size and the fix."""
+    (1 + 34 + 34 + 20) x 8 = 712 B (time, state, x', the 20 inputs), held three times at the peak
+    (its chunks, the result and the error check's companion): 2e8 x 2136 B = 427 GB. Refused at once with the size and the fix."""
     import railsim.time.simulate
 
     monkeypatch.setattr(railsim.time.simulate, "available_memory", lambda: 8e9)
@@ -89,7 +89,7 @@ def test_run_too_big_for_memory_is_refused(run_cli, monkeypatch, duration):
     assert result.exit_code == 2
     assert "lower the sample rate or the duration" in result.stderr and "8 GB available" in result.stderr
     if duration == "1e6":
-        assert "2e+08 output samples, about 360 GB" in result.stderr
+        assert "2e+08 output samples, about 427 GB" in result.stderr
     assert time.perf_counter() - start < 5  # refused, not run
     assert len(result.stderr.strip().splitlines()) == 1
 
@@ -103,11 +103,11 @@ def test_run_that_fits_is_not_refused(run_cli, monkeypatch):
 
 
 def test_memory_estimate_counts_every_result_held():
-    """The library's estimate: (copies + 1) x 600 B per sample."""
+    """The library's estimate: (copies + 1) x 712 B per sample (1 + 34 + 34 + 20 doubles)."""
     from railsim.time.simulate import SAMPLE_BYTES, result_bytes_per_sample
 
-    assert SAMPLE_BYTES == 600
-    assert result_bytes_per_sample(1) == 1200 and result_bytes_per_sample(3) == 2400
+    assert SAMPLE_BYTES == 712
+    assert result_bytes_per_sample(1) == 1424 and result_bytes_per_sample(3) == 2848
 
 
 def test_comfort_too_big_for_memory_is_refused(run_cli, monkeypatch):

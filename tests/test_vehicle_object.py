@@ -15,10 +15,11 @@ PAPER = ("y_c", "psi_c", "phi_c", "y_b1", "psi_b1", "phi_b1", "y_b2", "psi_b2", 
 
 def test_the_papers_car_as_the_paper_has_it():
     """17 coordinates (carbody and bogies: lateral, yaw, roll; wheelsets: lateral, yaw), 34 states,
-    the track under each of 4 wheelsets and 2 damper forces as inputs."""
+    the track under each of 4 wheelsets, 2 damper forces and the curve under each of 7 bodies as inputs."""
     car = Vehicle.load("paper")
     assert car.coordinates == PAPER and car.n_coordinates == 17 and car.n_states == 34
-    assert car.inputs == ("eta_1", "eta_2", "eta_3", "eta_4", "F_d1", "F_d2") and car.n_inputs == 6
+    curves = tuple(f"{kind}_{b}" for b in ("c", "b1", "b2", "1", "2", "3", "4") for kind in ("kappa", "cant"))
+    assert car.inputs == ("eta_1", "eta_2", "eta_3", "eta_4", "F_d1", "F_d2", *curves) and car.n_inputs == 20
     assert [w["name"] for w in car.wheelsets] == ["wheelset 1", "wheelset 2", "wheelset 3", "wheelset 4"]
     assert car.bodies["bogie 1"] == ("y_b1", "psi_b1", "phi_b1") and car.bodies["wheelset 4"] == ("y_4", "psi_4")
     assert car.parameter_sets == ("table1", "table1-swapped-inertia") and "k_oy" in car.parameters

@@ -15,7 +15,8 @@ element with the totals (no factor 2).
 """
 
 from ..assembly import assemble, ride_sensors, symbols
-from ..components import Body, Spring, WheelsetOnTrack, controlled_lateral_damper, lateral_pair, roll_pair, yaw_pair
+from ..components import (Body, Spring, WheelsetOnTrack, controlled_lateral_damper, lateral_pair, relative_roll,
+                          relative_yaw, roll_pair, yaw_pair)
 from .paper import primary_suspension, wheelset_body
 
 TITLE = "an articulated pair: two carbodies sharing a Jacobs bogie, three bogies, six wheelsets"
@@ -49,8 +50,8 @@ def articulation(front, rear, p):
     (x = +l), h_ca below their centres of mass: lateral, relative yaw and relative roll, single elements."""
     return [lateral_pair("articulation lateral", front, rear, p["k_ay"], p["rho_ay"], upper_at=(-p["l"], -p["h_ca"]),
                          lower_at=(p["l"], -p["h_ca"]), count=1),
-            Spring("articulation yaw", front.angle("yaw") - rear.angle("yaw"), p["k_apsi"], p["rho_apsi"], count=1),
-            Spring("articulation roll", front.angle("roll") - rear.angle("roll"), p["k_aphi"], p["rho_aphi"], count=1)]
+            Spring("articulation yaw", relative_yaw(front, rear), p["k_apsi"], p["rho_apsi"], count=1),
+            Spring("articulation roll", relative_roll(front, rear), p["k_aphi"], p["rho_aphi"], count=1)]
 
 
 def build(name="jacobs-pair"):

@@ -2,7 +2,7 @@
 frame: the elastically restrained wheelset of the classical stability analyses."""
 
 from ..assembly import assemble, ride_sensors, symbols
-from ..components import Body, Spring, WheelsetOnTrack, fixed_frame, lateral_pair
+from ..components import Body, Spring, WheelsetOnTrack, fixed_frame, lateral_pair, relative_yaw
 
 TITLE = "one wheelset held by lateral and yaw springs to a fixed frame"
 PARAMETER_SETS = ("wheelset",)
@@ -13,8 +13,7 @@ def build(name="wheelset"):
     frame = fixed_frame()
     wheelset = Body("wheelset 1", q["y_1"], q["psi_1"], None, p["m_o"], p["I_oz"])
     springs = [lateral_pair("lateral restraint", frame, wheelset, p["k_wy"], p["rho_wy"], count=1),
-               Spring("yaw restraint", frame.angle("yaw") - wheelset.angle("yaw"), p["k_wpsi"], p["rho_wpsi"],
-                      count=1)]
+               Spring("yaw restraint", relative_yaw(frame, wheelset), p["k_wpsi"], p["rho_wpsi"], count=1)]
     wheelsets = [WheelsetOnTrack(wheelset, 1, u["eta_1"], frame.name)]
     return assemble(name, t, v, q, p, u, [wheelset], springs, wheelsets, [],
                     ride_sensors(t, None, [(frame, 0)]))

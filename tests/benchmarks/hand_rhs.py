@@ -20,6 +20,8 @@ import math
 import numba
 import numpy as np
 
+G = 9.81  # [m/s^2], docs/model.md
+
 # Order of the hand parameter vector P (deliberately not the generated order).
 NAMES = (
     "m_c", "I_cz", "I_cx", "m_b", "I_bz", "I_bx", "m_o", "I_oz", "I_oy",
@@ -57,7 +59,8 @@ def hand_rhs(t, x, v, P, u, out):
     """Fill out (34,) with x' = [q', M^-1 F(x, u)] of the nonlinear model.
 
     Same signature as ``railsim.generated.paper.rhs`` except that P is in the order
-    ``NAMES``. u = [eta_1..eta_4, F_d1, F_d2]. t is unused (autonomous model).
+    ``NAMES``. u = [eta_1..eta_4, F_d1, F_d2, then kappa and cant under the carbody, bogie 1,
+    bogie 2, wheelsets 1..4] (docs/model.md, "Curves"). t is unused (autonomous model).
     """
     l = P[L]
     a = P[A]
@@ -109,6 +112,9 @@ def hand_rhs(t, x, v, P, u, out):
     yd_c = x[N]
     psid_c = x[N + 1]
     phid_c = x[N + 2]
+    # The designed track under each body: curvature, cant ratio; the cant deficiency's force.
+    kap_c, cant_c = u[6], u[7]
+    out[N] -= P[M_C] * (v * v * kap_c - G * cant_c)
 
     for j in range(2):                        # bogie j+1, s_j = +1, -1
         s_l = l if j == 0 else -l
@@ -119,9 +125,12 @@ def hand_rhs(t, x, v, P, u, out):
         yd_b = x[N + b]
         psid_b = x[N + b + 1]
         phid_b = x[N + b + 2]
+        kap_b, cant_b = u[8 + 2 * j], u[9 + 2 * j]
+        out[N + b] -= P[M_B] * (v * v * kap_b - G * cant_b)
 
-        # Secondary lateral, deflection dy_j; F_dj acts along dy_j.
-        dy = y_c + h_cc * phi_c + s_l * psi_c - y_b + h_cb * phi_b
+        # Secondary lateral, deflection dy_j; F_dj acts along dy_j. The carbody's point l from its
+        # centre lies off the track at the bogie by the chord offset l^2 (2 kappa_c + kappa_b) / 6.
+        dy = y_c + h_cc * phi_c + s_l * psi_c - y_b + h_cb * phi_b - l * l * (2 * kap_c + kap_b) / 6
         dyd = yd_c + h_cc * phid_c + s_l * psid_c - yd_b + h_cb * phid_b
         f = -k_cy2 * dy - c_cy2 * dyd + u[4 + j]
         out[N] += f
@@ -129,12 +138,13 @@ def hand_rhs(t, x, v, P, u, out):
         out[N + 2] += h_cc * f
         out[N + b] -= f
         out[N + b + 2] += h_cb * f
-        # Secondary longitudinal springs at +-d_s: a yaw moment.
-        m = -two_ds2 * (k_cx * (psi_c - psi_b) + c_cx * (psid_c - psid_b))
+        # Secondary longitudinal springs at +-d_s: a yaw moment; the track turns by
+        # (0 - s_l)(kappa_c + kappa_b) / 2 from the bogie to the carbody centre.
+        m = -two_ds2 * (k_cx * (psi_c - psi_b - s_l * (kap_c + kap_b) / 2) + c_cx * (psid_c - psid_b))
         out[N + 1] += m
         out[N + b + 1] -= m
         # Secondary vertical springs at +-d_s: a roll moment.
-        m = -two_ds2 * (k_cz * (phi_c - phi_b) + c_cz * (phid_c - phid_b))
+        m = -two_ds2 * (k_cz * (phi_c - phi_b - (cant_c - cant_b)) + c_cz * (phid_c - phid_b))
         out[N + 2] += m
         out[N + b + 2] -= m
 
@@ -145,9 +155,10 @@ def hand_rhs(t, x, v, P, u, out):
             psi = x[w_idx + 1]
             yd = x[N + w_idx]
             psid = x[N + w_idx + 1]
+            kap, cant = u[12 + 2 * (2 * j + i)], u[13 + 2 * (2 * j + i)]
 
-            # Primary lateral, deflection dy_i.
-            dy = y_b + s_a * psi_b + h_ob * phi_b - y
+            # Primary lateral, deflection dy_i (the chord offset a^2 (2 kappa_b + kappa_i) / 6).
+            dy = y_b + s_a * psi_b + h_ob * phi_b - y - a * a * (2 * kap_b + kap) / 6
             dyd = yd_b + s_a * psid_b + h_ob * phid_b - yd
             f = -k_oy2 * dy - c_oy2 * dyd
             out[N + b] += f
@@ -155,19 +166,21 @@ def hand_rhs(t, x, v, P, u, out):
             out[N + b + 2] += h_ob * f
             fy = -f                           # on the wheelset
             # Primary longitudinal at +-d_o: yaw moment.
-            m = -two_do2 * (k_ox * (psi_b - psi) + c_ox * (psid_b - psid))
+            m = -two_do2 * (k_ox * (psi_b - psi - s_a * (kap_b + kap) / 2) + c_ox * (psid_b - psid))
             out[N + b + 1] += m
             mpsi = -m
             # Primary vertical at +-d_o: roll of the bogie (less the wheelset's tied roll).
-            m = -two_do2 * (k_oz * (phi_b - roll_y * y) + c_oz * (phid_b - roll_y * yd))
+            m = -two_do2 * (k_oz * (phi_b - roll_y * y - (cant_b - cant)) + c_oz * (phid_b - roll_y * yd))
             out[N + b + 2] += m
             fy -= roll_y * m
+            fy -= P[M_O] * (v * v * kap - G * cant)
+            spin = psid + v * kap  # the yaw rate in the ground: the track's tangent turns at v kappa
 
             # Wheel-rail forces, Eq. 14, with saturation factor eps.
             eta = u[2 * j + i]
             wr = y - eta                      # position relative to the rail
             cr_y = kappa * yd * inv_v - psi   # lateral creepage
-            cr_x = e * psid * inv_v + lam_r0 * wr  # longitudinal creepage (per e)
+            cr_x = e * spin * inv_v + lam_r0 * wr  # longitudinal creepage (per e)
             fx_lin = f33 * cr_x
             fy_lin = f11 * cr_y
             f_lin = math.sqrt(fx_lin * fx_lin + fy_lin * fy_lin)
@@ -177,14 +190,14 @@ def hand_rhs(t, x, v, P, u, out):
             else:
                 eps = muQ / f_lin
             two_eps = 2.0 * eps
-            fy += (-two_eps * (fy_lin + f12 * psid * inv_v)
-                   - Qw * lam_e * wr + gyro_y * psid)
+            fy += (-two_eps * (fy_lin + f12 * spin * inv_v)
+                   - Qw * lam_e * wr + gyro_y * spin)
             if wr > delta:
                 fy -= k_fl * (wr - delta)
             elif wr < -delta:
                 fy -= k_fl * (wr + delta)
             mpsi += (-two_eps * e * fx_lin + two_eps * f12 * cr_y
-                     - gyro * yd - two_eps * f22 * psid * inv_v + e * Qw * lam * psi)
+                     - gyro * yd - two_eps * f22 * spin * inv_v + e * Qw * lam * psi)
             out[N + w_idx] += fy
             out[N + w_idx + 1] += mpsi
 
