@@ -1,0 +1,1 @@
+"""Curving: the vehicle's quasi-static equilibrium in a curve (``railsim.curving.steady``)."""

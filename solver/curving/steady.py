@@ -1,0 +1,183 @@
+"""The quasi-static equilibrium of a vehicle in a circular curve of constant cant.
+
+In the circle every input is constant, so the steady state has q' = 0 and
+solves q''(q) = 0 (and z' = 0 for the internal coordinates of series dampers)
+with the generated nonlinear equations: creep saturation, the flange or the
+contact tables included. Newton's method with the generated Jacobian solves it
+directly, not a simulation until it settles. The curve enters through the
+curvature and cant inputs of every body (docs/model.md, "Curves"); the
+curvature is raised from 0 in steps (a homotopy), each equilibrium the next
+one's start, so that Newton starts close on every step.
+
+Signs: a positive radius is a curve to the left (the right rail is the outer
+one); the angle of attack is the wheelset's yaw from the local tangent, positive
+when its leading side turns toward the outer rail (-psi in a left-hand curve).
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from railsim.checks import number, parameter_set, positive
+from railsim.errors import NumericalError, RailsimInputError
+from railsim.inputs.geometry import DEFAULT_GAUGE, G, MAX_CANT, MIN_RADIUS
+from railsim.layout import generated, sidecar
+
+TOLERANCE = 1e-12  # Newton stops when the largest residual acceleration falls below this [m/s^2, rad/s^2]
+MAX_ITERATIONS = 30  # per step of the homotopy
+FIRST_SHARE = 0.25  # the homotopy's first step: this share of the curvature
+MIN_SHARE = 1e-4  # the homotopy's smallest step (a share of the curvature); below it, no equilibrium
+Y_LIMIT = 0.05  # a wheelset further than this from the track centre [m] is outside the model's range
+
+
+class NoEquilibrium(NumericalError):
+    """Newton found no steady state; ``str`` says where and why."""
+
+
+@dataclass(frozen=True)
+class SteadyCurving:
+    """A vehicle's equilibrium in a circular curve.
+
+    Attributes
+    ----------
+    radius : float
+        [m], positive to the left.
+    cant : float
+        Superelevation [m] over ``gauge`` [m].
+    speed : float
+        [m/s].
+    coordinates : tuple of str
+    q : ndarray, shape (n,)
+        The equilibrium coordinates [m, rad], relative to the track at each body.
+    lateral : ndarray, shape (n_wheelsets,)
+        Each wheelset's lateral displacement [m], leading first.
+    attack_angle : ndarray, shape (n_wheelsets,)
+        Each wheelset's yaw from the local tangent [rad], positive toward the outer rail.
+    iterations : int
+        Newton iterations over every step of the homotopy.
+    """
+
+    radius: float
+    cant: float
+    gauge: float
+    speed: float
+    coordinates: tuple
+    q: np.ndarray
+    lateral: np.ndarray
+    attack_angle: np.ndarray
+    iterations: int
+
+    @property
+    def cant_deficiency(self):
+        """gauge v^2 / (g |R|) - cant [m]: positive above the balance speed."""
+        return self.gauge * self.speed**2 / (G * abs(self.radius)) - self.cant
+
+    @property
+    def balance_speed(self):
+        """sqrt(g sin(theta) |R|) [m/s], sin(theta) = cant / gauge (0 on an uncanted curve)."""
+        return float(np.sqrt(G * self.cant / self.gauge * abs(self.radius)))
+
+
+def steady_curving(params, radius, speed, cant=0.0, gauge=DEFAULT_GAUGE):
+    """The equilibrium of the vehicle of ``params`` in a circle of ``radius`` at ``speed``.
+
+    Parameters
+    ----------
+    params : ParameterSet
+        On cones or on contact tables (its form's generated equations).
+    radius : float
+        [m], |radius| >= 50, positive for a curve to the left.
+    speed : float
+        [m/s], > 0.
+    cant : float
+        Superelevation [m], 0 to 0.2, raising the outer rail.
+    gauge : float
+        The cant's reference gauge [m] (between the rails' contact points).
+
+    Returns
+    -------
+    SteadyCurving
+
+    Raises
+    ------
+    RailsimInputError
+        A radius, speed, cant or gauge out of range.
+    NoEquilibrium
+        Newton does not converge, or the equilibrium leaves the model's range (a wheelset more
+        than 50 mm from the track centre); never a last iterate.
+    """
+    parameter_set(params)
+    radius = number(radius, "radius", "m")
+    if not abs(radius) >= MIN_RADIUS:
+        raise RailsimInputError(f"radius {radius:g} m: expected |radius| >= {MIN_RADIUS:g} m (negative for a "
+                                "curve to the right)", "radius")
+    speed = positive(speed, "speed", "m/s")
+    cant = number(cant, "cant", "m")
+    if not 0.0 <= cant <= MAX_CANT:
+        raise RailsimInputError(f"cant {cant * 1e3:g} mm: expected 0 to {MAX_CANT * 1e3:g} mm (the side follows "
+                                "the radius's sign)", "cant")
+    gauge = positive(gauge, "gauge", "m")
+    model = generated(params.vehicle)
+    kappa, ratio = 1.0 / radius, np.sign(radius) * cant / gauge
+    x, iterations = _homotopy(model, params.vector(), speed, kappa, ratio)
+    n = model.N_COORDINATES
+    q = x[:n].copy()
+    psi = q[model.WHEELSET_YAW]
+    return SteadyCurving(radius, cant, gauge, speed, tuple(sidecar(params.vehicle)["coordinates"]), q,
+                         q[model.WHEELSET_LATERAL].copy(), -np.sign(radius) * psi, iterations)
+
+
+def _homotopy(model, p, speed, kappa, ratio):
+    """The equilibrium at (kappa, ratio), reached from straight track in steps of the curve's share."""
+    x = np.zeros(model.N_STATES)
+    share, step, total = 0.0, FIRST_SHARE, 0
+    while share < 1.0:
+        target = min(1.0, share + step)
+        try:
+            x_new, iterations = _newton(model, p, speed, _inputs(model, target * kappa, target * ratio), x)
+        except NoEquilibrium as failure:
+            if step / 2 < MIN_SHARE:
+                raise NoEquilibrium(f"no equilibrium at radius {1 / kappa:g} m, {speed * 3.6:g} km/h: {failure} at "
+                                    f"{target:.4g} of the curvature") from None
+            step /= 2
+            continue
+        x, share, total = x_new, target, total + iterations
+        step = min(2 * step, 1.0)
+    return x, total
+
+
+def _inputs(model, kappa, ratio):
+    u = np.zeros(model.N_INPUTS)
+    u[model.CURVATURE_INPUTS] = kappa
+    u[model.CANT_INPUTS] = ratio
+    return u
+
+
+def _newton(model, p, speed, u, x0):
+    """x = [q, 0, z] with q'' = 0 and z' = 0 from x0: Newton on the generated rhs and Jacobian."""
+    n, n_x = model.N_COORDINATES, model.N_STATES
+    unknowns = np.r_[0:n, 2 * n:n_x]  # q and z; q' stays 0
+    x, f, jac = x0.copy(), np.empty(n_x), np.zeros((n_x, n_x))
+    for iteration in range(1, MAX_ITERATIONS + 1):
+        model.rhs(0.0, x, speed, p, u, f)
+        residual = f[n:]
+        if not np.all(np.isfinite(residual)):
+            raise NoEquilibrium("the equations are not finite")
+        if np.max(np.abs(residual)) < TOLERANCE:
+            _check_range(model, x)
+            return x, iteration
+        model.jacobian(0.0, x, speed, p, u, jac)
+        try:
+            step = np.linalg.solve(jac[n:][:, unknowns], -residual)
+        except np.linalg.LinAlgError:
+            raise NoEquilibrium("the Jacobian is singular") from None
+        x[unknowns] += step
+        _check_range(model, x)
+    raise NoEquilibrium(f"Newton did not converge in {MAX_ITERATIONS} iterations")
+
+
+def _check_range(model, x):
+    lateral = np.abs(x[model.WHEELSET_LATERAL])
+    if np.max(lateral) > Y_LIMIT:
+        raise NoEquilibrium(f"a wheelset moves {np.max(lateral) * 1e3:.1f} mm from the track centre, beyond the "
+                            f"model's {Y_LIMIT * 1e3:g} mm")

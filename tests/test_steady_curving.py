@@ -1,0 +1,72 @@
+"""The quasi-static equilibrium in a circle (railsim.curving.steady) against closed forms."""
+
+import numpy as np
+import pytest
+
+from railsim.curving.steady import NoEquilibrium, steady_curving
+from railsim.errors import RailsimInputError
+from railsim.parameters import load_parameter_set
+
+G = 9.81  # [m/s^2], docs/model.md
+
+
+@pytest.mark.parametrize("radius", [600.0, -2000.0])
+def test_a_free_wheelset_at_the_balance_speed_rolls_purely(radius):
+    # Pure rolling (docs/model.md, "Curves"): lam y / r0 + e kappa = 0, y = -e r0 kappa / lam, outward
+    # in either direction, on the nonlinear model (saturation is exact at zero creep). The
+    # gravitational stiffness asks a lateral creep force 2 f11 psi = Q lam y / e: psi ~ 2e-6 rad,
+    # hence atol 1e-5 rad on the angle of attack; rel 1e-4 on y for the same reason.
+    params = load_parameter_set("wheelset").with_values(k_wy=0.0, k_wpsi=0.0, gyro_lateral=0.0)
+    cant = 0.1
+    speed = np.sqrt(G * cant / 1.5 * abs(radius))  # balance: v^2 / R = g cant / gauge
+    result = steady_curving(params, radius, speed, cant=cant)
+    expected = -params["e"] * params["r0"] / (params["lam"] * radius)
+    assert result.lateral[0] == pytest.approx(expected, rel=1e-4)
+    assert abs(result.attack_angle[0]) < 1e-5
+    assert result.cant_deficiency == pytest.approx(0.0, abs=1e-12)  # by the choice of speed
+
+
+def test_a_curve_to_the_right_mirrors_one_to_the_left():
+    # The lateral model is odd (docs/model.md): the equilibrium in the mirrored curve is -q, and
+    # the angles of attack (signed toward the outer rail) are the same. rtol 1e-9: two Newton
+    # solutions to 1e-12 of the residual.
+    params = load_parameter_set()
+    left = steady_curving(params, 600.0, 100 / 3.6, cant=0.1)
+    right = steady_curving(params, -600.0, 100 / 3.6, cant=0.1)
+    np.testing.assert_allclose(right.q, -left.q, rtol=1e-9, atol=1e-15)
+    np.testing.assert_allclose(right.attack_angle, left.attack_angle, rtol=1e-9)
+    # Above the balance speed every wheelset moves outward (y < 0 in a curve to the left).
+    assert np.all(left.lateral < 0)
+
+
+def test_the_carbody_sits_inside_by_the_chord_at_the_balance_speed():
+    # At the balance speed there is no net lateral force (docs/model.md); with the wheelsets at
+    # their small pure-rolling offsets the carbody's ends hang over the bogie centres, so the
+    # carbody's centre is inside the track there by about the chord's sagitta l^2 / (2 R)
+    # (61.6 mm for Table 1's l = 8.6 m at R = 600 m). rel 5e-2: the bogies' own offsets (2.5 mm
+    # outward) shift it.
+    params = load_parameter_set()
+    radius, cant = 600.0, 0.1
+    speed = np.sqrt(G * cant / 1.5 * radius)
+    result = steady_curving(params, radius, speed, cant=cant)
+    y_c = result.q[result.coordinates.index("y_c")]
+    assert y_c == pytest.approx(params["l"] ** 2 / (2 * radius), rel=5e-2)
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(radius=30.0, speed=20.0), "radius 30 m: expected |radius| >= 50"),
+    (dict(radius=600.0, speed=0.0), "speed = 0"),
+    (dict(radius=600.0, speed=float("nan")), "speed = nan"),
+    (dict(radius=600.0, speed=20.0, cant=0.3), "cant 300 mm: expected 0 to 200 mm"),
+])
+def test_bad_input_is_refused(kwargs, match):
+    with pytest.raises(RailsimInputError, match=match):
+        steady_curving(load_parameter_set(), **kwargs)
+
+
+def test_an_equilibrium_beyond_the_models_range_is_no_answer():
+    # A soft flange (k_fl = 1e5 N/m) cannot hold a free wheelset 200 km/h through an uncanted
+    # 50 m curve (m v^2 / R = 87 kN): it would sit metres out. NoEquilibrium, not a last iterate.
+    params = load_parameter_set("wheelset").with_values(k_wy=0.0, k_wpsi=0.0, k_fl=1e5)
+    with pytest.raises(NoEquilibrium, match="beyond the model's 50 mm"):
+        steady_curving(params, 50.0, 200 / 3.6)
