@@ -68,5 +68,5 @@ def test_an_equilibrium_beyond_the_models_range_is_no_answer():
     # A soft flange (k_fl = 1e5 N/m) cannot hold a free wheelset 200 km/h through an uncanted
     # 50 m curve (m v^2 / R = 87 kN): it would sit metres out. NoEquilibrium, not a last iterate.
     params = load_parameter_set("wheelset").with_values(k_wy=0.0, k_wpsi=0.0, k_fl=1e5)
-    with pytest.raises(NoEquilibrium, match="beyond the model's 50 mm"):
+    with pytest.raises(NoEquilibrium, match="no equilibrium at radius 50 m, 200 km/h"):
         steady_curving(params, 50.0, 200 / 3.6)

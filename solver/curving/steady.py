@@ -24,10 +24,11 @@ from railsim.inputs.geometry import DEFAULT_GAUGE, G, MAX_CANT, MIN_RADIUS
 from railsim.layout import generated, sidecar
 
 TOLERANCE = 1e-12  # Newton stops when the largest residual acceleration falls below this [m/s^2, rad/s^2]
-MAX_ITERATIONS = 30  # per step of the homotopy
+MAX_ITERATIONS = 60  # per step of the homotopy
 FIRST_SHARE = 0.25  # the homotopy's first step: this share of the curvature
 MIN_SHARE = 1e-4  # the homotopy's smallest step (a share of the curvature); below it, no equilibrium
 Y_LIMIT = 0.05  # a wheelset further than this from the track centre [m] is outside the model's range
+MAX_MOVE = 5e-4  # a Newton step moves no wheelset more than this laterally [m] (a damped step beyond)
 
 
 class NoEquilibrium(NumericalError):
@@ -119,7 +120,9 @@ def steady_curving(params, radius, speed, cant=0.0, gauge=DEFAULT_GAUGE):
     gauge = positive(gauge, "gauge", "m")
     model = generated(params.vehicle)
     kappa, ratio = 1.0 / radius, np.sign(radius) * cant / gauge
-    x, iterations = _homotopy(model, params.vector(), speed, kappa, ratio)
+    tables = params.contact
+    limit = Y_LIMIT if tables is None else min(Y_LIMIT, -tables.w[0], tables.w[-1])
+    x, iterations = _homotopy(model, params.vector(), speed, kappa, ratio, limit)
     n = model.N_COORDINATES
     q = x[:n].copy()
     psi = q[model.WHEELSET_YAW]
@@ -127,14 +130,14 @@ def steady_curving(params, radius, speed, cant=0.0, gauge=DEFAULT_GAUGE):
                          q[model.WHEELSET_LATERAL].copy(), -np.sign(radius) * psi, iterations)
 
 
-def _homotopy(model, p, speed, kappa, ratio):
+def _homotopy(model, p, speed, kappa, ratio, limit):
     """The equilibrium at (kappa, ratio), reached from straight track in steps of the curve's share."""
     x = np.zeros(model.N_STATES)
     share, step, total = 0.0, FIRST_SHARE, 0
     while share < 1.0:
         target = min(1.0, share + step)
         try:
-            x_new, iterations = _newton(model, p, speed, _inputs(model, target * kappa, target * ratio), x)
+            x_new, iterations = _newton(model, p, speed, _inputs(model, target * kappa, target * ratio), x, limit)
         except NoEquilibrium as failure:
             if step / 2 < MIN_SHARE:
                 raise NoEquilibrium(f"no equilibrium at radius {1 / kappa:g} m, {speed * 3.6:g} km/h: {failure} at "
@@ -153,8 +156,10 @@ def _inputs(model, kappa, ratio):
     return u
 
 
-def _newton(model, p, speed, u, x0):
-    """x = [q, 0, z] with q'' = 0 and z' = 0 from x0: Newton on the generated rhs and Jacobian."""
+def _newton(model, p, speed, u, x0, limit):
+    """x = [q, 0, z] with q'' = 0 and z' = 0 from x0: Newton on the generated rhs and Jacobian, each
+    step shortened so that no wheelset moves more than MAX_MOVE (real profiles' radius difference
+    turns sharply within a millimetre of the centre; a full step there jumps to the far flange)."""
     n, n_x = model.N_COORDINATES, model.N_STATES
     unknowns = np.r_[0:n, 2 * n:n_x]  # q and z; q' stays 0
     x, f, jac = x0.copy(), np.empty(n_x), np.zeros((n_x, n_x))
@@ -164,20 +169,23 @@ def _newton(model, p, speed, u, x0):
         if not np.all(np.isfinite(residual)):
             raise NoEquilibrium("the equations are not finite")
         if np.max(np.abs(residual)) < TOLERANCE:
-            _check_range(model, x)
+            _check_range(model, x, limit)
             return x, iteration
         model.jacobian(0.0, x, speed, p, u, jac)
         try:
             step = np.linalg.solve(jac[n:][:, unknowns], -residual)
         except np.linalg.LinAlgError:
             raise NoEquilibrium("the Jacobian is singular") from None
-        x[unknowns] += step
-        _check_range(model, x)
+        move = np.max(np.abs(step[model.WHEELSET_LATERAL]))
+        x[unknowns] += step * min(1.0, MAX_MOVE / move) if move > 0 else step
+        _check_range(model, x, limit)
     raise NoEquilibrium(f"Newton did not converge in {MAX_ITERATIONS} iterations")
 
 
-def _check_range(model, x):
+def _check_range(model, x, limit):
+    """NoEquilibrium if a wheelset is further than ``limit`` [m] from the track centre (the model's
+    range, or the contact tables')."""
     lateral = np.abs(x[model.WHEELSET_LATERAL])
-    if np.max(lateral) > Y_LIMIT:
+    if np.max(lateral) > limit:
         raise NoEquilibrium(f"a wheelset moves {np.max(lateral) * 1e3:.1f} mm from the track centre, beyond the "
-                            f"model's {Y_LIMIT * 1e3:g} mm")
+                            f"model's {limit * 1e3:g} mm (or the contact tables' range)")
