@@ -70,3 +70,25 @@ def test_an_equilibrium_beyond_the_models_range_is_no_answer():
     params = load_parameter_set("wheelset").with_values(k_wy=0.0, k_wpsi=0.0, k_fl=1e5)
     with pytest.raises(NoEquilibrium, match="no equilibrium at radius 50 m, 200 km/h"):
         steady_curving(params, 50.0, 200 / 3.6)
+
+
+@pytest.mark.parametrize("radius", [1500.0, 3000.0])
+def test_a_rigid_bogie_curves_as_the_closed_form_says(radius):
+    # A free bogie (no secondary springs) with a very stiff primary suspension is a rigid bogie:
+    # wheelsets at x = +-a, y_i = y + x_i psi_b, yaw from their own tangent psi_b - x_i kappa. With
+    # Eq. 14's linear creep (f11 = f33 = f, no spin), at the balance speed, the lateral balance
+    # sum 2 f (psi_b - x_i kappa) = 0 gives psi_b = 0, and the yaw balance about the bogie centre,
+    # sum [-2 f e (lam y_i / r0 + e kappa) + x_i 2 f (psi_b - x_i kappa)] = 0, gives
+    #     y = -r0 kappa (e^2 + a^2) / (lam e),   attack angle of the leading wheelset a kappa
+    # (Wickens; Boocock 1969). The gravitational stiffness Q lam / e, left out above, is 0.3 % of
+    # the creep force here: rel 1e-2. The primary's 1e10 N/m leaves 1e-6 of its deflections.
+    params = load_parameter_set("bogie").with_values(k_cy=0.0, k_cx=0.0, k_oy=1e10, k_ox=1e10,
+                                                     gyro_lateral=0.0)
+    cant = 0.06
+    speed = np.sqrt(G * cant / 1.5 * radius)
+    result = steady_curving(params, radius, speed, cant=cant)
+    e, r0, lam, a, kappa = params["e"], params["r0"], params["lam"], params["a"], 1 / radius
+    y = -r0 * kappa * (e**2 + a**2) / (lam * e)
+    np.testing.assert_allclose(result.lateral, [y, y], rtol=1e-2)
+    assert result.attack_angle[0] == pytest.approx(a * kappa, rel=1e-2)
+    assert result.attack_angle[1] == pytest.approx(-a * kappa, rel=1e-2)

@@ -24,6 +24,7 @@ from railsim.inputs.geometry import DEFAULT_GAUGE, G, MAX_CANT, MIN_RADIUS
 from railsim.layout import generated, sidecar
 
 TOLERANCE = 1e-12  # Newton stops when the largest residual acceleration falls below this [m/s^2, rad/s^2]
+STEP_TOLERANCE = 1e-13  # or when a full step moves no unknown more than this [m, rad] (stiff suspensions)
 MAX_ITERATIONS = 60  # per step of the homotopy
 FIRST_SHARE = 0.25  # the homotopy's first step: this share of the curvature
 MIN_SHARE = 1e-4  # the homotopy's smallest step (a share of the curvature); below it, no equilibrium
@@ -179,6 +180,8 @@ def _newton(model, p, speed, u, x0, limit):
         move = np.max(np.abs(step[model.WHEELSET_LATERAL]))
         x[unknowns] += step * min(1.0, MAX_MOVE / move) if move > 0 else step
         _check_range(model, x, limit)
+        if np.max(np.abs(step)) < STEP_TOLERANCE:
+            return x, iteration
     raise NoEquilibrium(f"Newton did not converge in {MAX_ITERATIONS} iterations")
 
 
