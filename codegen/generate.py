@@ -16,6 +16,7 @@ import sympy
 
 from railsim.model.kinematics import GRAVITY
 from railsim.model.parameters import DEFAULTS, PARAMETERS
+from railsim.model.wheel_rail import CONTACT_OUTPUTS
 from railsim.model.vehicles import (all_forms, build_model, forms, generated_module, source_files, title, variant_of,
                                     vehicle_module)
 
@@ -150,6 +151,11 @@ def build_sources(vehicle="paper"):
          doc(f"Fill out ({len(model.curves)},) with x of each moving body's centre of mass along the car [m], in "
              "the order of CURVATURE_INPUTS.", p_doc),
          layout.body_positions, "out[:] = 0.0", [len(model.curves)]),
+        ("wheel_rail_contact", "x, v, p, u, out",
+         doc(f"Fill out ({n_w}, {len(CONTACT_OUTPUTS)}) with each wheelset's CONTACT_OUTPUTS (creepages; creep forces on "
+             "each wheel [N],\n    forward and to the left; the flange force and the rails' lateral force on it [N]).",
+             state_doc, v_doc, p_doc, u_doc),
+         layout.contact, "out[:, :] = 0.0", [n_w, len(CONTACT_OUTPUTS)]),
         ("damper_state", "x, p, out",
          doc(f"Fill out ({n_d}, 4) with each controlled damper's deflection dy [m], its rate dy' [m/s] and "
              "the lateral velocities of its upper and lower attachment points [m/s].", state_doc, p_doc),

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import sympy
 
 from railsim.model.kinematics import GRAVITY
-from railsim.model.wheel_rail import TABLE_NAMES
+from railsim.model.wheel_rail import CONTACT_OUTPUTS, TABLE_NAMES
 
 
 @dataclass(frozen=True)
@@ -24,7 +24,7 @@ class Layout:
         index of each controlled damper's force.
     curvature_inputs, cant_inputs : tuple of int
         Input index of each moving body's curvature and cant ratio (``VehicleModel.curves``).
-    positions, damper_state, stiffness, floor, frames, body_positions : list of (str, sympy.Expr)
+    positions, damper_state, stiffness, floor, frames, body_positions, contact : list of (str, sympy.Expr)
         Assignments of the layout kernels (``codegen.printer.function_source``).
     inputs, wheelsets, dampers, curves : list of dict
         The sidecar's description of them.
@@ -54,10 +54,12 @@ class Layout:
     table_quantities: tuple
     body_positions: list
     curves: list
+    contact: list
 
     def assignments(self):
         """Every layout kernel's (target, expression), for the parameter vector's contents."""
-        return [*self.positions, *self.damper_state, *self.stiffness, *self.floor, *self.frames, *self.body_positions]
+        return [*self.positions, *self.damper_state, *self.stiffness, *self.floor, *self.frames, *self.body_positions,
+                *self.contact]
 
     def constants(self, n, n_parameters, vector):
         """Python source of the module constants."""
@@ -91,6 +93,7 @@ class Layout:
             f"GRAVITY = {GRAVITY!r}  # [m/s^2], in the accelerometers' specific force y'' + g phi\n"
             f"TABLE_QUANTITIES = {names(self.table_quantities)}  # contact tables of w = y - eta, if any\n"
             f"TABLE_OFFSET = {n_parameters}  # p[TABLE_OFFSET:]: n, w0, dw, then each table's values and slopes\n"
+            f"CONTACT_OUTPUTS = {names(CONTACT_OUTPUTS)}  # the columns of wheel_rail_contact's rows\n"
         )
 
 
@@ -173,4 +176,6 @@ def build_layout(model, eom):
         body_positions=[(f"out[{k}]", plain(position)) for k, (_, _, _, position) in enumerate(model.curves)],
         curves=[{"body": body, "curvature_input": inputs.index(kappa), "cant_input": inputs.index(cant)}
                 for body, kappa, cant, _ in model.curves],
+        contact=[(f"out[{i}, {k}]", plain(expr)) for i, w in enumerate(model.wheelsets)
+                 for k, expr in enumerate(w.contact_outputs(model.v, model.parameters, t))],
     )

@@ -16,7 +16,8 @@ from dataclasses import dataclass
 import sympy
 
 from .kinematics import point_lateral
-from .wheel_rail import nonlinear_terms, table_nonlinear_terms, table_wheelset_forces, wheelset_forces
+from .wheel_rail import (contact_outputs, nonlinear_terms, table_contact_outputs, table_nonlinear_terms,
+                         table_wheelset_forces, wheelset_forces)
 
 
 @dataclass(frozen=True)
@@ -336,3 +337,10 @@ class WheelsetOnTrack:
         Q_y, Q_psi = wheelset_forces(y, psi, self.track_input, v, p, t, eps, F_fl, kappa)
         eps_expr, F_fl_expr = nonlinear_terms(y, psi, self.track_input, v, p, t, kappa)
         return {y: Q_y, psi: Q_psi}, {eps: eps_expr, F_fl: F_fl_expr}, {eps: 1, F_fl: 0}
+
+    def contact_outputs(self, v, p, t):
+        """Its creepages and creep forces, each wheel's, and the rails' lateral force on it
+        (``model.wheel_rail.CONTACT_OUTPUTS``), as expressions of the state and inputs."""
+        kappa = curve_inputs(self.body)[0]
+        outputs = table_contact_outputs if self.contact == "tables" else contact_outputs
+        return outputs(self.body.lateral, self.body.yaw, self.track_input, v, p, t, kappa)

@@ -187,3 +187,42 @@ def table_nonlinear_terms(y, psi, eta, v, p, t, curvature=0):
         normal = p["Q"] * sympy.sqrt(1 + c[f"tan_{side}"] ** 2)
         factors.append(saturation_factor(SafeHypot(F_x, F_y) / (p["mu"] * normal), p["polach"]))
     return tuple(factors)
+
+
+# What each wheelset's contact kernel reports (``contact_outputs``), in order: each wheel's
+# longitudinal creepage and the lateral one, in Kalker's sign (the creep force is minus the
+# coefficient times the creepage), each wheel's longitudinal and lateral creep force on the wheel [N]
+# (forward, to the left), the flange force [N] and the sum of the rails' lateral forces on the
+# wheelset [N] (creep, gravity's share through the contact angles, flange; to the left): Q_y.
+CONTACT_OUTPUTS = ("creepage_x_left", "creepage_x_right", "creepage_y", "force_x_left", "force_x_right",
+                   "force_y_left", "force_y_right", "flange_force", "sum_y")
+
+
+def contact_outputs(y, psi, eta, v, p, t, curvature=0):
+    """``CONTACT_OUTPUTS`` of a wheelset on cones (Eq. 14), the saturation factor written out.
+
+    Each wheel's creep forces are those Eq. 14 sums: longitudinal +-eps f33 xi_x on the left and
+    right wheel, xi_x = lam w / r0 + e (psi' + v kappa) / v (their couple -2 eps f33 e xi_x is Eq.
+    14's), lateral -eps f11 xi_y on each; Eq. 14's spin terms (f12, f22) enter ``sum_y`` only.
+    """
+    lam, e, r0 = p["lam"], p["e"], p["r0"]
+    eps, F_fl = nonlinear_terms(y, psi, eta, v, p, t, curvature)
+    xi_x = lam * (y - eta) / r0 + e * absolute_yaw_rate(psi, v, t, curvature) / v
+    xi_y = (1 + r0 * lam / e) * y.diff(t) / v - psi
+    placeholders = sympy.symbols("eps_out F_fl_out", real=True)
+    Q_y, _ = wheelset_forces(y, psi, eta, v, p, t, *placeholders, curvature)
+    F_x, F_y = eps * p["f33"] * xi_x, -eps * p["f11"] * xi_y
+    return (-xi_x, xi_x, xi_y, F_x, -F_x, F_y, F_y, F_fl, Q_y.xreplace(dict(zip(placeholders, (eps, F_fl)))))
+
+
+def table_contact_outputs(y, psi, eta, v, p, t, curvature=0):
+    """``CONTACT_OUTPUTS`` of a wheelset on tabulated contact, each wheel with its own creep
+    coefficients, saturation factor and contact angle (``table_wheelset_forces``); a flange is the
+    contact angle's steep rise, so the flange force is 0 and its share is gravity's in ``sum_y``."""
+    xi_left, xi_right, xi_y, c = _table_creepages(y, psi, eta, v, p, t, curvature)
+    eps = table_nonlinear_terms(y, psi, eta, v, p, t, curvature)
+    placeholders = sympy.symbols("eps_outL eps_outR", real=True)
+    Q_y, _ = table_wheelset_forces(y, psi, eta, v, p, t, *placeholders, curvature=curvature)
+    return (-xi_left, xi_right, xi_y, eps[0] * c["f_longitudinal_left"] * xi_left,
+            -eps[1] * c["f_longitudinal_right"] * xi_right, -eps[0] * c["f_lateral_left"] * xi_y,
+            -eps[1] * c["f_lateral_right"] * xi_y, sympy.S.Zero, Q_y.xreplace(dict(zip(placeholders, eps))))

@@ -92,3 +92,26 @@ def test_a_rigid_bogie_curves_as_the_closed_form_says(radius):
     np.testing.assert_allclose(result.lateral, [y, y], rtol=1e-2)
     assert result.attack_angle[0] == pytest.approx(a * kappa, rel=1e-2)
     assert result.attack_angle[1] == pytest.approx(-a * kappa, rel=1e-2)
+
+
+@pytest.mark.parametrize("speed_kmh", [80.0, 120.0])
+def test_the_rails_hold_the_whole_cant_deficiency(speed_kmh):
+    # In equilibrium the rails' lateral forces on the wheelsets carry the whole vehicle's cant
+    # deficiency force: sum_i sum_y_i = (m_c + 2 m_b + 4 m_o)(v^2 / R - g cant / gauge), outward
+    # positive (docs/model.md, "Curves"; every internal force cancels). rtol 1e-8: Newton's residual.
+    params = load_parameter_set()
+    result = steady_curving(params, 800.0, speed_kmh / 3.6, cant=0.08)
+    total = params["m_c"] + 2 * params["m_b"] + 4 * params["m_o"]
+    v = speed_kmh / 3.6
+    assert np.sum(result.sum_y) == pytest.approx(total * (v**2 / 800.0 - G * 0.08 / 1.5), rel=1e-8)
+
+
+def test_a_purely_rolling_wheelset_has_no_creep_and_does_not_wear():
+    # At pure rolling (see above) every creepage is 0 but the tiny lateral one that holds the
+    # gravitational stiffness (2 f11 psi = Q lam y / e, about 20 N here): the longitudinal creep
+    # forces vanish to 1e-6 of mu Q, and T gamma, of order F^2 / f, is below 1e-4 N.
+    params = load_parameter_set("wheelset").with_values(k_wy=0.0, k_wpsi=0.0, gyro_lateral=0.0)
+    speed = np.sqrt(G * 0.1 / 1.5 * 1500.0)
+    result = steady_curving(params, 1500.0, speed, cant=0.1)
+    assert np.max(np.abs(result.creep_forces[:, :2])) < 1e-6 * params["mu"] * params["Q"]
+    assert np.max(result.t_gamma) < 1e-4

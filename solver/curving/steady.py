@@ -55,6 +55,17 @@ class SteadyCurving:
         Each wheelset's lateral displacement [m], leading first.
     attack_angle : ndarray, shape (n_wheelsets,)
         Each wheelset's yaw from the local tangent [rad], positive toward the outer rail.
+    creep_forces : ndarray, shape (n_wheelsets, 4)
+        Longitudinal creep force on the left and right wheel, lateral on the left and right [N]
+        (forward, to the left; ``CONTACT_OUTPUTS`` of the generated ``wheel_rail_contact``).
+    flange_force : ndarray, shape (n_wheelsets,)
+        The flange's lateral force on the wheelset [N] (0 on contact tables, where the contact angle
+        carries it).
+    sum_y : ndarray, shape (n_wheelsets,)
+        The wheelset's lateral force on the track [N], positive toward the outer rail: creep,
+        gravity's share through the contact angles, flange.
+    t_gamma : ndarray, shape (n_wheelsets, 2)
+        The wear number of the left and right wheel, |F_x xi_x| + |F_y xi_y| [N].
     iterations : int
         Newton iterations over every step of the homotopy.
     """
@@ -67,6 +78,10 @@ class SteadyCurving:
     q: np.ndarray
     lateral: np.ndarray
     attack_angle: np.ndarray
+    creep_forces: np.ndarray
+    flange_force: np.ndarray
+    sum_y: np.ndarray
+    t_gamma: np.ndarray
     iterations: int
 
     @property
@@ -123,12 +138,18 @@ def steady_curving(params, radius, speed, cant=0.0, gauge=DEFAULT_GAUGE):
     kappa, ratio = 1.0 / radius, np.sign(radius) * cant / gauge
     tables = params.contact
     limit = Y_LIMIT if tables is None else min(Y_LIMIT, -tables.w[0], tables.w[-1])
-    x, iterations = _homotopy(model, params.vector(), speed, kappa, ratio, limit)
-    n = model.N_COORDINATES
-    q = x[:n].copy()
-    psi = q[model.WHEELSET_YAW]
+    p = params.vector()
+    x, iterations = _homotopy(model, p, speed, kappa, ratio, limit)
+    contact = np.empty((model.N_WHEELSETS, len(model.CONTACT_OUTPUTS)))
+    model.wheel_rail_contact(x, speed, p, _inputs(model, kappa, ratio), contact)
+    column = {name: contact[:, k] for k, name in enumerate(model.CONTACT_OUTPUTS)}
+    t_gamma = np.column_stack([np.abs(column[f"force_x_{side}"] * column[f"creepage_x_{side}"])
+                               + np.abs(column[f"force_y_{side}"] * column["creepage_y"]) for side in ("left", "right")])
+    q = x[:model.N_COORDINATES].copy()
     return SteadyCurving(radius, cant, gauge, speed, tuple(sidecar(params.vehicle)["coordinates"]), q,
-                         q[model.WHEELSET_LATERAL].copy(), -np.sign(radius) * psi, iterations)
+                         q[model.WHEELSET_LATERAL].copy(), -np.sign(radius) * q[model.WHEELSET_YAW],
+                         contact[:, 3:7].copy(), column["flange_force"].copy(), np.sign(radius) * column["sum_y"],
+                         t_gamma, iterations)
 
 
 def _homotopy(model, p, speed, kappa, ratio, limit):
