@@ -11,7 +11,7 @@ from railsim.contact.profiles import read_profile
 
 def test_conicity_json_from_the_builtin_pair(run_cli):
     result = run_cli("conicity", "--wheel", "S1002", "--rail", "UIC60-1:40", "--rail-inclination", "1:40",
-                     "--gauge", 1435, "--flange-back", 1360, "--radius", 0.46, "--amplitudes", "1:5:1", "--json")
+                     "--gauge", 1435, "--flange-back", 1360, "--wheel-radius", 0.46, "--amplitudes", "1:5:1", "--json")
     assert result.exit_code == 0, result.stderr
     document = json.loads(result.stdout)
     assert document["amplitude_mm"] == [1.0, 2.0, 3.0, 4.0, 5.0]

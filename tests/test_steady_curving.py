@@ -115,3 +115,25 @@ def test_a_purely_rolling_wheelset_has_no_creep_and_does_not_wear():
     result = steady_curving(params, 1500.0, speed, cant=0.1)
     assert np.max(np.abs(result.creep_forces[:, :2])) < 1e-6 * params["mu"] * params["Q"]
     assert np.max(result.t_gamma) < 1e-4
+
+
+@pytest.mark.slow  # compiles the wheelset's contact-table form
+@pytest.mark.parametrize("radius", [20000.0, 5000.0])
+def test_a_free_wheelset_on_real_profiles_rolls_where_its_radius_difference_says(radius):
+    # Pure rolling on the tables (docs/model.md, "Curves"): r_right(y) - r_left(y) = 2 e r0 kappa for
+    # the tables' own radii, read here from the tables with scipy's PCHIP (the tables' interpolant).
+    # rel 1e-2: the two wheels' creep coefficients differ (f_L / f_R = 0.94-0.98 here) and their radii
+    # do not sum to 2 r0, which shifts the yaw balance off the plain difference by under 1 %.
+    from scipy.interpolate import PchipInterpolator
+
+    from railsim.contact.geometry import contact_geometry
+    from railsim.contact.tables import from_geometry
+
+    params = load_parameter_set("wheelset").with_values(k_wy=0.0, k_wpsi=0.0, gyro_lateral=0.0)
+    params = params.with_contact(from_geometry(contact_geometry(), wheel_load=params["Q"]))
+    speed = np.sqrt(G * 0.05 / 1.5 * radius)
+    y = steady_curving(params, radius, speed, cant=0.05).lateral[0]
+    tables = params.contact
+    difference = (PchipInterpolator(tables.w, tables.values["r_right"])(y)
+                  - PchipInterpolator(tables.w, tables.values["r_left"])(y))
+    assert difference == pytest.approx(2 * params["e"] * params["r0"] / radius, rel=1e-2)

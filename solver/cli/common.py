@@ -211,6 +211,8 @@ CLI_WORDING = (
     (r"swap the wheel and rail profiles", "swap --wheel and --rail"),
     (r"sweep it on contact tables \(ParameterSet.with_contact\(from_geometry\(\.\.\.\)\)\)",
      "sweep it on contact tables (--contact)"),
+    (r"^radius (\S+) m: expected \|radius\|", r"--radius \1: expected |radius|"),
+    (r"^cant (\S+) mm: expected 0 to", r"--cant \1: expected 0 to"),
 )
 
 

@@ -16,7 +16,7 @@ from railsim.cli.common import load_params, parameter_options, status
 from railsim.errors import RailsimInputError
 
 FIGURE_SUFFIXES = (".png", ".pdf", ".svg")
-PAIR_OPTIONS = ("wheel", "rail", "rail_inclination", "gauge", "flange_back", "radius", "units", "rail_mirror")
+PAIR_OPTIONS = ("wheel", "rail", "rail_inclination", "gauge", "flange_back", "wheel_radius", "units", "rail_mirror")
 
 
 def given_options(names):
@@ -29,7 +29,7 @@ def given_options(names):
 
 
 def profile_pair_options(command):
-    """``--wheel``, ``--rail``, ``--rail-inclination``, ``--gauge``, ``--flange-back``, ``--radius`` and
+    """``--wheel``, ``--rail``, ``--rail-inclination``, ``--gauge``, ``--flange-back``, ``--wheel-radius`` and
     the reading options, gathered into one ``pair`` argument (a dict)."""
     options = [
         click.option("--wheel", metavar="FILE|NAME", default=None,
@@ -46,7 +46,7 @@ def profile_pair_options(command):
                      help="Track gauge [mm], 14 mm below the top of the rails."),
         click.option("--flange-back", type=float, default=1360.0, show_default=True,
                      help="Flange-back spacing of the wheelset [mm]."),
-        click.option("--radius", type=float, default=0.46, show_default=True,
+        click.option("--wheel-radius", type=float, default=0.46, show_default=True,
                      help="Nominal rolling radius at the measuring circle [m]."),
         click.option("--units", type=click.Choice(["mm", "m"]), default=None,
                      help="Units of CSV profile files (default mm; SIMPACK files state their own)."),
@@ -73,7 +73,7 @@ def _geometry_arguments(pair):
             "gauge": in_range(pair["gauge"], "--gauge", 1000, 2000, "mm (1435 for standard gauge)") * 1e-3,
             "flange_back": in_range(pair["flange_back"], "--flange-back", 900, 1900,
                                    "mm (1360 for standard gauge)") * 1e-3,
-            "radius": in_range(pair["radius"], "--radius", 0.2, 0.8, "m (0.46 for a 920 mm wheel)")}
+            "radius": in_range(pair["wheel_radius"], "--wheel-radius", 0.2, 0.8, "m (0.46 for a 920 mm wheel)")}
 
 
 def _outputs(out_file, out_suffixes, plot_file):
@@ -266,12 +266,12 @@ def conicity(pair, delta_r_file, amplitudes, ymax, out_file, plot_file, as_json)
     out, plot = _outputs(out_file, (".csv",), plot_file)
     amps = parse_amplitudes(amplitudes)
     if delta_r_file:
-        given = [flag for flag in pair["given"] if flag != "--radius"] + given_options(["ymax"])
+        given = [flag for flag in pair["given"] if flag != "--wheel-radius"] + given_options(["ymax"])
         if given:
             raise RailsimInputError(f"--delta-r and {', '.join(given)}: give either a Δr table or a profile pair "
-                                    "(--radius, r0, is the table's too)")
+                                    "(--wheel-radius, r0, is the table's too)")
         y, delta_r = read_delta_r(delta_r_file)
-        e0, r0 = 0.75, in_range(pair["radius"], "--radius", 0.2, 0.8, "m")
+        e0, r0 = 0.75, in_range(pair["wheel_radius"], "--wheel-radius", 0.2, 0.8, "m")
         source = f"Δr table {delta_r_file}"
     else:
         from railsim.contact.geometry import contact_geometry

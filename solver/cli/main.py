@@ -404,12 +404,14 @@ from railsim.cli.comfort import comfort  # noqa: E402
 from railsim.cli.sweep import sweep  # noqa: E402
 from railsim.cli.warmup import warm_up  # noqa: E402
 from railsim.cli.generate import generate  # noqa: E402
+from railsim.cli.curving import curving  # noqa: E402
 
 cli.add_command(hopf)
 cli.add_command(sweep)
 cli.add_command(comfort)
 cli.add_command(warm_up)
 cli.add_command(generate)
+cli.add_command(curving)
 from railsim.cli.contact import conicity, contact_geometry_command, profile  # noqa: E402
 
 for _command in (profile, contact_geometry_command, conicity):

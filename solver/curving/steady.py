@@ -66,6 +66,9 @@ class SteadyCurving:
         gravity's share through the contact angles, flange.
     t_gamma : ndarray, shape (n_wheelsets, 2)
         The wear number of the left and right wheel, |F_x xi_x| + |F_y xi_y| [N].
+    flange_contact : ndarray of bool, shape (n_wheelsets,)
+        On cones a flange force; on tables a wheelset at least the tables' flange clearance from
+        the centre (``ContactTables.flange_clearance``).
     iterations : int
         Newton iterations over every step of the homotopy.
     """
@@ -82,6 +85,7 @@ class SteadyCurving:
     flange_force: np.ndarray
     sum_y: np.ndarray
     t_gamma: np.ndarray
+    flange_contact: np.ndarray
     iterations: int
 
     @property
@@ -146,10 +150,14 @@ def steady_curving(params, radius, speed, cant=0.0, gauge=DEFAULT_GAUGE):
     t_gamma = np.column_stack([np.abs(column[f"force_x_{side}"] * column[f"creepage_x_{side}"])
                                + np.abs(column[f"force_y_{side}"] * column["creepage_y"]) for side in ("left", "right")])
     q = x[:model.N_COORDINATES].copy()
-    return SteadyCurving(radius, cant, gauge, speed, tuple(sidecar(params.vehicle)["coordinates"]), q,
-                         q[model.WHEELSET_LATERAL].copy(), -np.sign(radius) * q[model.WHEELSET_YAW],
-                         contact[:, 3:7].copy(), column["flange_force"].copy(), np.sign(radius) * column["sum_y"],
-                         t_gamma, iterations)
+    lateral = q[model.WHEELSET_LATERAL].copy()
+    clearance = None if tables is None else tables.flange_clearance()
+    on_flange = (column["flange_force"] != 0 if tables is None else
+                 np.zeros(lateral.size, bool) if clearance is None else np.abs(lateral) >= clearance)
+    return SteadyCurving(radius, cant, gauge, speed, tuple(sidecar(params.vehicle)["coordinates"]), q, lateral,
+                         -np.sign(radius) * q[model.WHEELSET_YAW], contact[:, 3:7].copy(),
+                         column["flange_force"].copy(), np.sign(radius) * column["sum_y"], t_gamma, on_flange,
+                         iterations)
 
 
 def _homotopy(model, p, speed, kappa, ratio, limit):

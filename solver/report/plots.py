@@ -262,3 +262,27 @@ def curve_figure(x, curves, x_label, y_label, title, log_x=False):
     ax.grid(alpha=0.3)
     ax.legend()
     return fig
+
+
+def curving_figure(points, axis, path):
+    """Each wheelset's lateral displacement, angle of attack, lateral force on the track and the
+    larger of its wheels' T gamma against the swept radius or speed (``railsim.curving.steady``
+    results, ``axis`` "radius" or "speed"); written to ``path``."""
+    x = [abs(p.radius) if axis == "radius" else p.speed * 3.6 for p in points]
+    panels = (("lateral displacement [mm]", lambda p: p.lateral * 1e3),
+              ("angle of attack [mrad]", lambda p: p.attack_angle * 1e3),
+              ("lateral force on the track, sum Y [kN]", lambda p: p.sum_y / 1e3),
+              ("T gamma, the larger wheel [N]", lambda p: p.t_gamma.max(axis=1)))
+    fig, axes = subplots(2, 2, figsize=(10, 7))
+    for ax, (label, value) in zip(axes.flat, panels):
+        values = np.array([value(p) for p in points])
+        for i in range(values.shape[1]):
+            ax.plot(x, values[:, i], "o-", ms=3, color=f"C{i}", label=f"wheelset {i + 1}")
+        ax.set_xlabel("radius [m]" if axis == "radius" else "speed [km/h]")
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+    axes.flat[0].legend()
+    first = points[0]
+    fig.suptitle(f"steady curving, cant {first.cant * 1e3:g} mm"
+                 + (f", {first.speed * 3.6:g} km/h" if axis == "radius" else f", R = {first.radius:g} m"))
+    return save_figure(fig, path)
