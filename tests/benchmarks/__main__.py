@@ -14,6 +14,7 @@ import traceback
 from .contact import bench_contact
 from .core import ROOT, BenchmarkError, format_table, record, write_json
 from .critical_speed import bench_critical_speed, bench_vehicles_critical_speed
+from .curving import bench_curving
 from .hopf import bench_hopf
 from .peers import FIGURES as PEER_FIGURES, bench_peers
 from .rhs_cost import bench_rhs_cost, bench_rhs_on_contact_tables
@@ -26,6 +27,7 @@ BENCHMARKS = [
     bench_rhs_cost,
     bench_rhs_on_contact_tables,
     bench_contact,
+    bench_curving,
     bench_critical_speed,
     bench_vehicles_critical_speed,
     bench_simulation,
