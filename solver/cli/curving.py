@@ -72,18 +72,18 @@ def curving(radius, speed, cant, as_json, plot_file, params_file, assignments, c
             raise RailsimInputError("--plot draws a sweep: give --radius or --speed as START:STOP:COUNT")
         check_output_path(plot_file, (".png", ".pdf", ".svg"))
     ps = vehicle_parameters(params_file, assignments, contact)
-    points, failures = [], []
+    points, documents, failures = [], [], []  # points: each equilibrium, or None where there is none
     for r in radii:
         for v in speeds:
             try:
-                points.append(steady_curving(ps, r, speed_ms(v), cant / 1e3))
+                point = steady_curving(ps, r, speed_ms(v), cant / 1e3)
+                documents.append(point_document(point))
             except NoEquilibrium as exc:
+                point = None
                 failures.append(in_cli_terms(str(exc)))
-                points.append(None)
-    documents = [point_document(p) if p is not None else
-                 {"radius_m": r, "cant_mm": cant, "speed_kmh": v, "found": False, "reason": reason}
-                 for p, (r, v), reason in zip(points, [(r, v) for r in radii for v in speeds],
-                                              _reasons(points, failures))]
+                documents.append({"radius_m": r, "cant_mm": cant, "speed_kmh": v, "found": False,
+                                  "reason": failures[-1]})
+            points.append(point)
     if as_json:
         click.echo(json.dumps(documents[0] if len(documents) == 1 else documents, indent=2))
     else:
@@ -96,11 +96,6 @@ def curving(radius, speed, cant, as_json, plot_file, params_file, assignments, c
         click.echo(f"wrote {plot_file}", err=True)
     if failures:
         raise NoResult(f"{len(failures)} of {len(points)} points without an equilibrium: {failures[0]}")
-
-
-def _reasons(points, failures):
-    it = iter(failures)
-    return [None if p is not None else next(it) for p in points]
 
 
 def _print(ps, points, documents):

@@ -22,6 +22,7 @@ from railsim.checks import number, parameter_set, positive
 from railsim.errors import NumericalError, RailsimInputError
 from railsim.inputs.geometry import DEFAULT_GAUGE, G, MAX_CANT, MIN_RADIUS
 from railsim.layout import generated, sidecar
+from railsim.units import KMH
 
 TOLERANCE = 1e-12  # Newton stops when the largest residual acceleration falls below this [m/s^2, rad/s^2]
 STEP_TOLERANCE = 1e-13  # or when a full step moves no unknown more than this [m, rad] (stiff suspensions)
@@ -170,7 +171,7 @@ def _homotopy(model, p, speed, kappa, ratio, limit):
             x_new, iterations = _newton(model, p, speed, _inputs(model, target * kappa, target * ratio), x, limit)
         except NoEquilibrium as failure:
             if step / 2 < MIN_SHARE:
-                raise NoEquilibrium(f"no equilibrium at radius {1 / kappa:g} m, {speed * 3.6:g} km/h: {failure} at "
+                raise NoEquilibrium(f"no equilibrium at radius {1 / kappa:g} m, {speed * KMH:g} km/h: {failure} at "
                                     f"{target:.4g} of the curvature") from None
             step /= 2
             continue

@@ -268,7 +268,7 @@ def curving_figure(points, axis, path):
     """Each wheelset's lateral displacement, angle of attack, lateral force on the track and the
     larger of its wheels' T gamma against the swept radius or speed (``railsim.curving.steady``
     results, ``axis`` "radius" or "speed"); written to ``path``."""
-    x = [abs(p.radius) if axis == "radius" else p.speed * 3.6 for p in points]
+    x = [abs(p.radius) if axis == "radius" else p.speed * KMH for p in points]
     panels = (("lateral displacement [mm]", lambda p: p.lateral * 1e3),
               ("angle of attack [mrad]", lambda p: p.attack_angle * 1e3),
               ("lateral force on the track, sum Y [kN]", lambda p: p.sum_y / 1e3),
@@ -284,5 +284,5 @@ def curving_figure(points, axis, path):
     axes.flat[0].legend()
     first = points[0]
     fig.suptitle(f"steady curving, cant {first.cant * 1e3:g} mm"
-                 + (f", {first.speed * 3.6:g} km/h" if axis == "radius" else f", R = {first.radius:g} m"))
+                 + (f", {first.speed * KMH:g} km/h" if axis == "radius" else f", R = {first.radius:g} m"))
     return save_figure(fig, path)
