@@ -153,7 +153,8 @@ def build_sources(vehicle="paper"):
          layout.body_positions, "out[:] = 0.0", [len(model.curves)]),
         ("wheel_rail_contact", "x, v, p, u, out",
          doc(f"Fill out ({n_w}, {len(CONTACT_OUTPUTS)}) with each wheelset's CONTACT_OUTPUTS (creepages; creep forces on "
-             "each wheel [N],\n    forward and to the left; the flange force and the rails' lateral force on it [N]).",
+             "each wheel [N],\n    forward and to the left; the flange force, the rails' lateral forces on it and on each wheel, "
+             "to the left,\n    and each wheel's vertical load [N]).",
              state_doc, v_doc, p_doc, u_doc),
          layout.contact, "out[:, :] = 0.0", [n_w, len(CONTACT_OUTPUTS)]),
         ("damper_state", "x, p, out",

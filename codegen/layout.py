@@ -177,5 +177,5 @@ def build_layout(model, eom):
         curves=[{"body": body, "curvature_input": inputs.index(kappa), "cant_input": inputs.index(cant)}
                 for body, kappa, cant, _ in model.curves],
         contact=[(f"out[{i}, {k}]", plain(expr)) for i, w in enumerate(model.wheelsets)
-                 for k, expr in enumerate(w.contact_outputs(model.v, model.parameters, t))],
+                 for k, expr in enumerate(w.contact_outputs(model.v, model.parameters, t, model.roll_moments[i]))],
     )

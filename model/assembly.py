@@ -5,7 +5,7 @@ from dataclasses import dataclass, replace
 import sympy
 from sympy.physics.mechanics import dynamicsymbols
 
-from .components import cant_deficiency_force, curve_inputs
+from .components import cant_deficiency_force, curve_inputs, roll_probe
 from .kinematics import GRAVITY, lateral_specific_force
 from .parameters import PARAMETERS
 from .vehicles import CONTACT
@@ -81,6 +81,9 @@ class VehicleModel:
     curves : tuple of (str, sympy.Symbol, sympy.Symbol, sympy.Expr)
         For each moving body: its name, its curvature and cant inputs
         (``model.components.curve_inputs``) and the x of its centre of mass along the car [m].
+    roll_moments : tuple of sympy.Expr
+        The suspension's roll moment on each wheelset about its centre [N m], positive lifting its
+        left wheel (``model.components.roll_probe``): the wheel loads' transfer.
     """
 
     name: str
@@ -101,6 +104,7 @@ class VehicleModel:
     dampers: tuple
     sensors: RideSensors
     curves: tuple = ()
+    roll_moments: tuple = ()
 
 
 class Parameters(dict):
@@ -192,6 +196,17 @@ def assemble(name, t, v, q, p, u, bodies, springs, wheelsets, dampers, sensors):
     for spring in springs:
         dV, dD = spring.energies(t)
         V, D = V + dV, D + dD
+    # The suspension's roll moment on each wheelset (its roll probe's generalized force), then no probe.
+    roll_moments = []
+    for wheelset in wheelsets:
+        probe = roll_probe(wheelset.body)
+        moment = -V.diff(probe) - D.diff(probe.diff(t))
+        moment += sum((d.force_input * (d.upper - d.lower).diff(probe) for d in dampers), sympy.S.Zero)
+        roll_moments.append(moment)
+    no_probe = _without_probes(t, bodies)
+    V, D, roll_moments = no_probe(V), no_probe(D), tuple(map(no_probe, roll_moments))
+    dampers = [replace(d, upper=no_probe(d.upper), lower=no_probe(d.lower)) for d in dampers]
+    sensors = replace(sensors, floor=no_probe(sensors.floor), frames=tuple(map(no_probe, sensors.frames)))
     forces = dict.fromkeys(q.values(), sympy.S.Zero)
     nonlinear, linear = {}, {}
     for wheelset in wheelsets:
@@ -225,7 +240,19 @@ def assemble(name, t, v, q, p, u, bodies, springs, wheelsets, dampers, sensors):
         nonlinear_terms=nonlinear, linear_terms=linear,
         bodies={body.name: tuple(c.func.__name__ for c in body.coordinates) for body in bodies if body.coordinates},
         wheelsets=tuple(wheelsets), dampers=tuple(dampers), sensors=sensors, curves=curves,
+        roll_moments=roll_moments,
     )
+
+
+def _without_probes(t, bodies):
+    """A function setting every body's roll probe (and its rates) to 0 in an expression (None kept)."""
+    probes = [roll_probe(body) for body in bodies if body.coordinates]
+    zero = {probe.diff(t, k): 0 for probe in probes for k in (2, 1)}
+    zero_probes = dict.fromkeys(probes, 0)
+
+    def no_probe(expr):
+        return None if expr is None else sympy.sympify(expr).xreplace(zero).xreplace(zero_probes)
+    return no_probe
 
 
 def _curves(name, bodies):

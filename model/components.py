@@ -56,12 +56,14 @@ class Body:
 
     def point(self, x=0, z=0):
         """Lateral displacement [m] of the point x ahead of and z above the centre of mass."""
-        return point_lateral(*(0 if c is None else c for c in (self.lateral, self.yaw, self.roll)), x, z)
+        return point_lateral(0 if self.lateral is None else self.lateral, self.angle("yaw"), self.angle("roll"), x, z)
 
     def angle(self, which):
-        """The body's yaw or roll [rad] (0 if it has none)."""
+        """The body's yaw or roll [rad] (0 if it has none). The roll carries the body's `roll_probe`,
+        which the assembly reads the suspension's roll moment from and then sets to 0."""
         value = getattr(self, which)
-        return 0 if value is None else value
+        value = 0 if value is None else value
+        return value + roll_probe(self) if which == "roll" else value
 
     def kinetic_energy(self, t):
         """1/2 m y'^2 + 1/2 I_z psi'^2 + 1/2 I_x phi'^2 over its coordinates [J]."""
@@ -78,6 +80,25 @@ def fixed_frame(name="fixed frame"):
 # --- the designed track under each body (docs/model.md, "Curves") ----------------------------------
 
 
+def _suffix(body):
+    """The suffix of the body's first coordinate (``y_c`` -> ``c``), or its whole name."""
+    name = body.coordinates[0].func.__name__
+    return name.split("_", 1)[1] if "_" in name else name
+
+
+def roll_probe(body):
+    """A virtual roll theta(t) [rad] of a moving body about its centre of mass (0 for a fixed frame).
+
+    Every element reads the body's roll through ``Body.angle`` and ``Body.point``, so that
+    -dV/dtheta - dD/dtheta' is the roll moment the suspension exerts on the body about its centre:
+    on a wheelset, whose roll the rails hold, it fixes the wheel loads' quasi-static transfer
+    (``model.wheel_rail.wheel_loads``). The assembly sets every probe to 0 after reading it.
+    """
+    if not body.coordinates:
+        return 0
+    return sympy.Function(f"rollprobe_{_suffix(body)}", real=True)(body.coordinates[0].args[0])
+
+
 def curve_inputs(body):
     """The designed track under a body's centre of mass, as two inputs: the curvature kappa [1/m]
     (positive to the left) and the cant ratio c = cant / gauge = sin(theta) [1] (positive with the
@@ -89,8 +110,7 @@ def curve_inputs(body):
     """
     if not body.coordinates:
         return None
-    name = body.coordinates[0].func.__name__
-    suffix = name.split("_", 1)[1] if "_" in name else name
+    suffix = _suffix(body)
     return sympy.Symbol(f"kappa_{suffix}", real=True), sympy.Symbol(f"cant_{suffix}", real=True)
 
 
@@ -338,9 +358,10 @@ class WheelsetOnTrack:
         eps_expr, F_fl_expr = nonlinear_terms(y, psi, self.track_input, v, p, t, kappa)
         return {y: Q_y, psi: Q_psi}, {eps: eps_expr, F_fl: F_fl_expr}, {eps: 1, F_fl: 0}
 
-    def contact_outputs(self, v, p, t):
-        """Its creepages and creep forces, each wheel's, and the rails' lateral force on it
-        (``model.wheel_rail.CONTACT_OUTPUTS``), as expressions of the state and inputs."""
+    def contact_outputs(self, v, p, t, roll_moment=0):
+        """Its creepages and creep forces, each wheel's, the rails' lateral forces on it and the wheel
+        loads (``model.wheel_rail.CONTACT_OUTPUTS``), as expressions of the state and inputs;
+        ``roll_moment`` [N m] is the suspension's on it (``VehicleModel.roll_moments``)."""
         kappa = curve_inputs(self.body)[0]
         outputs = table_contact_outputs if self.contact == "tables" else contact_outputs
-        return outputs(self.body.lateral, self.body.yaw, self.track_input, v, p, t, kappa)
+        return outputs(self.body.lateral, self.body.yaw, self.track_input, v, p, t, kappa, roll_moment)

@@ -192,37 +192,76 @@ def table_nonlinear_terms(y, psi, eta, v, p, t, curvature=0):
 # What each wheelset's contact kernel reports (``contact_outputs``), in order: each wheel's
 # longitudinal creepage and the lateral one, in Kalker's sign (the creep force is minus the
 # coefficient times the creepage), each wheel's longitudinal and lateral creep force on the wheel [N]
-# (forward, to the left), the flange force [N] and the sum of the rails' lateral forces on the
-# wheelset [N] (creep, gravity's share through the contact angles, flange; to the left): Q_y.
+# (forward, to the left), the flange force [N], the sum of the rails' lateral forces on the
+# wheelset [N] (creep, gravity's share through the contact angles, flange; to the left): Q_y, each
+# rail's lateral force on its wheel [N] (to the left; ``lateral_left + lateral_right = sum_y``) and
+# each wheel's vertical load [N] with its quasi-static transfer (``wheel_loads``).
 CONTACT_OUTPUTS = ("creepage_x_left", "creepage_x_right", "creepage_y", "force_x_left", "force_x_right",
-                   "force_y_left", "force_y_right", "flange_force", "sum_y")
+                   "force_y_left", "force_y_right", "flange_force", "sum_y", "lateral_left", "lateral_right",
+                   "load_left", "load_right")
 
 
-def contact_outputs(y, psi, eta, v, p, t, curvature=0):
+def wheel_loads(sum_y, roll_moment, p):
+    """The vertical loads (Q_L, Q_R) [N] of a wheelset's wheels, from its roll balance about its centre.
+
+    The suspension's roll moment M on the wheelset (``model.components.roll_probe``; positive lifting
+    the left wheel), the rails' lateral forces sum_y at rail level, r0 below the centre, and the
+    wheels' loads at +-e balance: M + r0 sum_y + e (Q_L - Q_R) = 0, with Q_L + Q_R = 2 Q (the
+    wheelset's roll inertia is 0 in the model). In a curve above the balance speed this loads the
+    outer wheel by the moments of every body's cant deficiency force about the rails.
+    """
+    transfer = (roll_moment + p["r0"] * sum_y) / (2 * p["e"])
+    return p["Q"] - transfer, p["Q"] + transfer
+
+
+def _wheel_outputs(creep_left, creep_right, normal_left, normal_right, flange_left, flange_right, sum_y,
+                   roll_moment, p):
+    """(lateral_left, lateral_right, load_left, load_right): each rail's lateral force on its wheel, its
+    creep force, the normal force's lateral component and its flange force, with half of what else
+    ``sum_y`` holds (the spin and gyroscopic terms) each; and `wheel_loads`."""
+    rest = (sum_y - creep_left - creep_right - normal_left - normal_right - flange_left - flange_right) / 2
+    return (creep_left + normal_left + flange_left + rest, creep_right + normal_right + flange_right + rest,
+            *wheel_loads(sum_y, roll_moment, p))
+
+
+def contact_outputs(y, psi, eta, v, p, t, curvature=0, roll_moment=0):
     """``CONTACT_OUTPUTS`` of a wheelset on cones (Eq. 14), the saturation factor written out.
 
     Each wheel's creep forces are those Eq. 14 sums: longitudinal +-eps f33 xi_x on the left and
     right wheel, xi_x = lam w / r0 + e (psi' + v kappa) / v (their couple -2 eps f33 e xi_x is Eq.
-    14's), lateral -eps f11 xi_y on each; Eq. 14's spin terms (f12, f22) enter ``sum_y`` only.
+    14's), lateral -eps f11 xi_y on each; Eq. 14's spin terms (f12, f22) enter ``sum_y`` only. Each
+    wheel's normal force has the lateral component -+Q tan(delta), the cone's tan(delta) = lam with
+    Eq. 14's gravitational force -Q lam w / e shared equally, tan(delta_L,R) = lam (1 +- w / (2 e));
+    the flange force is the wheel's on the side the wheelset moved to. ``roll_moment``: the
+    suspension's on the wheelset [N m] (``wheel_loads``).
     """
-    lam, e, r0 = p["lam"], p["e"], p["r0"]
+    lam, e, r0, Q = p["lam"], p["e"], p["r0"], p["Q"]
+    w = y - eta
     eps, F_fl = nonlinear_terms(y, psi, eta, v, p, t, curvature)
-    xi_x = lam * (y - eta) / r0 + e * absolute_yaw_rate(psi, v, t, curvature) / v
+    xi_x = lam * w / r0 + e * absolute_yaw_rate(psi, v, t, curvature) / v
     xi_y = (1 + r0 * lam / e) * y.diff(t) / v - psi
     placeholders = sympy.symbols("eps_out F_fl_out", real=True)
     Q_y, _ = wheelset_forces(y, psi, eta, v, p, t, *placeholders, curvature)
+    sum_y = Q_y.xreplace(dict(zip(placeholders, (eps, F_fl))))
     F_x, F_y = eps * p["f33"] * xi_x, -eps * p["f11"] * xi_y
-    return (-xi_x, xi_x, xi_y, F_x, -F_x, F_y, F_y, F_fl, Q_y.xreplace(dict(zip(placeholders, (eps, F_fl)))))
+    wheels = _wheel_outputs(F_y, F_y, -Q * lam * (1 + w / (2 * e)), Q * lam * (1 - w / (2 * e)),
+                            sympy.Piecewise((F_fl, w > 0), (0, True)), sympy.Piecewise((F_fl, w < 0), (0, True)),
+                            sum_y, roll_moment, p)
+    return (-xi_x, xi_x, xi_y, F_x, -F_x, F_y, F_y, F_fl, sum_y, *wheels)
 
 
-def table_contact_outputs(y, psi, eta, v, p, t, curvature=0):
+def table_contact_outputs(y, psi, eta, v, p, t, curvature=0, roll_moment=0):
     """``CONTACT_OUTPUTS`` of a wheelset on tabulated contact, each wheel with its own creep
     coefficients, saturation factor and contact angle (``table_wheelset_forces``); a flange is the
-    contact angle's steep rise, so the flange force is 0 and its share is gravity's in ``sum_y``."""
+    contact angle's steep rise, so the flange force is 0 and its share is gravity's in ``sum_y``:
+    each wheel's normal force has the lateral component -+Q tan(delta) of its own contact angle."""
     xi_left, xi_right, xi_y, c = _table_creepages(y, psi, eta, v, p, t, curvature)
     eps = table_nonlinear_terms(y, psi, eta, v, p, t, curvature)
     placeholders = sympy.symbols("eps_outL eps_outR", real=True)
     Q_y, _ = table_wheelset_forces(y, psi, eta, v, p, t, *placeholders, curvature=curvature)
+    sum_y = Q_y.xreplace(dict(zip(placeholders, eps)))
+    F_y_left, F_y_right = -eps[0] * c["f_lateral_left"] * xi_y, -eps[1] * c["f_lateral_right"] * xi_y
+    wheels = _wheel_outputs(F_y_left, F_y_right, -p["Q"] * c["tan_left"], p["Q"] * c["tan_right"], 0, 0, sum_y,
+                            roll_moment, p)
     return (-xi_left, xi_right, xi_y, eps[0] * c["f_longitudinal_left"] * xi_left,
-            -eps[1] * c["f_longitudinal_right"] * xi_right, -eps[0] * c["f_lateral_left"] * xi_y,
-            -eps[1] * c["f_lateral_right"] * xi_y, sympy.S.Zero, Q_y.xreplace(dict(zip(placeholders, eps))))
+            -eps[1] * c["f_longitudinal_right"] * xi_right, F_y_left, F_y_right, sympy.S.Zero, sum_y, *wheels)

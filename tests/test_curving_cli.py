@@ -22,6 +22,11 @@ def test_one_point_as_json_is_the_librarys(run_cli):
     np.testing.assert_allclose([w["lateral_mm"] for w in wheelsets], expected.lateral * 1e3, rtol=1e-12)
     np.testing.assert_allclose([w["attack_angle_mrad"] for w in wheelsets], expected.attack_angle * 1e3, rtol=1e-12)
     np.testing.assert_allclose([w["sum_y_kN"] for w in wheelsets], expected.sum_y / 1e3, rtol=1e-12)
+    np.testing.assert_allclose([[w["q_left_kN"], w["q_right_kN"]] for w in wheelsets], expected.wheel_loads / 1e3,
+                               rtol=1e-12)
+    np.testing.assert_allclose([[w["y_left_kN"], w["y_right_kN"]] for w in wheelsets],
+                               expected.lateral_forces / 1e3, rtol=1e-12)
+    np.testing.assert_allclose([w["y_over_q_max"] for w in wheelsets], np.max(expected.y_over_q, axis=1), rtol=1e-12)
     assert {"t_gamma_left_N", "t_gamma_right_N", "flange_contact"} <= set(wheelsets[0])
 
 

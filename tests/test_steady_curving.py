@@ -35,6 +35,9 @@ def test_a_curve_to_the_right_mirrors_one_to_the_left():
     right = steady_curving(params, -600.0, 100 / 3.6, cant=0.1)
     np.testing.assert_allclose(right.q, -left.q, rtol=1e-9, atol=1e-15)
     np.testing.assert_allclose(right.attack_angle, left.attack_angle, rtol=1e-9)
+    # The left and right wheels trade places: Y (toward the outer rail) and Q swap sides.
+    np.testing.assert_allclose(right.lateral_forces, left.lateral_forces[:, ::-1], rtol=1e-9)
+    np.testing.assert_allclose(right.wheel_loads, left.wheel_loads[:, ::-1], rtol=1e-9)
     # Above the balance speed every wheelset moves outward (y < 0 in a curve to the left).
     assert np.all(left.lateral < 0)
 
@@ -104,6 +107,37 @@ def test_the_rails_hold_the_whole_cant_deficiency(speed_kmh):
     total = params["m_c"] + 2 * params["m_b"] + 4 * params["m_o"]
     v = speed_kmh / 3.6
     assert np.sum(result.sum_y) == pytest.approx(total * (v**2 / 800.0 - G * 0.08 / 1.5), rel=1e-8)
+
+
+@pytest.mark.parametrize("radius, speed_kmh, cant", [(600.0, 100.0, 0.1), (-1200.0, 140.0, 0.05)])
+def test_the_wheel_loads_carry_the_moment_of_the_cant_deficiency(radius, speed_kmh, cant):
+    # The whole car's roll balance about the rails (every internal force cancels): the outer
+    # wheels gain what the inner ones lose, sum_i (Q_out - Q_in) e = a sum_b m_b H_b, a = v^2 / |R|
+    # - g cant / gauge, with each body's centre of mass H_b above the rails by Table 1's heights:
+    # wheelsets r0, bogies r0 + h_ob (the primary's lateral springs at the axles), the carbody
+    # r0 + h_ob + h_cb + h_cc. The axle loads stay 2 Q. rtol 1e-8: Newton's residual.
+    params = load_parameter_set()
+    result = steady_curving(params, radius, speed_kmh / 3.6, cant=cant)
+    r0, bogie = params["r0"], params["r0"] + params["h_ob"]
+    moment = (speed_kmh**2 / 3.6**2 / abs(radius) - G * cant / 1.5) * (
+        4 * params["m_o"] * r0 + 2 * params["m_b"] * bogie + params["m_c"] * (bogie + params["h_cb"] + params["h_cc"]))
+    outer, inner = (1, 0) if radius > 0 else (0, 1)
+    transfer = result.wheel_loads[:, outer] - result.wheel_loads[:, inner]
+    assert np.sum(transfer) * params["e"] == pytest.approx(moment, rel=1e-8)
+    assert np.all(transfer > 0)  # above the balance speed every outer wheel is the loaded one
+    np.testing.assert_allclose(np.sum(result.wheel_loads, axis=1), 2 * params["Q"], rtol=1e-12)
+    np.testing.assert_allclose(np.sum(result.lateral_forces, axis=1), result.sum_y, rtol=1e-9)
+
+
+def test_a_purely_rolling_coned_wheelset_spreads_the_rails_by_its_cone_angle():
+    # Rolling purely there are no creep forces to speak of (below), so each wheel's Y is its normal
+    # force's lateral component, Q tan(delta) outward on either rail, tan(delta) = lam on a cone:
+    # Y/Q = lam on both wheels. rel 1e-2: the cone's contact angles change by lam w / (2 e) with the
+    # offset w = e r0 / (lam R) (0.2 % here).
+    params = load_parameter_set("wheelset").with_values(k_wy=0.0, k_wpsi=0.0, gyro_lateral=0.0)
+    speed = np.sqrt(G * 0.1 / 1.5 * 1500.0)
+    result = steady_curving(params, 1500.0, speed, cant=0.1)
+    np.testing.assert_allclose(result.y_over_q, [[params["lam"], params["lam"]]], rtol=1e-2)
 
 
 def test_a_purely_rolling_wheelset_has_no_creep_and_does_not_wear():

@@ -33,7 +33,9 @@ def point_document(result):
         "cant_deficiency_mm": result.cant_deficiency * 1e3, "balance_speed_kmh": result.balance_speed * KMH,
         "found": True,
         "wheelsets": [{"lateral_mm": result.lateral[i] * 1e3, "attack_angle_mrad": result.attack_angle[i] * 1e3,
-                       "sum_y_kN": result.sum_y[i] / 1e3,
+                       "y_left_kN": result.lateral_forces[i, 0] / 1e3, "y_right_kN": result.lateral_forces[i, 1] / 1e3,
+                       "q_left_kN": result.wheel_loads[i, 0] / 1e3, "q_right_kN": result.wheel_loads[i, 1] / 1e3,
+                       "sum_y_kN": result.sum_y[i] / 1e3, "y_over_q_max": float(np.max(result.y_over_q[i])),
                        "creep_x_left_kN": result.creep_forces[i, 0] / 1e3,
                        "creep_x_right_kN": result.creep_forces[i, 1] / 1e3,
                        "creep_y_left_kN": result.creep_forces[i, 2] / 1e3,
@@ -56,7 +58,8 @@ def point_document(result):
 @vehicle_options
 def curving(radius, speed, cant, as_json, plot_file, params_file, assignments, contact):
     """The vehicle's equilibrium in a circular curve: each wheelset's lateral displacement, angle of
-    attack, creep forces, lateral force on the track and wear number T gamma.
+    attack, creep forces, each wheel's lateral force Y and load Q, Y/Q, the wheelset's lateral force
+    on the track and each wheel's wear number T gamma.
 
     Solved directly (Newton on the generated equations), not by a simulation. A point without an
     equilibrium (Newton does not converge, a wheelset leaves the model's range) exits 3.
@@ -108,9 +111,10 @@ def _print(ps, points, documents):
             continue
         click.echo(f"{head}: cant deficiency {document['cant_deficiency_mm']:.1f} mm "
                    f"(balance speed {document['balance_speed_kmh']:.1f} km/h)")
-        click.echo(f"{'wheelset':>9} {'y [mm]':>9} {'attack [mrad]':>14} {'sum Y [kN]':>11} "
-                   f"{'Tgamma L/R [N]':>16}  flange")
+        click.echo(f"{'wheelset':>9} {'y [mm]':>8} {'attack [mrad]':>13} {'Y L/R [kN]':>15} {'Q L/R [kN]':>15} "
+                   f"{'Y/Q max':>7} {'sum Y [kN]':>10} {'Tgamma L/R [N]':>15}  flange")
         for i, w in enumerate(document["wheelsets"], 1):
-            click.echo(f"{i:>9} {w['lateral_mm']:>9.3f} {w['attack_angle_mrad']:>14.3f} {w['sum_y_kN']:>11.3f} "
-                       f"{w['t_gamma_left_N']:>7.1f} / {w['t_gamma_right_N']:<7.1f}  "
-                       f"{'yes' if w['flange_contact'] else 'no'}")
+            click.echo(f"{i:>9} {w['lateral_mm']:>8.3f} {w['attack_angle_mrad']:>13.3f} "
+                       f"{w['y_left_kN']:>7.2f}/{w['y_right_kN']:<7.2f} {w['q_left_kN']:>7.2f}/{w['q_right_kN']:<7.2f} "
+                       f"{w['y_over_q_max']:>7.3f} {w['sum_y_kN']:>10.3f} "
+                       f"{w['t_gamma_left_N']:>7.1f}/{w['t_gamma_right_N']:<7.1f}  {'yes' if w['flange_contact'] else 'no'}")

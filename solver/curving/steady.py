@@ -65,6 +65,12 @@ class SteadyCurving:
     sum_y : ndarray, shape (n_wheelsets,)
         The wheelset's lateral force on the track [N], positive toward the outer rail: creep,
         gravity's share through the contact angles, flange.
+    lateral_forces : ndarray, shape (n_wheelsets, 2)
+        Y of the left and right wheel: its lateral force on its rail [N], positive toward the outer
+        rail (their sum is ``sum_y``).
+    wheel_loads : ndarray, shape (n_wheelsets, 2)
+        Q of the left and right wheel [N], with the quasi-static load transfer of the cant
+        deficiency (``model.wheel_rail.wheel_loads``).
     t_gamma : ndarray, shape (n_wheelsets, 2)
         The wear number of the left and right wheel, |F_x xi_x| + |F_y xi_y| [N].
     flange_contact : ndarray of bool, shape (n_wheelsets,)
@@ -85,9 +91,18 @@ class SteadyCurving:
     creep_forces: np.ndarray
     flange_force: np.ndarray
     sum_y: np.ndarray
+    lateral_forces: np.ndarray
+    wheel_loads: np.ndarray
     t_gamma: np.ndarray
     flange_contact: np.ndarray
     iterations: int
+
+    @property
+    def y_over_q(self):
+        """Y/Q of the left and right wheel, shape (n_wheelsets, 2), each Y toward its own rail's field
+        side (outward from the track): the sense of flange climb on either rail."""
+        outer_left = 1.0 if self.radius < 0 else -1.0  # +1 where the left rail is the outer one
+        return self.lateral_forces * np.array([outer_left, -outer_left]) / self.wheel_loads
 
     @property
     def cant_deficiency(self):
@@ -155,9 +170,12 @@ def steady_curving(params, radius, speed, cant=0.0, gauge=DEFAULT_GAUGE):
     clearance = None if tables is None else tables.flange_clearance()
     on_flange = (column["flange_force"] != 0 if tables is None else
                  np.zeros(lateral.size, bool) if clearance is None else np.abs(lateral) >= clearance)
+    outer = np.sign(radius)  # the rails' force on a wheel to the left: the wheel's on the rail to the right
     return SteadyCurving(radius, cant, gauge, speed, tuple(sidecar(params.vehicle)["coordinates"]), q, lateral,
-                         -np.sign(radius) * q[model.WHEELSET_YAW], contact[:, 3:7].copy(),
-                         column["flange_force"].copy(), np.sign(radius) * column["sum_y"], t_gamma, on_flange,
+                         -outer * q[model.WHEELSET_YAW], contact[:, 3:7].copy(), column["flange_force"].copy(),
+                         outer * column["sum_y"],
+                         outer * np.column_stack([column["lateral_left"], column["lateral_right"]]),
+                         np.column_stack([column["load_left"], column["load_right"]]), t_gamma, on_flange,
                          iterations)
 
 
