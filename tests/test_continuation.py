@@ -261,6 +261,15 @@ def test_branch_stopped_at_its_fold_ends_with_the_orbit_past_it():
     assert last.speed > FOLD_SPEED
 
 
+def test_a_fold_above_stop_below_does_not_stop_the_branch():
+    """stop_at_fold with stop_below under the fold's speed (a lower stable cycle known from another
+    branch): the fold is recorded, ending stable cycles, but the path goes on past it."""
+    branch = continue_from_hopf(BautinShooting(), np.array([START_RADIUS, 0.0]), 2 * np.pi / OMEGA, V_H,
+                                replace(HOPF_OPTIONS, stop_at_fold=True, stop_below=FOLD_SPEED - 0.01))
+    assert branch.outcome in ("range", "amplitude"), branch.message
+    assert len(branch.folds) == 1 and branch.folds[0].bounds_stable
+
+
 def test_hopf_branch_passes_fold_and_ends(hopf_branch):
     """The path goes through the fold onto the stable side and stops at max_amplitude or the range."""
     radii = np.array([o.amplitude for o in hopf_branch.orbits])
@@ -348,14 +357,86 @@ def test_unstable_orbit_start_is_degenerate_when_a_stable_one_is_asked():
 
 
 def test_doubling_back_is_within_half_a_step_of_an_orbit_before_the_last_three():
-    """Orbits at 0, 1, ..., 5 on a line (scaled units), step 1: a point 0.4 from the first is back on
-    the branch; one 0.4 from the fourth is not (the last three are the path's own neighbours), nor
-    one 0.6 from the first (more than half a step)."""
+    """Orbits at 0, 1, ..., 5 on a line (scaled units), step 1, the path running along it: a point
+    0.4 from the first, coming back along the line, is back on the branch; one 0.4 from the fourth
+    is not (the last three are the path's own neighbours), nor one 0.6 from the first (more than
+    half a step)."""
     passed = np.column_stack([np.arange(6.0), np.zeros(6)])
-    assert continuation._doubles_back(passed, np.array([0.4, 0.0]), 1.0)
-    assert not continuation._doubles_back(passed, np.array([3.0, 0.4]), 1.0)
-    assert not continuation._doubles_back(passed, np.array([0.0, 0.6]), 1.0)
-    assert not continuation._doubles_back(passed[:3], np.array([0.0, 0.0]), 1.0)  # nothing before the last three
+    tangents = np.tile([1.0, 0.0], (6, 1))
+    back = np.array([-1.0, 0.0])  # running along the line, the other way
+    assert continuation._doubles_back(passed, tangents, np.array([0.4, 0.0]), back, 1.0)
+    assert continuation._doubles_back(passed, tangents, np.array([0.4, 0.0]), -back, 1.0)  # or the same way
+    assert not continuation._doubles_back(passed, tangents, np.array([3.0, 0.4]), back, 1.0)
+    assert not continuation._doubles_back(passed, tangents, np.array([0.0, 0.6]), back, 1.0)
+    # nothing before the last three
+    assert not continuation._doubles_back(passed[:3], tangents[:3], np.array([0.0, 0.0]), back, 1.0)
+
+
+def test_a_path_that_crosses_near_earlier_orbits_does_not_double_back():
+    """The same orbits, a point 0.4 from the first but the path crossing the line there (cos 0.3
+    and 0): it passes near them and goes on. Table 1's second Hopf branch does so on its way back
+    up to its fold at 214.99 km/h: near the equilibrium all small orbits lie close, and it passes
+    its own first orbits at right angles (abs(cos) about 0.1); ending it there gave the first
+    branch's fold, 0.09 km/h above the lowest stable cycle."""
+    passed = np.column_stack([np.arange(6.0), np.zeros(6)])
+    tangents = np.tile([1.0, 0.0], (6, 1))
+    for crossing in (np.array([0.0, 1.0]), np.array([0.3, np.sqrt(1 - 0.09)])):
+        assert not continuation._doubles_back(passed, tangents, np.array([0.4, 0.0]), crossing, 1.0)
+
+
+ISOLA_CENTRE, ISOLA_RADIUS, ISOLA_R2 = 1.5, 0.2, 0.5  # the closed curve (mu - c)^2 + (r^2 - R2)^2 = rho^2
+
+
+def isola_rhs(state, speed):
+    """The isola's vector field (``IsolaShooting``) in Cartesian coordinates, and the parts of its
+    derivatives: g, h and 2 dg/d(r^2)."""
+    x, y = state
+    r2 = x * x + y * y
+    g, h = ISOLA_RADIUS ** 2 - (speed - ISOLA_CENTRE) ** 2 - (r2 - ISOLA_R2) ** 2, OMEGA + B * r2
+    return np.array([g * x - h * y, h * x + g * y]), g, h, -4.0 * (r2 - ISOLA_R2)
+
+
+class IsolaShooting(BautinShooting):
+    """A closed branch: r' = r g, g = rho^2 - (v - c)^2 - (r^2 - R2)^2, theta' = omega + b r^2.
+
+    Its periodic orbits, the circles of radius r with (v - c, r^2 - R2) on a circle of radius rho,
+    form an isola between two folds (v = c -+ rho); a path along it comes back to where it began.
+    """
+
+    def flow(self, x0, period, speed, variational):
+        """``BautinShooting.flow`` of this vector field."""
+        def rhs(_, z):
+            f, g, h, c = isola_rhs(z[:2], speed)
+            if not variational:
+                return f
+            x, y = z[:2]
+            jac = np.array([[g + c * x * x - 2 * B * x * y, c * x * y - h - 2 * B * y * y],
+                            [h + 2 * B * x * x + c * x * y, g + 2 * B * x * y + c * y * y]])
+            phi, s = z[2:6].reshape(2, 2), z[6:]
+            return np.concatenate([f, (jac @ phi).ravel(), jac @ s - 2 * (speed - ISOLA_CENTRE) * z[:2]])
+
+        start = np.concatenate([x0, np.eye(2).ravel(), np.zeros(2)]) if variational else np.asarray(x0, float)
+        sol = solve_ivp(rhs, (0.0, period), start, method="DOP853", rtol=1e-11, atol=1e-13)
+        end = sol.y[:, -1]
+        return Flow(sol.success, sol.message, end[:2], isola_rhs(end[:2], speed)[0],
+                    end[2:6].reshape(2, 2) if variational else None, end[6:] if variational else None,
+                    np.array([max(abs(x0[0]), np.max(np.abs(sol.y[0])))]))
+
+
+def test_a_closed_branch_ends_where_it_comes_back():
+    """From an orbit of the isola, the path goes round it, through both folds, and ends "reversed"
+    where it runs onto its first orbits again, not at the point budget."""
+    r2 = ISOLA_R2 + ISOLA_RADIUS  # the top of the isola, at v = c
+    r = np.sqrt(r2)
+    period = 2 * np.pi / (OMEGA + B * r2)
+    branch = continue_from_orbit(IsolaShooting(), np.array([r, 0.0]), period, ISOLA_CENTRE,
+                                 replace(ORBIT_OPTIONS, speed_range=(0.5, 3.5)), both_ways=False)
+    assert branch.outcome == "reversed", branch.message
+    assert len(branch.folds) == 2  # v = c - rho and v = c + rho
+    assert sorted(f.orbit.speed for f in branch.folds) == pytest.approx(
+        [ISOLA_CENTRE - ISOLA_RADIUS, ISOLA_CENTRE + ISOLA_RADIUS], abs=1e-6)
+    radii = np.array([o.amplitude for o in branch.orbits])
+    assert radii.min() ** 2 == pytest.approx(ISOLA_R2 - ISOLA_RADIUS, abs=0.05)  # it went all the way round
 
 
 def test_backtracking_newton_closes_the_orbit_where_full_steps_overshoot():

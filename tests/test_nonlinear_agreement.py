@@ -70,12 +70,12 @@ def test_path_agrees_with_brute_force(with_k_oy, brute_speed, k_oy):
 
 def test_branch_stopped_on_its_budget_is_not_an_answer(with_k_oy, brute_speed):
     """k_oy = 1e9 N/m: the flange-contact cycle runs from 278 km/h down to its fold at 191 km/h; its
-    branch cut at 60 orbits (the old budget) ends near 243 km/h, still stable. That orbit is no answer:
+    branch cut at 30 orbits ends high above its fold, still stable. That orbit is no answer:
     a run from it still hunts 1 km/h lower, and the cycle is followed from there to its fold."""
     rigid = with_k_oy(1e9)
-    diagram = hopf_diagram(rigid, stop_at_fold=True, max_points=60)
+    diagram = hopf_diagram(rigid, stop_at_fold=True, max_points=30)
     assert all(b.branch.outcome == "points" for b in diagram.branches)
-    budget_end = diagram.nonlinear_critical_speed  # the old answer: 243.3 km/h
+    budget_end = diagram.nonlinear_critical_speed  # where the budget cut the branch
     speed, check = established_speed(rigid, diagram, lambda text: None)
     assert check["below"]["hunting"] is False and check["fold_branch"] != "cycle"
     assert budget_end > speed + 40 / KMH
@@ -83,11 +83,11 @@ def test_branch_stopped_on_its_budget_is_not_an_answer(with_k_oy, brute_speed):
 
 
 def test_simulated_cycle_below_the_path_fold_is_followed(with_k_oy, brute_speed):
-    """Without the seeded branch, the Hopf branch's fold (191.7 km/h at 5 MN/m) is refuted by the
+    """Without the seeded branch and with hopf 2 cut at 40 orbits, hopf 1.s fold (191.7 km/h at 5 MN/m) is refuted by the
     simulated cycle, which still hunts 1 km/h below it; its branch (followed from the top of the
     range, or from where it still hunts) gives the fold."""
     params = with_k_oy(5e6)
-    diagram = hopf_diagram(params, stop_at_fold=True, max_points=60, seed=False)
+    diagram = hopf_diagram(params, stop_at_fold=True, max_points=40, seed=False)
     hopf_fold = diagram.nonlinear_critical_speed
     diagram.hunting = settled_hunting(params.with_values(flange_smoothing=1e-4), diagram.hunting_start)
     speed, check = established_speed(params, diagram, lambda text: None)

@@ -12,7 +12,9 @@ Newton's method on the equations above plus t_k . (z - z_pred) = 0. The
 Jacobian is [[M - I, f(x(T)), dphi/dv], [e_phase, 0, 0]] with the monodromy
 matrix M from the variational equations. Newton starts with the Jacobian of
 the last orbit (a chord iteration, one plain flow per iterate) and takes a
-fresh one when that stalls.
+fresh one when that stalls; a step whose chord stalls more than
+``max_stalls`` times is taken again shorter (from a predictor that far off,
+Newton can land on a branch that runs close by).
 
 The Floquet multipliers are the eigenvalues of M; one of them is 1 (the
 phase shift along the orbit), the orbit is stable when all others lie inside
@@ -23,10 +25,12 @@ The problem is any object with the attributes and method of ``Shooting``;
 the vehicle's is ``railsim.cycles.hopf.VehicleShooting``.
 """
 
+import warnings
 from dataclasses import dataclass, field, replace
 from typing import Protocol
 
 import numpy as np
+from scipy.linalg import LinAlgWarning, lu_factor, lu_solve
 
 from railsim.errors import NumericalError
 from railsim.units import KMH
@@ -162,7 +166,8 @@ class Branch:
     outcome : str
         Why the path ended: "range" (left the speed range), "fold" (stopped
         at a fold, on request), "reversed" (it came back onto orbits it had
-        passed, where branches meet), "amplitude" (the
+        passed, running along them: where branches meet, or a closed branch
+        closes), "amplitude" (the
         orbit left the physical range), "points" (the point budget was
         spent), "newton" (Newton failed at the smallest step, or an
         integration failed), "degenerate" (an orbit found otherwise
@@ -227,9 +232,20 @@ class ContinuationOptions:
         angle of this cosine, so that the path does not jump between
         branches that lie close.
     stop_at_fold : bool
-        End the branch at its first fold next to stable cycles, with the
-        first orbit past it (on its stable side, where runs that confirm the
-        fold start).
+        End the branch at its first fold next to stable cycles below
+        ``stop_below``, with the first orbit past it (on its stable side,
+        where runs that confirm the fold start).
+    stop_below : float
+        [m/s]; with ``stop_at_fold``, a fold at or above it does not end the
+        branch (the lowest stable cycle of branches followed before: such a
+        fold cannot lower the nonlinear critical speed).
+    max_stalls : int or None
+        A step along the branch is retried shorter when its Newton iteration
+        needs a fresh Jacobian more often than this (None: no limit). The
+        predictor then lay outside the region where Newton converges fast,
+        and a long step from there can land on a branch that runs close by
+        (Table 1's second Hopf branch passes close to the first one's near
+        215 km/h).
     backtrack : bool
         Newton takes a step that made the residual grow again, shorter
         (``correct``). Set for an orbit corrected from a simulation; along
@@ -239,20 +255,23 @@ class ContinuationOptions:
 
     step: float = 0.3
     min_step: float = 1e-4
-    max_step: float = 2.0
+    max_step: float = 3.0
     speed_range: tuple = (1.0, 200.0)
     max_amplitude: float = 0.05
     max_points: int = 400
-    tolerance: float = 1e-8
+    tolerance: float = 1e-6
     noise_residual: float = 1e-5
     max_iterations: int = 12
     max_correction: float = 0.5
     fold_tolerance: float = 1e-4
     min_tangent_cosine: float = 0.95
     stop_at_fold: bool = False
+    stop_below: float = np.inf
+    max_stalls: int | None = 1
     backtrack: bool = False
 
 
+REVERSAL_COSINE = 0.9  # a point near an earlier orbit doubles back where their tangents are this parallel
 MIN_SHARE = 1 / 16  # the shortest share of a Newton step tried where the residual grows
 
 
@@ -315,7 +334,7 @@ def _flow(problem, z, variational):
     return flow
 
 
-def correct(problem, z_guess, constraint, jac_guess, options):
+def correct(problem, z_guess, constraint, jac_guess, options, max_stalls=None):
     """Newton's method on the shooting equations plus one scalar constraint.
 
     With ``options.backtrack``, a step after which the residual grows
@@ -335,6 +354,9 @@ def correct(problem, z_guess, constraint, jac_guess, options):
     jac_guess : ndarray, shape (n + 1, n + 2) or None
         Jacobian to start the chord iteration with; None takes a fresh one.
     options : ContinuationOptions
+    max_stalls : int, optional
+        NewtonFailure when a fresh Jacobian is needed (the chord stalls, or a
+        correction is cut to ``max_correction``) more often than this.
 
     Returns
     -------
@@ -354,6 +376,8 @@ def correct(problem, z_guess, constraint, jac_guess, options):
     last_norm = last_residual = np.inf
     base, base_size, share, retry = None, np.inf, 1.0, False  # the last iterate whose residual fell; the step's share
     base_flow = reuse = None  # base's flow where it has the monodromy; the one to take again on a retry
+    factor = None  # LU of the scaled Newton matrix
+    stalls = 0
     for iteration in range(1, options.max_iterations + 1):
         fresh = jac is None
         try:
@@ -381,10 +405,9 @@ def correct(problem, z_guess, constraint, jac_guess, options):
             return z, flow, jac, iteration
         last_residual = size if fresh else last_residual
         base, base_size, base_flow = z.copy(), size, flow if fresh else None
-        try:
-            step = np.linalg.solve(np.vstack([jac * scale / rows[:, None], row]), -residual)
-        except np.linalg.LinAlgError as exc:
-            raise NewtonFailure(f"the Newton step near {z[n + 1] * KMH:.3f} km/h has no solution ({exc})") from None
+        if fresh or factor is None:  # the chord's matrix, factored once for its iterations
+            factor = _factor(np.vstack([jac * scale / rows[:, None], row]), z[n + 1])
+        step = lu_solve(factor, -residual, check_finite=False)
         if not np.all(np.isfinite(step)):
             raise NewtonFailure(f"the Newton step near {z[n + 1] * KMH:.3f} km/h is not finite")
         step *= share
@@ -393,6 +416,8 @@ def correct(problem, z_guess, constraint, jac_guess, options):
             step *= options.max_correction / norm
             z = z + step * scale
             jac, last_norm = None, np.inf
+            stalls += 1
+            _check_stalls(stalls, max_stalls, z[n + 1])
             continue
         z = z + step * scale
         if norm < options.tolerance:
@@ -400,9 +425,29 @@ def correct(problem, z_guess, constraint, jac_guess, options):
             return z, flow, _jacobian(problem, z[:n], flow), iteration
         if norm > 0.5 * last_norm and not fresh:
             jac = None  # the chord iteration stalls: a fresh Jacobian at the next iterate
+            stalls += 1
+            _check_stalls(stalls, max_stalls, z[n + 1])
         last_norm = norm
     raise NewtonFailure(f"Newton did not converge in {options.max_iterations} iterations "
                         f"near {z[n + 1] * KMH:.3f} km/h (last correction {last_norm:.2e}, scaled)")
+
+
+def _check_stalls(stalls, max_stalls, speed):
+    """NewtonFailure once ``stalls`` fresh Jacobians exceed ``max_stalls`` (None: no limit)."""
+    if max_stalls is not None and stalls > max_stalls:
+        raise NewtonFailure(f"Newton needed a fresh Jacobian {stalls} times near {speed * KMH:.3f} km/h")
+
+
+def _factor(matrix, speed):
+    """LU factors of the scaled Newton matrix (``lu_factor``); NewtonFailure if it is singular or not finite."""
+    if not np.all(np.isfinite(matrix)):
+        raise NewtonFailure(f"the Newton matrix near {speed * KMH:.3f} km/h is not finite")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", LinAlgWarning)  # an exactly singular matrix: refused below
+        factor = lu_factor(matrix, check_finite=False)
+    if not np.all(np.diag(factor[0])):
+        raise NewtonFailure(f"the Newton step near {speed * KMH:.3f} km/h has no solution (singular matrix)")
+    return factor
 
 
 def _orbit(z, flow, arclength):
@@ -526,7 +571,8 @@ def _follow(problem, z, flow, jac, tangent, options, progress):
     orbit = _orbit(z, flow, arclength)
     branch.orbits.append(orbit)
     passed = np.empty((options.max_points, z.size))  # the orbits' z / scale, in order
-    passed[0] = z / scale
+    passed_tangents = np.empty_like(passed)  # and their unit tangents
+    passed[0], passed_tangents[0] = z / scale, tangent
     if progress:
         progress(orbit)
     ds = options.step
@@ -536,7 +582,8 @@ def _follow(problem, z, flow, jac, tangent, options, progress):
             break
         try:
             z_new, flow_new, jac_new, iterations = correct(
-                problem, z + ds * tangent * scale, (tangent, tangent @ (z / scale) + ds), jac, options)
+                problem, z + ds * tangent * scale, (tangent, tangent @ (z / scale) + ds), jac, options,
+                options.max_stalls)
             tangent_new = _tangent(jac_new, scale, tangent)
         except NewtonFailure as failure:
             if ds / 2 < options.min_step:
@@ -555,7 +602,7 @@ def _follow(problem, z, flow, jac, tangent, options, progress):
                 fold = None
             if fold is not None:
                 branch.folds.append(Fold(fold, orbit.stable or new.stable))
-                if options.stop_at_fold and branch.folds[-1].bounds_stable:
+                if options.stop_at_fold and branch.folds[-1].bounds_stable and fold.speed < options.stop_below:
                     branch.orbits.append(new)  # the first orbit past the fold, on its stable side
                     if progress:
                         progress(new)
@@ -570,12 +617,13 @@ def _follow(problem, z, flow, jac, tangent, options, progress):
                               f"at {orbit.speed * KMH:.2f} km/h")
             break
         point = z / scale
-        if _doubles_back(passed[:len(branch.orbits)], point, ds):
+        count = len(branch.orbits)
+        if _doubles_back(passed[:count], passed_tangents[:count], point, tangent, ds):
             branch.outcome = "reversed"
-            branch.message = (f"the path doubled back onto orbits it had passed, at {orbit.speed * KMH:.2f} km/h "
-                              f"(branches meet or lie close there)")
+            branch.message = (f"the path doubled back onto orbits it had passed, running along them, at "
+                              f"{orbit.speed * KMH:.2f} km/h (branches meet there, or the branch closes)")
             break
-        passed[len(branch.orbits)] = point
+        passed[count], passed_tangents[count] = point, tangent
         branch.orbits.append(orbit)
         if progress:
             progress(orbit)
@@ -584,18 +632,28 @@ def _follow(problem, z, flow, jac, tangent, options, progress):
             branch.message = (f"the orbit left the physical range: amplitude {orbit.amplitude * 1e3:.2f} mm "
                               f"> {options.max_amplitude * 1e3:g} mm at {orbit.speed * KMH:.2f} km/h")
             break
-        if iterations <= 7:
+        if iterations <= 8:
             ds = min(options.max_step, ds * 1.5)
         elif iterations > 10:
             ds = max(options.min_step, ds * 0.7)
     return branch
 
 
-def _doubles_back(passed, point, ds):
+def _doubles_back(passed, tangents, point, tangent, ds):
     """True if ``point`` (z / scale) lies within half a step of one of ``passed`` (the branch's
-    orbits so far, shape (k, n + 2), scaled alike) before the last three."""
+    orbits so far, shape (k, n + 2), scaled alike) before the last three, with a ``tangent``
+    (anti)parallel to that orbit's in ``tangents`` (abs(cos) above REVERSAL_COSINE).
+
+    A branch that comes back onto itself, or onto orbits it passed, runs along them; one that
+    only passes near them crosses their direction (Table 1's second Hopf branch, on its way
+    back up to its fold at 214.99 km/h, passes its own first orbits next to the equilibrium,
+    where all small orbits lie close, at right angles to them), and goes on.
+    """
     earlier = passed[:-3]
-    return bool(earlier.size) and float(np.min(np.sum((earlier - point) ** 2, axis=1))) < (0.5 * ds) ** 2
+    if not earlier.size:
+        return False
+    near = np.sum((earlier - point) ** 2, axis=1) < (0.5 * ds) ** 2
+    return bool(np.any(near & (np.abs(tangents[:-3] @ tangent) > REVERSAL_COSINE)))
 
 
 def _is_turning_point(fold, before, after, known):

@@ -2,7 +2,8 @@
 
 - ``path``: the lowest speed of a stable limit cycle on the branches followed
   from the Hopf points and through the hunting cycle a simulation settles
-  on, each down to its first fold next to stable cycles (``railsim.cycles.hopf``),
+  on, each down to its first fold next to stable cycles below those of the
+  branches before it (``railsim.cycles.hopf``),
   confirmed by time runs either side of it (``established_speed``);
 - ``brute``: stepping the speed down until the hunting dies out
   (``railsim.cycles.nonlinear.brute_force``);

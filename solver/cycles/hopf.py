@@ -9,7 +9,7 @@ cycles, is the nonlinear critical speed.
 """
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cache
 
 import numpy as np
@@ -34,9 +34,9 @@ from railsim.warmup import CYCLE_JOBS, ensure_compiled
 LINEAR_CEILING = 600 / KMH  # the linear critical speed is sought up to this, or the top of the range [m/s]
 HOPF_START_AMPLITUDE = 1e-5  # wheelset displacement of the first orbit next to a Hopf point [m]
 SEED_ABOVE_HOPF = 10 / KMH  # the hunting cycle is sought this far above the highest Hopf point [m/s]
-# Orbits per branch at most; each branch runs to its first fold next to stable cycles. Table 1's second
-# Hopf branch needs 156 (four folds that end no stable cycles, then the fold at 209.44 km/h that ends
-# the lowest stable cycles); a simulated cycle's branch may run 90 km/h to its fold.
+# Orbits per branch at most; each branch runs to its first fold next to stable cycles below those of the
+# branches before it. Table 1's second Hopf branch needs 101 (five folds, then the fold at 209.44 km/h
+# that ends the lowest stable cycles); a simulated cycle's branch may run 90 km/h to its fold.
 BRANCH_POINTS = 400
 SEED_STEP = 10 / KMH  # where the simulated hunting is not periodic, the next try is this much slower [m/s]
 SEED_TRIES = 12  # speeds tried for a periodic simulated cycle at most
@@ -452,9 +452,10 @@ def hopf_diagram(params, vmin=None, vmax=None, smoothing=1e-4, max_points=BRANCH
         the top of the range (or 10 km/h above the highest Hopf point), or
         lower where that run is not periodic (``cycle_branch``).
     stop_at_fold : bool
-        End each branch at its first fold next to stable cycles: enough for
-        the nonlinear critical speed where the cycles born at a Hopf point
-        turn stable there (a subcritical Hopf bifurcation).
+        End each branch at its first fold next to stable cycles below the
+        lowest stable cycle of the branches before it: enough for the
+        nonlinear critical speed where the cycles born at a Hopf point turn
+        stable there (a subcritical Hopf bifurcation).
     progress : callable, optional
         Called as ``progress(label, orbit)`` after each orbit.
     follow_seed : bool
@@ -506,6 +507,9 @@ def hopf_diagram(params, vmin=None, vmax=None, smoothing=1e-4, max_points=BRANCH
         branch = continue_from_hopf(VehicleShooting(p, period, wheelset, vehicle=vehicle), x0, period, speed, options,
                                     _labelled(progress, label))
         diagram.branches.append(DiagramBranch(label, speed, branch))
+        lowest = branch.lowest_stable_speed()
+        if lowest is not None and lowest < options.stop_below:
+            options = replace(options, stop_below=lowest)  # a later branch's fold above it changes nothing
     if seed:
         diagram.hunting = settled_hunting(params, diagram.hunting_start, critical.speed - SEED_ABOVE_HOPF)
         if diagram.hunting is not None and follow_seed:
