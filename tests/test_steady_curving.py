@@ -35,7 +35,7 @@ def test_a_curve_to_the_right_mirrors_one_to_the_left():
     right = steady_curving(params, -600.0, 100 / 3.6, cant=0.1)
     np.testing.assert_allclose(right.q, -left.q, rtol=1e-9, atol=1e-15)
     np.testing.assert_allclose(right.attack_angle, left.attack_angle, rtol=1e-9)
-    # The left and right wheels trade places: Y (toward the outer rail) and Q swap sides.
+    # The left and right wheels trade places: Y (outward) and Q swap sides.
     np.testing.assert_allclose(right.lateral_forces, left.lateral_forces[:, ::-1], rtol=1e-9)
     np.testing.assert_allclose(right.wheel_loads, left.wheel_loads[:, ::-1], rtol=1e-9)
     # Above the balance speed every wheelset moves outward (y < 0 in a curve to the left).
@@ -126,7 +126,8 @@ def test_the_wheel_loads_carry_the_moment_of_the_cant_deficiency(radius, speed_k
     assert np.sum(transfer) * params["e"] == pytest.approx(moment, rel=1e-8)
     assert np.all(transfer > 0)  # above the balance speed every outer wheel is the loaded one
     np.testing.assert_allclose(np.sum(result.wheel_loads, axis=1), 2 * params["Q"], rtol=1e-12)
-    np.testing.assert_allclose(np.sum(result.lateral_forces, axis=1), result.sum_y, rtol=1e-9)
+    lateral = result.lateral_forces  # outward on each rail: sum Y toward the outer rail is Y_out - Y_in
+    np.testing.assert_allclose(lateral[:, outer] - lateral[:, inner], result.sum_y, rtol=1e-9)
 
 
 def test_a_purely_rolling_coned_wheelset_spreads_the_rails_by_its_cone_angle():

@@ -66,8 +66,8 @@ class SteadyCurving:
         The wheelset's lateral force on the track [N], positive toward the outer rail: creep,
         gravity's share through the contact angles, flange.
     lateral_forces : ndarray, shape (n_wheelsets, 2)
-        Y of the left and right wheel: its lateral force on its rail [N], positive toward the outer
-        rail (their sum is ``sum_y``).
+        Y of the left and right wheel: its lateral force on its rail [N], positive toward that
+        rail's field side, outward from the track (``sum_y`` is the outer wheel's less the inner's).
     wheel_loads : ndarray, shape (n_wheelsets, 2)
         Q of the left and right wheel [N], with the quasi-static load transfer of the cant
         deficiency (``model.wheel_rail.wheel_loads``).
@@ -99,10 +99,8 @@ class SteadyCurving:
 
     @property
     def y_over_q(self):
-        """Y/Q of the left and right wheel, shape (n_wheelsets, 2), each Y toward its own rail's field
-        side (outward from the track): the sense of flange climb on either rail."""
-        outer_left = 1.0 if self.radius < 0 else -1.0  # +1 where the left rail is the outer one
-        return self.lateral_forces * np.array([outer_left, -outer_left]) / self.wheel_loads
+        """Y/Q of the left and right wheel, shape (n_wheelsets, 2), Y outward (the sense of flange climb)."""
+        return self.lateral_forces / self.wheel_loads
 
     @property
     def cant_deficiency(self):
@@ -174,7 +172,7 @@ def steady_curving(params, radius, speed, cant=0.0, gauge=DEFAULT_GAUGE):
     return SteadyCurving(radius, cant, gauge, speed, tuple(sidecar(params.vehicle)["coordinates"]), q, lateral,
                          -outer * q[model.WHEELSET_YAW], contact[:, 3:7].copy(), column["flange_force"].copy(),
                          outer * column["sum_y"],
-                         outer * np.column_stack([column["lateral_left"], column["lateral_right"]]),
+                         np.column_stack([-column["lateral_left"], column["lateral_right"]]),
                          np.column_stack([column["load_left"], column["load_right"]]), t_gamma, on_flange,
                          iterations)
 
