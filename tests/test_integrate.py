@@ -7,7 +7,7 @@ import pytest
 from scipy.linalg import expm
 
 from railsim.linear.matrices import linearize
-from railsim.time.records import DamperInput, StepControl, TrackInput
+from railsim.time.records import STRAIGHT, DamperInput, StepControl, TrackInput
 from railsim.time.reference import simulate_reference
 from railsim.time.simulate import SimulationOptions, simulate
 from railsim.linear.stability import KMH, linear_critical_speed
@@ -301,14 +301,14 @@ def test_the_passive_time_loop_is_the_full_one_without_a_law(table1):
     for loop in (kernels().integrate, passive_integrator()):
         x0, p, offs = loop.check_run_arguments(options.initial_state(), table1.vector(), offsets)
         runs.append(loop.integrate(METHODS["dopri5"], options.output_times(), x0, False, p, options.speed, 0.0,
-                                   TrackInput(track.kind, track.coeffs, track.samples, offs), DamperInput(*no_law()),
+                                   TrackInput(track.kind, track.coeffs, track.samples, offs, STRAIGHT), DamperInput(*no_law()),
                                    StepControl(options.rtol, options.atol, 0.0, np.inf), 0.05, 1_000_000,
                                    flange_corners(table1, options)))
     assert runs[0][0] == runs[1][0] == 0
     np.testing.assert_array_equal(runs[0][3], runs[1][3])
     with pytest.raises(ValueError, match="passive"):
         passive_integrator().integrate(METHODS["dopri5"], options.output_times(), x0, False, p, options.speed, 0.0,
-                                       TrackInput(track.kind, track.coeffs, track.samples, offs),
+                                       TrackInput(track.kind, track.coeffs, track.samples, offs, STRAIGHT),
                                        DamperInput(*DamperLaw("skyhook").arrays(table1)),
                                        StepControl(options.rtol, options.atol, 0.0, np.inf), 0.05, 1_000_000,
                                        flange_corners(table1, options))

@@ -9,6 +9,7 @@ import pytest
 import scipy.io
 
 from railsim.layout import coordinates
+from railsim.time.wheel_rail import SIGNALS
 
 SHORT = ("simulate", "--speed", 150, "--duration", 1)  # ~1 s simulated: ~50 ms a run once numba is cached
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
@@ -34,8 +35,9 @@ def all_files(folder):
 
 def expected_columns():
     names = coordinates()
-    return ({"time", "speed"} | set(names) | {f"{n}_d" for n in names} | {f"{n}_dd" for n in names}
-            | {f"eta_{i}" for i in range(1, 5)})
+    wheel_rail = {f"{signal}_{i}" for signal in SIGNALS for i in range(1, 5)}
+    return ({"time", "speed", "distance"} | set(names) | {f"{n}_d" for n in names} | {f"{n}_dd" for n in names}
+            | {f"eta_{i}" for i in range(1, 5)} | wheel_rail)
 
 
 def load_result(path):
@@ -100,7 +102,7 @@ def test_out_writes_every_signal_and_metadata(run_cli, tmp_path, suffix):
     assert f"wrote {path}" in result.stdout
     columns, meta = load_result(path)
     assert len(coordinates()) == 17
-    assert set(columns) == expected_columns()  # time, speed, 17 q, 17 q_d, 17 q_dd, eta_1..eta_4
+    assert set(columns) == expected_columns()  # time, speed, 17 q, 17 q_d, 17 q_dd, eta_1..eta_4, distance, Y_left_1 ...
     assert {"y_c", "psi_c", "phi_c", "y_1", "psi_1", "y_4"} <= set(columns)
     time = columns["time"]
     assert time[0] == 0.0  # the first data row is the initial state

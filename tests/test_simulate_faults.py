@@ -165,21 +165,24 @@ def test_ctrl_c_always_ends_with_aborted():
 def test_ctrl_c_during_path_following_ends_with_aborted():
     """The same for the nonlinear critical speed, whose shooting flow runs in numba outside the
     time integrator's chunks (a signal there surfaces as a chain of SystemErrors). The signals
-    fall at random fractions of the command's own duration, timed once uninterrupted (on a warm
-    cache it takes about a second; a fixed delay could come after its end)."""
+    fall at random fractions of the command's own duration, the shorter of two uninterrupted runs
+    (on a warm cache it takes about a second, and a loaded machine's timings vary by 2x: a fixed
+    delay, or a late fraction, could come after its end)."""
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    process = subprocess.Popen([sys.executable, "-c", RUN_UNTIL_READY, "critical-speed", "--nonlinear"], cwd=ROOT,
-                               env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    try:
-        assert process.stdout.readline().strip() == "ready"
-        start = time.perf_counter()
-        process.communicate(timeout=120)
-        duration = time.perf_counter() - start
-    finally:
-        process.kill()
-    assert process.returncode == 0
+    durations = []
+    for _ in range(2):
+        process = subprocess.Popen([sys.executable, "-c", RUN_UNTIL_READY, "critical-speed", "--nonlinear"],
+                                   cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        try:
+            assert process.stdout.readline().strip() == "ready"
+            start = time.perf_counter()
+            process.communicate(timeout=120)
+            durations.append(time.perf_counter() - start)
+        finally:
+            process.kill()
+        assert process.returncode == 0
     rng = random.Random(20261216)
-    _interrupt_at([rng.uniform(0.2, 0.8) * duration for _ in range(3)], "critical-speed", "--nonlinear")
+    _interrupt_at([rng.uniform(0.1, 0.45) * min(durations) for _ in range(3)], "critical-speed", "--nonlinear")
 
 
 # --------------------------------------------------------------------------------------------

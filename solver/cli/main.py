@@ -244,24 +244,43 @@ def rootlocus(vmin, vmax, points, out_file, params_file, assignments, contact):
 @click.option("--compare-speeds", help="Also run at these speeds [km/h], e.g. 200,215,230, and plot "
                                        "wheelset 1's lateral displacement at each (Figs. 6-8).")
 @click.option("--compare-plot", "compare_file", help="Figure of the --compare-speeds runs (.png, .pdf, .svg).")
+@click.option("--forces-plot", "forces_file",
+              help="Figure of the wheel-rail forces (Y, Q, Y/Q, sum Y, T gamma) against distance (.png, .pdf, .svg).")
+@click.option("--radius", type=float, default=None,
+              help="A designed curve after a 50 m straight, left again onto 50 m: radius [m], negative to the "
+                   "right (the vehicle's centre at its start at t = 0).")
+@click.option("--cant", "cant_mm", type=float, default=None, help="The curve's cant [mm], 0 to 200, over 1500 mm.")
+@click.option("--transition", type=float, default=None, help="Each clothoid transition's length [m].")
+@click.option("--curve-length", type=float, default=None, help="The circular arc's length [m].")
+@click.option("--geometry", "geometry_file", metavar="FILE",
+              help="The designed track as CSV, s_m,curvature_1pm,cant_mm (linear between rows; instead of --radius).")
 @vehicle_options
 def simulate(speed, final_speed, duration, track, linear, method, rtol, atol, sample_rate, initial, error_check,
-             out_file, plot_file, compare_speeds, compare_file, params_file, assignments, contact):
-    """Integrate the nonlinear (or linear) model over a track."""
+             out_file, plot_file, compare_speeds, compare_file, forces_file, radius, cant_mm, transition, curve_length,
+             geometry_file, params_file, assignments, contact):
+    """Integrate the nonlinear (or linear) model over a track, straight or through a designed curve."""
     from dataclasses import replace
 
+    from railsim.cli.curve_options import parse_curve_options
+    from railsim.inputs.geometry import DesignedTrack
     from railsim.output import check_output_path, write_together
-    from railsim.report.plots import response_figure, save_figure, wheelset_figure
+    from railsim.report.plots import response_figure, save_figure, wheel_rail_figure, wheelset_figure
     from railsim.time.results import EXPORT_BYTES_PER_SAMPLE, PLOT_BYTES_PER_SAMPLE, SUFFIXES
     from railsim.time.simulate import (SimulationOptions, check_error_checkable, check_memory, check_runnable,
                                        failure_advice, result_bytes_per_sample)
     from railsim.time.simulate import simulate as run
     if out_file:
         check_output_path(out_file, SUFFIXES)
-    for figure in (plot_file, compare_file):
+    for figure in (plot_file, compare_file, forces_file):
         if figure:
             check_output_path(figure, (".png", ".pdf", ".svg"))
-    _distinct_outputs({"--out": out_file, "--plot": plot_file, "--compare-plot": compare_file})
+    _distinct_outputs({"--out": out_file, "--plot": plot_file, "--compare-plot": compare_file,
+                       "--forces-plot": forces_file})
+    geometry = parse_curve_options(radius, cant_mm, transition, curve_length)
+    if geometry_file is not None:
+        if geometry is not None:
+            raise RailsimInputError("--geometry and --radius both give the designed track: give one of them")
+        geometry = DesignedTrack.from_csv(geometry_file)
     if bool(compare_speeds) != bool(compare_file):
         raise RailsimInputError("--compare-speeds and --compare-plot go together: give both or neither")
     compare = []
@@ -303,13 +322,13 @@ def simulate(speed, final_speed, duration, track, linear, method, rtol, atol, sa
             state["done"] += step
             bar.update(step)
 
-        result = run(ps, options, track, progress)
+        result = run(ps, options, track, progress, geometry=geometry)
     if not result.success:
         raise SimulationFailed(f"{result.message} ({model} model at {speed:g} km/h); no output written. "
                                f"{failure_advice(result)}")
-    result = _established(result, ps, options, track, error_check, f"{speed:g} km/h")
-    runs = [run(ps, each, track) for each in compare_options]  # a diverged one is reported, not refused
-    runs = [_established(other, ps, each, track, error_check, f"{kmh:g} km/h") if other.success
+    result = _established(result, ps, options, track, error_check, f"{speed:g} km/h", geometry)
+    runs = [run(ps, each, track, geometry=geometry) for each in compare_options]  # a diverged one is reported
+    runs = [_established(other, ps, each, track, error_check, f"{kmh:g} km/h", geometry) if other.success
             else other for kmh, each, other in zip(compare, compare_options, runs)]
     y1 = result["y_1"]
     click.echo(f"{result.message}: {duration:g} s at {speed:g}"
@@ -322,6 +341,7 @@ def simulate(speed, final_speed, duration, track, linear, method, rtol, atol, sa
     carbody = (f"; carbody lateral acceleration RMS = {np.sqrt(np.mean(result['y_c_dd'] ** 2)):.4f} m/s^2"
                if "y_c" in coordinates(ps.vehicle) else "")
     click.echo(f"wheelset 1 lateral: max |y_1| = {1e3 * np.abs(y1).max():.3f} mm{carbody}")
+    click.echo(_wheel_rail_line(result.wheel_rail))
     if result.error_check:
         click.echo(f"error estimate: {_error_line(result.error_check)}")
     for kmh, other in zip(compare, runs):
@@ -334,6 +354,8 @@ def simulate(speed, final_speed, duration, track, linear, method, rtol, atol, sa
         jobs.append((plot_file, lambda path: save_figure(response_figure(result), path)))
     if compare:
         jobs.append((compare_file, lambda path: save_figure(wheelset_figure(runs), path)))
+    if forces_file:
+        jobs.append((forces_file, lambda path: save_figure(wheel_rail_figure(result), path)))
     for path in write_together(jobs):
         click.echo(f"wrote {path}")
 
@@ -352,7 +374,19 @@ def _distinct_outputs(outputs):
             seen[path] = option
 
 
-def _established(result, ps, options, track, error_check, where):
+def _wheel_rail_line(signals):
+    """One line: the largest Y/Q and |sum Y| of the run, where, and the range of the wheel loads."""
+    yq = np.maximum(signals["YQ_left"], signals["YQ_right"])
+    wheelset = int(np.argmax(yq.max(axis=0)))
+    side = "left" if signals["YQ_left"][:, wheelset].max() >= signals["YQ_right"][:, wheelset].max() else "right"
+    shift = np.abs(signals["sumY"]).max(axis=0)
+    loads = np.concatenate([signals["Q_left"], signals["Q_right"]], axis=1)
+    return (f"wheel-rail: max Y/Q = {yq.max():.3f} (wheelset {wheelset + 1}, {side} wheel), max |sum Y| = "
+            f"{shift.max() / 1e3:.2f} kN (wheelset {int(np.argmax(shift)) + 1}), Q {loads.min() / 1e3:.1f} to "
+            f"{loads.max() / 1e3:.1f} kN")
+
+
+def _established(result, ps, options, track, error_check, where, geometry=None):
     """A successful result with its error estimate; SimulationFailed if the estimate shows that
     the tolerances do not establish it."""
     from dataclasses import replace
@@ -361,7 +395,7 @@ def _established(result, ps, options, track, error_check, where):
 
     if not error_check:
         return result
-    check = check_error(ps, options, result, track)
+    check = check_error(ps, options, result, track, geometry=geometry)
     if not check.established:
         hint = ("use --method dopri5, whose error control adapts the step" if options.method == "rk4" else
                 f"tighten --rtol and --atol (e.g. --rtol {max(options.rtol / 1e4, 1e-13):.0e} "

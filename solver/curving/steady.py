@@ -22,6 +22,7 @@ from railsim.checks import number, parameter_set, positive
 from railsim.errors import NumericalError, RailsimInputError
 from railsim.inputs.geometry import DEFAULT_GAUGE, G, MAX_CANT, MIN_RADIUS
 from railsim.layout import generated, sidecar
+from railsim.time.wheel_rail import contact_columns, wheel_rail_signals
 from railsim.units import KMH
 
 TOLERANCE = 1e-12  # Newton stops when the largest residual acceleration falls below this [m/s^2, rad/s^2]
@@ -158,23 +159,21 @@ def steady_curving(params, radius, speed, cant=0.0, gauge=DEFAULT_GAUGE):
     limit = Y_LIMIT if tables is None else min(Y_LIMIT, -tables.w[0], tables.w[-1])
     p = params.vector()
     x, iterations = _homotopy(model, p, speed, kappa, ratio, limit)
-    contact = np.empty((model.N_WHEELSETS, len(model.CONTACT_OUTPUTS)))
-    model.wheel_rail_contact(x, speed, p, _inputs(model, kappa, ratio), contact)
-    column = {name: contact[:, k] for k, name in enumerate(model.CONTACT_OUTPUTS)}
-    t_gamma = np.column_stack([np.abs(column[f"force_x_{side}"] * column[f"creepage_x_{side}"])
-                               + np.abs(column[f"force_y_{side}"] * column["creepage_y"]) for side in ("left", "right")])
+    column = {name: values[0] for name, values in
+              contact_columns(params, x[None], np.array([speed]), _inputs(model, kappa, ratio)[None]).items()}
+    wheels = wheel_rail_signals(column)
     q = x[:model.N_COORDINATES].copy()
     lateral = q[model.WHEELSET_LATERAL].copy()
     clearance = None if tables is None else tables.flange_clearance()
     on_flange = (column["flange_force"] != 0 if tables is None else
                  np.zeros(lateral.size, bool) if clearance is None else np.abs(lateral) >= clearance)
-    outer = np.sign(radius)  # the rails' force on a wheel to the left: the wheel's on the rail to the right
+    outer = np.sign(radius)  # the rails' force on a wheelset to the left: its force on the track to the right
+    creep = np.column_stack([column[f"force_{axis}_{side}"] for axis in "xy" for side in ("left", "right")])
     return SteadyCurving(radius, cant, gauge, speed, tuple(sidecar(params.vehicle)["coordinates"]), q, lateral,
-                         -outer * q[model.WHEELSET_YAW], contact[:, 3:7].copy(), column["flange_force"].copy(),
-                         outer * column["sum_y"],
-                         np.column_stack([-column["lateral_left"], column["lateral_right"]]),
-                         np.column_stack([column["load_left"], column["load_right"]]), t_gamma, on_flange,
-                         iterations)
+                         -outer * q[model.WHEELSET_YAW], creep, column["flange_force"], outer * column["sum_y"],
+                         np.column_stack([wheels["Y_left"], wheels["Y_right"]]),
+                         np.column_stack([wheels["Q_left"], wheels["Q_right"]]),
+                         np.column_stack([wheels["Tgamma_left"], wheels["Tgamma_right"]]), on_flange, iterations)
 
 
 def _homotopy(model, p, speed, kappa, ratio, limit):

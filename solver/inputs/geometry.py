@@ -20,7 +20,8 @@ the second from s on (the values are right-continuous). Otherwise s increases st
 The centreline's heading and lateral offset (`DesignedTrack.heading`, `DesignedTrack.lateral_offset`)
 integrate the piecewise-linear curvature exactly, at small angles (y'' = kappa).
 
-Kernels get ``arrays()`` and evaluate with `designed_at`.
+Kernels get ``arrays()`` and evaluate with `designed_at`; a time run carries the design in its
+wheelsets' placement (`design_rows`) and fills every body's inputs with `designed_inputs`.
 """
 
 import reprlib
@@ -71,6 +72,45 @@ def designed_at(s_breaks, curvature, cant, s):
     t = (s - s_breaks[lo]) / (s_breaks[hi] - s_breaks[lo])
     return (curvature[lo] + t * (curvature[hi] - curvature[lo]),
             cant[lo] + t * (cant[hi] - cant[lo]))
+
+
+@numba.njit(cache=True, inline="always")
+def designed_inputs(places, n_wheelsets, n_bodies, s, curvature_inputs, cant_inputs, u):
+    """u[curvature_inputs[j]] and u[cant_inputs[j]]: the curvature [1/m] and cant ratio cant / gauge
+    [1] under moving body j at s + x_j [m], from the rows of `design_rows` that
+    ``railsim.inputs.track.placement`` appended to the wheelsets' ``places``; nothing where there
+    are none (straight track: those inputs stay 0)."""
+    if places.shape[0] == n_wheelsets:
+        return
+    first = n_wheelsets + n_bodies
+    breaks, curvature, ratio = places[first:, 0], places[first:, 1], places[first:, 2]
+    for j in range(n_bodies):
+        kappa, cant = designed_at(breaks, curvature, ratio, s + places[n_wheelsets + j, 0])
+        u[curvature_inputs[j]] = kappa
+        u[cant_inputs[j]] = cant
+
+
+def design_rows(track, body_positions):
+    """The rows a run's ``placement`` carries for a designed track (`designed_inputs`).
+
+    Parameters
+    ----------
+    track : DesignedTrack or None
+    body_positions : array_like, shape (b,)
+        Each moving body's x along the vehicle [m] (the generated ``body_positions``); the
+        vehicle's x = 0 is at s.
+
+    Returns
+    -------
+    ndarray, shape (b + k, 3)
+        Each body's x in the first column, then each breakpoint's s [m], curvature [1/m] and cant
+        ratio cant / gauge [1]; shape (0, 3) for None (straight track).
+    """
+    if track is None:
+        return np.zeros((0, 3))
+    bodies = np.zeros((len(body_positions), 3))
+    bodies[:, 0] = body_positions
+    return np.vstack([bodies, np.column_stack([track.s, track.curvature, track.cant / track.gauge])])
 
 
 # --------------------------------------------------------------------------------------------
@@ -193,6 +233,11 @@ class DesignedTrack:
     def length(self):
         """s[-1] - s[0] [m]."""
         return float(self.s[-1] - self.s[0])
+
+    def describe(self):
+        """JSON-ready description (result metadata): the breakpoints, cant in mm."""
+        return {"s_m": self.s.tolist(), "curvature_1pm": self.curvature.tolist(),
+                "cant_mm": (self.cant * 1e3).tolist(), "gauge_m": self.gauge}
 
     def arrays(self):
         """(s, curvature, cant): contiguous float64 copies, shape (k,), for `designed_at`."""

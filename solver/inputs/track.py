@@ -31,7 +31,8 @@ would take the leading wheelset past the record's end is refused
 
 The time integrator runs inside numba: it gets ``kind``, ``coeffs`` and
 ``samples`` (plain float64 arrays, see ``arrays()``) and ``offsets(positions)``,
-and calls ``wheelset_inputs`` with the wheelsets' ``placement`` (once a run).
+and calls ``wheelset_inputs`` with the wheelsets' ``placement`` (once a run), which also carries the
+designed track's rows (``railsim.inputs.geometry``).
 """
 
 import difflib
@@ -172,11 +173,15 @@ def cos_sin(theta):
 
 
 @numba.njit(cache=True)
-def placement(kind, coeffs, offsets):
-    """Each wheelset's place on the track for ``wheelset_inputs``, shape (w, 4): its offset [m]
+def placement(kind, coeffs, offsets, design):
+    """Each wheelset's place on the track for ``wheelset_inputs``, shape (w + d, 4): its offset [m]
     and, on the periodic track, cos and sin of its phase 2 pi offset / L and the wavenumber
-    2 pi / L [rad/m] (0 otherwise)."""
-    out = np.zeros((offsets.size, 4))
+    2 pi / L [rad/m] (0 otherwise); then the d rows of the designed track's ``design``
+    (``railsim.inputs.geometry.design_rows``, in the first three columns; none on straight track)."""
+    out = np.zeros((offsets.size + design.shape[0], 4))
+    for r in range(design.shape[0]):
+        for c in range(3):
+            out[offsets.size + r, c] = design[r, c]
     for i in range(offsets.size):
         out[i, 0] = offsets[i]
         if kind == TRACK_PERIODIC:
@@ -197,10 +202,10 @@ def wheelset_inputs(kind, coeffs, samples, places, s, indices, u):
     if kind == TRACK_PERIODIC:
         c, sn = cos_sin(s * places[0, 3])
         c, sn = coeffs[0] * c, coeffs[0] * sn
-        for i in range(places.shape[0]):
+        for i in range(indices.size):
             u[indices[i]] = c * places[i, 1] - sn * places[i, 2]
     else:
-        for i in range(places.shape[0]):
+        for i in range(indices.size):
             u[indices[i]] = track_deviation(kind, coeffs, samples, s + places[i, 0])
 
 
@@ -220,7 +225,8 @@ def wheelset_deviations(kind, coeffs, samples, offsets, s, out):
     out : ndarray of float64, shape (>= w,)
         Receives the deviations [m].
     """
-    wheelset_inputs(kind, coeffs, samples, placement(kind, coeffs, offsets), s, np.arange(offsets.size), out)
+    wheelset_inputs(kind, coeffs, samples, placement(kind, coeffs, offsets, np.zeros((0, 3))), s,
+                    np.arange(offsets.size), out)
 
 
 def _sampled_numpy(x0, dx, samples, X):

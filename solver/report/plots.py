@@ -265,15 +265,17 @@ def curve_figure(x, curves, x_label, y_label, title, log_x=False):
 
 
 def curving_figure(points, axis, path):
-    """Each wheelset's lateral displacement, angle of attack, lateral force on the track and the
-    larger of its wheels' T gamma against the swept radius or speed (``railsim.curving.steady``
+    """Each wheelset's lateral displacement, angle of attack, Y/Q, larger wheel load, lateral force on
+    the track and larger wear number against the swept radius or speed (``railsim.curving.steady``
     results, ``axis`` "radius" or "speed"); written to ``path``."""
     x = [abs(p.radius) if axis == "radius" else p.speed * KMH for p in points]
     panels = (("lateral displacement [mm]", lambda p: p.lateral * 1e3),
               ("angle of attack [mrad]", lambda p: p.attack_angle * 1e3),
+              ("Y/Q, the larger wheel", lambda p: p.y_over_q.max(axis=1)),
+              ("wheel load Q, the larger wheel [kN]", lambda p: p.wheel_loads.max(axis=1) / 1e3),
               ("lateral force on the track, sum Y [kN]", lambda p: p.sum_y / 1e3),
               ("T gamma, the larger wheel [N]", lambda p: p.t_gamma.max(axis=1)))
-    fig, axes = subplots(2, 2, figsize=(10, 7))
+    fig, axes = subplots(3, 2, figsize=(10, 10))
     for ax, (label, value) in zip(axes.flat, panels):
         values = np.array([value(p) for p in points])
         for i in range(values.shape[1]):
@@ -286,3 +288,43 @@ def curving_figure(points, axis, path):
     fig.suptitle(f"steady curving, cant {first.cant * 1e3:g} mm"
                  + (f", {first.speed * KMH:g} km/h" if axis == "radius" else f", R = {first.radius:g} m"))
     return save_figure(fig, path)
+
+
+def wheel_rail_figure(result, title=""):
+    """The wheel-rail forces of a time response against the distance travelled: Y and Q of the
+    leading wheelset's wheels, each wheelset's larger Y/Q, sum Y and larger T gamma, and the designed
+    track's curvature under the leading wheelset where there is one (``SimulationResult.wheel_rail``).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    s, signals = result.distance, result.wheel_rail
+    n_w = signals["Y_left"].shape[1]
+    fig, axes = subplots(5, 1, sharex=True, figsize=(9, 12))
+    for side, style in (("left", "-"), ("right", "--")):
+        axes[0].plot(s, signals[f"Y_{side}"][:, 0] / 1e3, style, color="C0", label=f"{side} wheel")
+        axes[1].plot(s, signals[f"Q_{side}"][:, 0] / 1e3, style, color="C0", label=f"{side} wheel")
+    for i in range(n_w):
+        label = f"wheelset {i + 1}"
+        axes[2].plot(s, np.maximum(signals["YQ_left"][:, i], signals["YQ_right"][:, i]), color=f"C{i}", label=label)
+        axes[3].plot(s, signals["sumY"][:, i] / 1e3, color=f"C{i}", label=label)
+        axes[4].plot(s, np.maximum(signals["Tgamma_left"][:, i], signals["Tgamma_right"][:, i]), color=f"C{i}",
+                     label=label)
+    for ax, label in zip(axes, ("Y, wheelset 1 [kN] (outward)", "Q, wheelset 1 [kN]", "Y/Q, the larger wheel",
+                                "sum Y [kN] (to the left)", "T gamma, the larger wheel [N]")):
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=8)
+    axes[2].legend(ncol=4, fontsize=8)
+    try:
+        kappa = result["kappa_1"]
+    except KeyError:
+        kappa = None
+    if kappa is not None:
+        twin = axes[0].twinx()
+        twin.plot(s, kappa * 1e3, color="0.6", lw=0.8)
+        twin.set_ylabel("curvature at wheelset 1 [1/km]", color="0.4")
+    axes[-1].set_xlabel("distance travelled [m]")
+    axes[0].set_title(title or f"Wheel-rail forces at {result.speed[0] * KMH:.1f} km/h ({result.message})")
+    return fig

@@ -128,11 +128,11 @@ def _restart(D, x, f, step):
 def integrate_bdf(t_out, x0, linear, p, v0, accel, track, dampers, control, y_limit, max_steps, corners):
     """``integrate`` by the variable-order NDF/BDF with the generated Jacobian (the linear model: its state
     matrix). Same arguments (less ``method``; ``control.max_step`` is not used) and returns."""
-    kind, coeffs, samples, offsets = track
+    kind, coeffs, samples, offsets, design = track
     law_kind, law = dampers
     rtol, atol, h0, _ = control
     times, states, derivatives, inputs, u_owned, work_owned, held_owned = _run_arrays(t_out, x0, p, law_kind, law)
-    places_owned = placement(kind, coeffs, offsets)
+    places_owned = placement(kind, coeffs, offsets, design)
     k_out = t_out.size
     n2 = N_STATES
     nr = n2 - vehicle.N_COORDINATES

@@ -37,6 +37,7 @@ import numba
 import numpy as np
 
 import railsim.numba_cache  # noqa: F401  (before the kernels: caches them by source digest)
+from railsim.inputs.geometry import designed_inputs
 from railsim.inputs.track import placement, wheelset_inputs
 from railsim.kernels import PASSIVE, sibling, vehicle_name, vehicle_of
 from railsim.numba_cache import FORM_KEY
@@ -136,9 +137,13 @@ def copy_into(out, x):
 
 @numba.njit(cache=True, inline="always")
 def track_inputs(t, v0, accel, kind, coeffs, samples, places, u):
-    """Fill u's track columns with the track under each wheelset at time t [s]: eta(s + offset_i) at
-    s = v0 t + accel t^2 / 2 [m] (``places`` from ``railsim.inputs.track.placement``)."""
-    wheelset_inputs(kind, coeffs, samples, places, v0 * t + 0.5 * accel * t * t, vehicle.TRACK_INPUTS, u)
+    """Fill u's track columns with the track at time t [s], s = v0 t + accel t^2 / 2 [m]: under each
+    wheelset eta(s + offset_i), and on a designed track each body's curvature and cant (``places``
+    from ``railsim.inputs.track.placement``)."""
+    s = v0 * t + 0.5 * accel * t * t
+    wheelset_inputs(kind, coeffs, samples, places, s, vehicle.TRACK_INPUTS, u)
+    designed_inputs(places, vehicle.N_WHEELSETS, vehicle.N_CURVE_BODIES, s, vehicle.CURVATURE_INPUTS,
+                    vehicle.CANT_INPUTS, u)
 
 
 @numba.njit(cache=True, inline="always")
@@ -343,13 +348,13 @@ def _adaptive(t_out, x0, linear, p, v0, accel, track, dampers, control, y_limit,
     h : float
         The step the controller would try next [s].
     """
-    kind, coeffs, samples, offsets = track
+    kind, coeffs, samples, offsets, design = track
     law_kind, law = dampers
     rtol, atol, h0, max_step = control
     if not max_step > 0.0:
         raise ValueError("max_step must be positive (inf: no bound)")
     times, states, derivatives, inputs, u_owned, work_owned, held_owned = _run_arrays(t_out, x0, p, law_kind, law)
-    places_owned = placement(kind, coeffs, offsets)
+    places_owned = placement(kind, coeffs, offsets, design)
     block_owned = np.zeros((RATE_ROWS + 3, N_STATES))  # the method's rows, then x, x_new, a stage's state
     space_owned = scratch()
     switching_owned = np.zeros((2, vehicle.N_WHEELSETS * corners.size))

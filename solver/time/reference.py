@@ -6,6 +6,7 @@ from scipy.integrate import solve_ivp
 from railsim.inputs.damper_laws import no_law, work_array
 from railsim.inputs.track import placement
 from railsim.layout import wheelset_positions
+from railsim.time.records import STRAIGHT
 
 
 def simulate_reference(params, options, track, method="Radau", rtol=1e-8, atol=1e-10):
@@ -33,7 +34,7 @@ def simulate_reference(params, options, track, method="Radau", rtol=1e-8, atol=1
     vector_field, n2 = kernels.integrate.vector_field, vehicle.N_STATES
     u, out, jac = np.zeros(vehicle.N_INPUTS), np.empty(n2), np.empty((n2, n2))
     fields = (options.linear, p, options.speed, options.acceleration, track.kind, track.coeffs,
-              track.samples, placement(track.kind, track.coeffs, offsets), *no_law(),
+              track.samples, placement(track.kind, track.coeffs, offsets, STRAIGHT), *no_law(),
               work_array(params.vehicle))
 
     def rhs(t, x):

@@ -2,14 +2,16 @@
 
 import json
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
 from railsim.layout import coordinates, sidecar
 from railsim.output import check_output_path, write_arrays, write_csv
+from railsim.time.wheel_rail import SIGNALS, contact_columns, wheel_rail_signals
 
 SUFFIXES = (".csv", ".npz", ".mat")
-EXPORT_BYTES_PER_SAMPLE = 2500  # peak memory of ``save`` per sample: the table, CSV text and its bytes [B]
+EXPORT_BYTES_PER_SAMPLE = 6000  # peak memory of ``save`` per sample: the table (up to 150 columns), CSV text, bytes [B]
 PLOT_BYTES_PER_SAMPLE = 1000  # ... of a response figure's lines [B]
 
 
@@ -51,6 +53,9 @@ class SimulationResult:
         rk4: its substeps per sample, step [s] and stability limit (``railsim.time.simulate.FixedStep``).
     error_check : dict or None
         The estimate of the global error by a more accurate run (``railsim.time.simulate.ErrorCheck``).
+    inputs : ndarray, shape (k, n_inputs) or None
+        Every input of the generated model at each sample (the track, the dampers' forces, the
+        designed track under each body): what `wheel_rail` evaluates the wheel-rail forces with.
     """
 
     time: np.ndarray
@@ -73,6 +78,35 @@ class SimulationResult:
     n_fev: int = 0
     fixed_step: dict = None
     error_check: dict = None
+    inputs: np.ndarray = None
+
+    @cached_property
+    def wheel_rail(self):
+        """Each wheel's forces at every sample (``railsim.time.wheel_rail.SIGNALS``): dict of name to
+        ndarray, shape (k, n_wheelsets); empty without recorded inputs."""
+        if self.inputs is None:
+            return {}
+        states = np.column_stack([self.q, self.qd, self.internal])
+        return wheel_rail_signals(contact_columns(self.params, states, self.speed, self.inputs))
+
+    @property
+    def distance(self):
+        """s = v0 t + a t^2 / 2 [m] at each sample, where the run reads the track (shape (k,))."""
+        t = self.time
+        return self.options["speed"] * t + 0.5 * self.options["acceleration"] * t * t
+
+    def _curve_inputs(self):
+        """(name, unit, column) of each body's curvature and cant inputs, where a designed track was run."""
+        if self.inputs is None or "design" not in self.track_description:
+            return []
+        return [(entry["name"], entry["unit"], k) for k, entry in enumerate(sidecar(self.params.vehicle)["inputs"])
+                if entry["kind"] in ("curvature", "cant")]
+
+    def _wheel_rail_columns(self):
+        """(name, unit, description, values) of every wheel-rail signal, wheelset by wheelset."""
+        signals = self.wheel_rail
+        return [(f"{name}_{i + 1}", unit, f"{what}, wheelset {i + 1}", signals[name][:, i])
+                for i in range(self.track.shape[1]) if signals for name, (unit, what) in SIGNALS.items()]
 
     @property
     def success(self):
@@ -90,15 +124,26 @@ class SimulationResult:
             return self.internal[:, self._internal_names().index(name)]
         if name.startswith("eta_") and name[4:].isdigit() and 1 <= int(name[4:]) <= self.track.shape[1]:
             return self.track[:, int(name[4:]) - 1]
+        if name == "distance":
+            return self.distance
+        for signal, _, _, values in self._wheel_rail_columns():
+            if signal == name:
+                return values
+        for signal, _, k in self._curve_inputs():
+            if signal == name:
+                return self.inputs[:, k]
         raise KeyError(f"no signal '{name}'; expected a coordinate (y_1), velocity (y_1_d), "
-                       "acceleration (y_1_dd) or track input (eta_1)")
+                       "acceleration (y_1_dd), track input (eta_1), distance or a wheel-rail force (Y_left_1)")
 
     def columns(self):
         """Column names and the (k, c) table used by every export."""
         names = coordinates(self.params.vehicle)
+        wheel_rail, curve = self._wheel_rail_columns(), self._curve_inputs()
         header = (["time", "speed"] + list(names) + [f"{n}_d" for n in names] + [f"{n}_dd" for n in names]
-                  + self._internal_names() + [f"eta_{i}" for i in range(1, self.track.shape[1] + 1)])
-        table = np.column_stack([self.time, self.speed, self.q, self.qd, self.qdd, self.internal, self.track])
+                  + self._internal_names() + [f"eta_{i}" for i in range(1, self.track.shape[1] + 1)]
+                  + ["distance"] + [c[0] for c in wheel_rail] + [c[0] for c in curve])
+        table = np.column_stack([self.time, self.speed, self.q, self.qd, self.qdd, self.internal, self.track,
+                                 self.distance, *(c[3] for c in wheel_rail), *(self.inputs[:, c[2]] for c in curve)])
         return header, table
 
     def _internal_names(self):
@@ -138,7 +183,10 @@ class SimulationResult:
         Variables: each coordinate (``y_1``), its velocity (``y_1_d``) and acceleration
         (``y_1_dd``), the internal coordinates (``z_yd1``, where the vehicle has them), the track
         deviation under each wheelset (``eta_1``), each damper law's
-        force (``F_d1``) and the speed; each with ``units`` and ``long_name`` attributes. The
+        force (``F_d1``), the speed, the distance, each wheel's forces (``Y_left_1``, ``Q_left_1``,
+        ``YQ_left_1``, ``sumY_1``, ``Tgamma_left_1``: ``railsim.time.wheel_rail``) and, on a designed
+        track, each body's curvature and cant inputs (``kappa_1``, ``cant_1``); each with ``units``
+        and ``long_name`` attributes. The
         Dataset's attributes hold the provenance (`metadata`, as JSON).
         """
         import xarray as xr
@@ -160,6 +208,12 @@ class SimulationResult:
             variables[f"F_d{j + 1}"] = ("time", self.damper_force[:, j],
                                         {"units": "N", "long_name": f"damper law force, bogie {j + 1} ({self.damper})"})
         variables["speed"] = ("time", self.speed, {"units": "m/s", "long_name": "running speed"})
+        variables["distance"] = ("time", self.distance, {"units": "m", "long_name": "distance travelled"})
+        for name, unit, what, values in self._wheel_rail_columns():
+            variables[name] = ("time", values, {"units": unit, "long_name": what})
+        for name, unit, k in self._curve_inputs():
+            what = "designed track curvature" if name.startswith("kappa") else "designed track cant / gauge"
+            variables[name] = ("time", self.inputs[:, k], {"units": unit, "long_name": f"{what} ({name})"})
         return xr.Dataset(variables, coords={"time": ("time", self.time, {"units": "s", "long_name": "time"})},
                           attrs={"title": f"railsim time response: {self.message}",
                                  "metadata": json.dumps(self.metadata())})

@@ -42,10 +42,10 @@ def integrate_rk4(t_out, x0, linear, p, v0, accel, track, dampers, substeps, y_l
     The returns of the adaptive loop (no step is rejected; the last one's ``h`` is the adaptive
     loop's first step from ``h0``, returned unchanged).
     """
-    kind, coeffs, samples, offsets = track
+    kind, coeffs, samples, offsets, design = track
     law_kind, law = dampers
     times, states, derivatives, inputs, u_owned, work_owned, held_owned = _run_arrays(t_out, x0, p, law_kind, law)
-    places_owned = placement(kind, coeffs, offsets)
+    places_owned = placement(kind, coeffs, offsets, design)
     n2 = N_STATES
     block_owned = np.zeros((7, n2))
     u, work, held, places = borrowed(u_owned), borrowed(work_owned), borrowed(held_owned), borrowed(places_owned)

@@ -16,7 +16,7 @@ from railsim import checks
 from railsim.checks import number, positive, problem
 from railsim.errors import RailsimInputError
 from railsim.kernels import time_loops
-from railsim.time.records import DamperInput, StepControl, TrackInput
+from railsim.time.records import STRAIGHT, DamperInput, StepControl, TrackInput
 from railsim.warmup import ensure_compiled
 from railsim.time.status import NOT_FINITE, OUT_OF_RANGE, STATUS_TEXT, SUCCESS, YAW_LIMIT
 from railsim.time.tableaus import DOP853_RADIUS
@@ -24,6 +24,7 @@ from railsim.linear.matrices import state_matrix
 from railsim.layout import DEFAULT_VEHICLE, coordinates, generated, sidecar, wheelset_positions
 from railsim.parameters import check_speed
 from railsim.time.results import SimulationResult
+from railsim.inputs.geometry import DesignedTrack, design_rows
 from railsim.inputs.track import FlatTrack
 from railsim.inputs.track import _Track as Track  # the base of every track make_track builds
 
@@ -282,7 +283,7 @@ class ErrorCheck:
                 f"{self.coordinate} (at t = {self.time:.4g} s; {share})")
 
 
-def check_error(params, options, result, track=None, damper=None):
+def check_error(params, options, result, track=None, damper=None, geometry=None):
     """Estimate ``result``'s global error by running it again more accurately.
 
     dopri5's error control bounds the error of each step; the error at the end of a run can be
@@ -294,7 +295,7 @@ def check_error(params, options, result, track=None, damper=None):
 
     Parameters
     ----------
-    params, options, track, damper
+    params, options, track, damper, geometry
         As given to ``simulate`` for ``result``.
     result : SimulationResult
         A successful run.
@@ -310,7 +311,7 @@ def check_error(params, options, result, track=None, damper=None):
         check_error_checkable(options)
         rtol, atol = options.rtol / ERROR_CHECK_FACTOR, options.atol / ERROR_CHECK_FACTOR
         companion, how = replace(options, rtol=rtol, atol=atol), f"rtol {rtol:.3g}, atol {atol:.3g}"
-    other = simulate(params, companion, track, damper=damper)
+    other = simulate(params, companion, track, damper=damper, geometry=geometry)
     names = coordinates(params.vehicle)
     if not other.success:
         return ErrorCheck(established=False, companion=how, coordinate=other.message, error=math.inf,
@@ -555,15 +556,15 @@ def flange_corners(params, options):
 
 
 def run_time_loop(loops, method, t_out, x0, linear, p, speed, acceleration, track, offsets, law, rtol, atol, substeps,
-                  y_limit, max_steps, corners, h0, max_step):
+                  y_limit, max_steps, corners, h0, max_step, design=STRAIGHT):
     """One call of the time loop of ``method`` (a key of METHODS) of ``loops``
     (``railsim.kernels.time_loops``): ``rk4.integrate_rk4``, ``bdf.integrate_bdf``, or the driver's
     adaptive loop with the method's step (``max_step`` from ``step_bound``; bdf and rosenbrock take
     none): ``rosenbrock.integrate_rosenbrock``, and dopri5's and dop853's through
     ``integrate.integrate`` (which the warm-up compiles with both, and a sweep's worker loads).
-    Returns its returns."""
-    run = (t_out, x0, linear, p, speed, acceleration, TrackInput(track.kind, track.coeffs, track.samples, offsets),
-           DamperInput(*law))
+    ``design``: the designed track's rows (``railsim.inputs.geometry.design_rows``). Returns its returns."""
+    run = (t_out, x0, linear, p, speed, acceleration,
+           TrackInput(track.kind, track.coeffs, track.samples, offsets, design), DamperInput(*law))
     if method == "rk4":
         return loops.rk4.integrate_rk4(*run, substeps, y_limit, h0)
     control = StepControl(rtol, atol, h0, max_step)
@@ -574,7 +575,7 @@ def run_time_loop(loops, method, t_out, x0, linear, p, speed, acceleration, trac
 
 
 def _run_chunks(options, x0, p, track, offsets, law, substeps, max_step, corners, progress, interrupted,
-                vehicle=DEFAULT_VEHICLE):
+                vehicle=DEFAULT_VEHICLE, design=STRAIGHT):
     """``integrate`` over the output times, ``CHUNK_SECONDS`` of simulated time at a call.
 
     Returns the recorded pieces (a list of [times, states, derivatives, inputs]), the step
@@ -594,7 +595,7 @@ def _run_chunks(options, x0, p, track, offsets, law, substeps, max_step, corners
         status, count, *arrays, n_steps, n_rejected, n_fev, t_end, h = run_time_loop(
             loops, options.method, times, x, options.linear, p, options.speed, options.acceleration, track, offsets,
             law, options.rtol, options.atol, substeps, options.max_wheelset_displacement, 10_000_000, corners, h,
-            max_step)
+            max_step, design)
         stats += (n_steps, n_rejected, n_fev)
         first = 0 if start == 0 else 1  # a later chunk's first sample repeats the last one's end
         pieces.append([a[first:count] for a in arrays])
@@ -608,7 +609,16 @@ def _run_chunks(options, x0, p, track, offsets, law, substeps, max_step, corners
     return pieces, stats, status, t_end
 
 
-def simulate(params, options, track=None, progress=None, damper=None):
+def _design(model, p, geometry):
+    """The designed track's rows for the time loops (``design_rows``), each body at its x along the car."""
+    if geometry is None:
+        return STRAIGHT
+    positions = np.empty(model.N_CURVE_BODIES)
+    model.body_positions(p, positions)
+    return design_rows(geometry, positions)
+
+
+def simulate(params, options, track=None, progress=None, damper=None, geometry=None):
     """Integrate the vehicle over a track.
 
     Parameters
@@ -616,12 +626,15 @@ def simulate(params, options, track=None, progress=None, damper=None):
     params : ParameterSet
     options : SimulationOptions
     track : track object of ``railsim.inputs.track``, optional
-        Default: a straight, perfect track.
+        The irregularity. Default: a perfect track.
     progress : callable, optional
         Called as ``progress(t_done, t_total)`` after each chunk of simulated time.
     damper : DamperLaw, optional
         A control law for the secondary lateral dampers (``railsim.inputs.damper_laws``); it
         replaces the model's passive rho_cy. Default: the model's own damper.
+    geometry : railsim.inputs.geometry.DesignedTrack, optional
+        The designed track's curvature and cant, the vehicle's x = 0 (the carbody's centre) at
+        s = 0 of it at t = 0; the irregularity lies on it. Default: straight.
 
     Returns
     -------
@@ -644,6 +657,8 @@ def simulate(params, options, track=None, progress=None, damper=None):
     if damper is not None:
         checks.instance(damper, DamperLaw, "damper", "a DamperLaw (railsim.DamperLaw(name)) or None")
     checks.callback(progress, call="progress(t_done, t_total)")
+    if geometry is not None:
+        checks.instance(geometry, DesignedTrack, "geometry", "a DesignedTrack (DesignedTrack.curve(...)) or None")
     vehicle, model = params.vehicle, generated(params.vehicle)
     if track is None:
         track = FlatTrack()
@@ -675,7 +690,7 @@ def simulate(params, options, track=None, progress=None, damper=None):
         substeps = fixed.substeps if fixed else options.substeps
         max_step = step_bound(p, options, options.method, vehicle)
         pieces, stats, status, t_end = _run_chunks(options, x0, p, track, offsets, law, substeps, max_step, corners,
-                                                   progress, interrupted, vehicle)
+                                                   progress, interrupted, vehicle, _design(model, p, geometry))
     times, states, rates, inputs = (np.concatenate(parts) for parts in zip(*pieces))
     message = STATUS_TEXT[status]
     if status != SUCCESS:
@@ -688,6 +703,7 @@ def simulate(params, options, track=None, progress=None, damper=None):
         speed=options.speed + options.acceleration * times, status=int(status), message=message,
         t_end=float(t_end if status != SUCCESS else times[-1]), params=params,
         options={**asdict(requested), "method_used": method, "method_choice": choice},
-        track_description=track.describe(),
+        track_description=track.describe() if geometry is None else {**track.describe(), "design": geometry.describe()},
+        inputs=inputs,
         n_steps=int(stats[0]), n_rejected=int(stats[1]), n_fev=int(stats[2]),
         fixed_step=None if fixed is None else fixed.to_dict())

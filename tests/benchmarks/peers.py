@@ -271,6 +271,7 @@ def field_cost(case, ref_states):
     from railsim.generated.paper import N_DAMPERS, N_INPUTS
     from railsim.inputs.damper_laws import no_law, work_array
     from railsim.inputs.track import placement
+    from railsim.time.records import STRAIGHT
     from railsim.kernels import passive_integrator
     from railsim.refcount import borrowed
 
@@ -295,7 +296,7 @@ def field_cost(case, ref_states):
 
     track = case.track
     args = (case.t_out(), np.ascontiguousarray(ref_states), case.p(), case.speed, track.kind, track.coeffs,
-            track.samples, placement(track.kind, track.coeffs, case.offsets), np.zeros(N_DAMPERS),
+            track.samples, placement(track.kind, track.coeffs, case.offsets, STRAIGHT), np.zeros(N_DAMPERS),
             work_array(DEFAULT_VEHICLE),
             np.zeros(N_INPUTS), np.empty(ref_states.shape[1]))
     return _seconds_per_call(loop, args)
