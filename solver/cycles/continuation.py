@@ -27,6 +27,7 @@ the vehicle's is ``railsim.cycles.hopf.VehicleShooting``.
 
 import warnings
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 from typing import Protocol
 
 import numpy as np
@@ -124,9 +125,10 @@ class Orbit:
         """abs(mu - 1) of the multiplier closest to 1 (0 in exact arithmetic)."""
         return float(np.min(np.abs(self.multipliers - 1.0)))
 
-    @property
+    @cached_property
     def leading_multiplier(self):
-        """Largest abs(mu) among the multipliers other than the trivial one."""
+        """Largest abs(mu) among the multipliers other than the trivial one (computed once: the
+        stability of every orbit is asked for again after each branch)."""
         others = np.delete(self.multipliers, np.argmin(np.abs(self.multipliers - 1.0)))
         return float(np.max(np.abs(others)))
 
@@ -226,11 +228,15 @@ class ContinuationOptions:
         Longest Newton correction taken at once (scaled); longer ones are
         shortened to it.
     fold_tolerance : float
-        abs(dv/ds) at a located fold (scaled).
+        abs(dv/ds) at a located fold (scaled); with ``stop_at_fold``, LOOSE_FOLD
+        times it at a fold that ends no stable cycles (it neither ends the
+        branch nor is an answer).
     min_tangent_cosine : float
         A step is retried shorter when the tangent turns by more than the
         angle of this cosine, so that the path does not jump between
-        branches that lie close.
+        branches that lie close; the next step is no longer than the one
+        whose turn, at the curvature of the last step, is TURN_SHARE of
+        that angle (fewer steps taken again).
     stop_at_fold : bool
         End the branch at its first fold next to stable cycles below
         ``stop_below``, with the first orbit past it (on its stable side,
@@ -272,6 +278,8 @@ class ContinuationOptions:
 
 
 REVERSAL_COSINE = 0.9  # a point near an earlier orbit doubles back where their tangents are this parallel
+TURN_SHARE = 0.8  # at the last step's curvature, the next step's tangent turns at most this share of the limit
+LOOSE_FOLD = 100  # with stop_at_fold, a fold that ends no stable cycles is located to this times fold_tolerance
 MIN_SHARE = 1 / 16  # the shortest share of a Newton step tried where the residual grows
 
 
@@ -592,16 +600,20 @@ def _follow(problem, z, flow, jac, tangent, options, progress):
                 break
             ds /= 2
             continue
-        if tangent_new @ tangent < options.min_tangent_cosine and ds / 2 >= options.min_step:
+        turn_cosine, step = tangent_new @ tangent, ds
+        if turn_cosine < options.min_tangent_cosine and ds / 2 >= options.min_step:
             ds /= 2  # the branch turns sharply (or another one is near): a shorter step
             continue
         new = _orbit(z_new, flow_new, arclength + ds)
         if np.sign(tangent_new[n + 1]) != np.sign(tangent[n + 1]) and tangent[n + 1] != 0:
-            fold = _locate_fold(problem, z, tangent, jac, ds, tangent_new[n + 1], arclength, options)
+            bounds_stable = orbit.stable or new.stable
+            # With stop_at_fold, a fold that ends no stable cycles neither ends the branch nor is an answer
+            tolerance = options.fold_tolerance * (LOOSE_FOLD if options.stop_at_fold and not bounds_stable else 1)
+            fold = _locate_fold(problem, z, tangent, jac, ds, tangent_new[n + 1], arclength, options, tolerance)
             if fold is not None and not _is_turning_point(fold, orbit, new, branch.folds):
                 fold = None
             if fold is not None:
-                branch.folds.append(Fold(fold, orbit.stable or new.stable))
+                branch.folds.append(Fold(fold, bounds_stable))
                 if options.stop_at_fold and branch.folds[-1].bounds_stable and fold.speed < options.stop_below:
                     branch.orbits.append(new)  # the first orbit past the fold, on its stable side
                     if progress:
@@ -632,10 +644,13 @@ def _follow(problem, z, flow, jac, tangent, options, progress):
             branch.message = (f"the orbit left the physical range: amplitude {orbit.amplitude * 1e3:.2f} mm "
                               f"> {options.max_amplitude * 1e3:g} mm at {orbit.speed * KMH:.2f} km/h")
             break
+        turn = np.arccos(np.clip(turn_cosine, -1.0, 1.0))  # the tangent's turn over this step
         if iterations <= 8:
             ds = min(options.max_step, ds * 1.5)
         elif iterations > 10:
             ds = max(options.min_step, ds * 0.7)
+        if turn > 0:
+            ds = max(options.min_step, min(ds, step * TURN_SHARE * np.arccos(options.min_tangent_cosine) / turn))
     return branch
 
 
@@ -667,8 +682,8 @@ def _is_new(fold, known):
                    np.allclose(f.orbit.amplitudes, fold.amplitudes, rtol=1e-4) for f in known)
 
 
-def _locate_fold(problem, z, tangent, jac, ds, slope_end, arclength, options):
-    """The orbit where dv/ds = 0 between z (step 0) and the next orbit (step ds).
+def _locate_fold(problem, z, tangent, jac, ds, slope_end, arclength, options, tolerance):
+    """The orbit where abs(dv/ds) < ``tolerance`` between z (step 0) and the next orbit (step ds).
 
     Regula falsi (Illinois) on the step along ``tangent``: the slope kept
     from an end is halved only when that end is kept a second time in a row,
@@ -686,7 +701,7 @@ def _locate_fold(problem, z, tangent, jac, ds, slope_end, arclength, options):
             g = _tangent(jac_t, scale, tangent)[n + 1]
         except NewtonFailure:
             return None
-        if abs(g) < options.fold_tolerance:
+        if abs(g) < tolerance:
             return _orbit(z_t, flow_t, arclength + target)
         if np.sign(g) == np.sign(gb):
             b, gb = target, g
