@@ -172,3 +172,24 @@ def test_a_free_wheelset_on_real_profiles_rolls_where_its_radius_difference_says
     difference = (PchipInterpolator(tables.w, tables.values["r_right"])(y)
                   - PchipInterpolator(tables.w, tables.values["r_left"])(y))
     assert difference == pytest.approx(2 * params["e"] * params["r0"] / radius, rel=1e-2)
+
+
+@pytest.mark.parametrize("contact", [False, True])
+def test_a_sweep_continued_point_to_point_finds_the_same_equilibria(contact):
+    # Continuation (each point started from the last) and the homotopy from straight track solve the
+    # same equations to the same tolerance: the same equilibria to Newton's accuracy (atol 1e-10 m, rad),
+    # in fewer iterations.
+    params = load_parameter_set()
+    if contact:
+        from railsim.contact.geometry import contact_geometry
+        from railsim.contact.tables import from_geometry
+
+        params = params.with_contact(from_geometry(contact_geometry(), wheel_load=params["Q"]))
+    radii = np.linspace(300.0, 3000.0, 6)
+    cold = [steady_curving(params, r, 100 / 3.6, cant=0.1) for r in radii]
+    warm = [steady_curving(params, radii[0], 100 / 3.6, cant=0.1)]
+    for r in radii[1:]:
+        warm.append(steady_curving(params, r, 100 / 3.6, cant=0.1, start=warm[-1]))
+    for a, b in zip(cold, warm):
+        np.testing.assert_allclose(b.q, a.q, atol=1e-10)
+    assert sum(p.iterations for p in warm) < sum(p.iterations for p in cold)

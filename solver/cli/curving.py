@@ -61,8 +61,9 @@ def curving(radius, speed, cant, as_json, plot_file, params_file, assignments, c
     attack, creep forces, each wheel's lateral force Y and load Q, Y/Q, the wheelset's lateral force
     on the track and each wheel's wear number T gamma.
 
-    Solved directly (Newton on the generated equations), not by a simulation. A point without an
-    equilibrium (Newton does not converge, a wheelset leaves the model's range) exits 3.
+    Solved directly (Newton on the generated equations), not by a simulation; a sweep continues each
+    point from the last one. A point without an equilibrium (Newton does not converge, a wheelset
+    leaves the model's range) exits 3.
     """
     from railsim.curving.steady import NoEquilibrium, steady_curving
     from railsim.output import check_output_path
@@ -78,8 +79,9 @@ def curving(radius, speed, cant, as_json, plot_file, params_file, assignments, c
     points, documents, failures = [], [], []  # points: each equilibrium, or None where there is none
     for r in radii:
         for v in speeds:
-            try:
-                point = steady_curving(ps, r, speed_ms(v), cant / 1e3)
+            try:  # continuation: each point from the last one found
+                start = next((p for p in reversed(points) if p is not None), None)
+                point = steady_curving(ps, r, speed_ms(v), cant / 1e3, start=start)
                 documents.append(point_document(point))
             except NoEquilibrium as exc:
                 point = None

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from railsim.checks import number, parameter_set, positive
+from railsim.checks import instance, number, parameter_set, positive
 from railsim.errors import NumericalError, RailsimInputError
 from railsim.inputs.geometry import DEFAULT_GAUGE, G, MAX_CANT, MIN_RADIUS
 from railsim.layout import generated, sidecar
@@ -53,6 +53,8 @@ class SteadyCurving:
     coordinates : tuple of str
     q : ndarray, shape (n,)
         The equilibrium coordinates [m, rad], relative to the track at each body.
+    z : ndarray, shape (n_z,)
+        The internal coordinates [m] (series dampers' strokes; none for most vehicles).
     lateral : ndarray, shape (n_wheelsets,)
         Each wheelset's lateral displacement [m], leading first.
     attack_angle : ndarray, shape (n_wheelsets,)
@@ -87,6 +89,7 @@ class SteadyCurving:
     speed: float
     coordinates: tuple
     q: np.ndarray
+    z: np.ndarray
     lateral: np.ndarray
     attack_angle: np.ndarray
     creep_forces: np.ndarray
@@ -114,7 +117,7 @@ class SteadyCurving:
         return float(np.sqrt(G * self.cant / self.gauge * abs(self.radius)))
 
 
-def steady_curving(params, radius, speed, cant=0.0, gauge=DEFAULT_GAUGE):
+def steady_curving(params, radius, speed, cant=0.0, gauge=DEFAULT_GAUGE, start=None):
     """The equilibrium of the vehicle of ``params`` in a circle of ``radius`` at ``speed``.
 
     Parameters
@@ -129,6 +132,10 @@ def steady_curving(params, radius, speed, cant=0.0, gauge=DEFAULT_GAUGE):
         Superelevation [m], 0 to 0.2, raising the outer rail.
     gauge : float
         The cant's reference gauge [m] (between the rails' contact points).
+    start : SteadyCurving, optional
+        An equilibrium of the same vehicle and parameters to continue from (the last point of a
+        sweep): the curvature, cant and speed move from its values to these in steps, each
+        equilibrium the next one's start. Default: from straight track at rest.
 
     Returns
     -------
@@ -158,7 +165,15 @@ def steady_curving(params, radius, speed, cant=0.0, gauge=DEFAULT_GAUGE):
     tables = params.contact
     limit = Y_LIMIT if tables is None else min(Y_LIMIT, -tables.w[0], tables.w[-1])
     p = params.vector()
-    x, iterations = _homotopy(model, p, speed, kappa, ratio, limit)
+    if start is None:
+        begin, x0, first = (speed, 0.0, 0.0), np.zeros(model.N_STATES), FIRST_SHARE
+    else:
+        instance(start, SteadyCurving, "start", "a SteadyCurving of the same parameter set, or None")
+        begin, first = (start.speed, 1.0 / start.radius, np.sign(start.radius) * start.cant / start.gauge), 1.0
+        x0 = np.zeros(model.N_STATES)
+        x0[:model.N_COORDINATES] = start.q
+        x0[2 * model.N_COORDINATES:] = start.z
+    x, iterations = _homotopy(model, p, begin, (speed, kappa, ratio), x0, first, limit)
     column = {name: values[0] for name, values in
               contact_columns(params, x[None], np.array([speed]), _inputs(model, kappa, ratio)[None]).items()}
     wheels = wheel_rail_signals(column)
@@ -169,25 +184,27 @@ def steady_curving(params, radius, speed, cant=0.0, gauge=DEFAULT_GAUGE):
                  np.zeros(lateral.size, bool) if clearance is None else np.abs(lateral) >= clearance)
     outer = np.sign(radius)  # the rails' force on a wheelset to the left: its force on the track to the right
     creep = np.column_stack([column[f"force_{axis}_{side}"] for axis in "xy" for side in ("left", "right")])
-    return SteadyCurving(radius, cant, gauge, speed, tuple(sidecar(params.vehicle)["coordinates"]), q, lateral,
+    return SteadyCurving(radius, cant, gauge, speed, tuple(sidecar(params.vehicle)["coordinates"]), q,
+                         x[2 * model.N_COORDINATES:].copy(), lateral,
                          -outer * q[model.WHEELSET_YAW], creep, column["flange_force"], outer * column["sum_y"],
                          np.column_stack([wheels["Y_left"], wheels["Y_right"]]),
                          np.column_stack([wheels["Q_left"], wheels["Q_right"]]),
                          np.column_stack([wheels["Tgamma_left"], wheels["Tgamma_right"]]), on_flange, iterations)
 
 
-def _homotopy(model, p, speed, kappa, ratio, limit):
-    """The equilibrium at (kappa, ratio), reached from straight track in steps of the curve's share."""
-    x = np.zeros(model.N_STATES)
-    share, step, total = 0.0, FIRST_SHARE, 0
+def _homotopy(model, p, begin, end, x, first, limit):
+    """The equilibrium at ``end`` = (speed, kappa, ratio), reached from the equilibrium x at ``begin`` in
+    steps of the way between them (the first ``first``), each step's equilibrium the next one's start."""
+    share, step, total = 0.0, first, 0
     while share < 1.0:
         target = min(1.0, share + step)
+        speed, kappa, ratio = (a + target * (b - a) for a, b in zip(begin, end))
         try:
-            x_new, iterations = _newton(model, p, speed, _inputs(model, target * kappa, target * ratio), x, limit)
+            x_new, iterations = _newton(model, p, speed, _inputs(model, kappa, ratio), x, limit)
         except NoEquilibrium as failure:
             if step / 2 < MIN_SHARE:
-                raise NoEquilibrium(f"no equilibrium at radius {1 / kappa:g} m, {speed * KMH:g} km/h: {failure} at "
-                                    f"{target:.4g} of the curvature") from None
+                raise NoEquilibrium(f"no equilibrium at radius {1 / end[1]:g} m, {end[0] * KMH:g} km/h: {failure} at "
+                                    f"{target:.4g} of the way") from None
             step /= 2
             continue
         x, share, total = x_new, target, total + iterations

@@ -37,13 +37,20 @@ def bench_curving():
         progress(f"{name}: warming up (compile / load cache)")
         steady_curving(params, 600.0, 100 / 3.6, cant=0.1)
         point = statistics.median(best_of(lambda: steady_curving(params, 600.0, 100 / 3.6, cant=0.1), REPEATS))
-        sweep = statistics.median(best_of(lambda: [steady_curving(params, r, 100 / 3.6, cant=0.1) for r in RADII],
-                                          REPEATS))
+        sweep = statistics.median(best_of(lambda: _sweep(steady_curving, params), REPEATS))
         progress(f"{name}: one point {point * 1e3:.2f} ms, 40 radii {sweep * 1e3:.1f} ms")
         note = f"median of {REPEATS} runs after warm-up, 100 km/h, 100 mm cant"
         rows += [Row(f"steady curving, one point (600 m), {name}", point, "s", "<", POINT_TARGET_S, note),
                  Row(f"steady curving, 40 radii 250-5000 m, {name}", sweep, "s", "<", SWEEP_TARGET_S, note)]
     return rows + _dynamic(cones)
+
+
+def _sweep(steady_curving, params):
+    """RADII at 100 km/h and 100 mm cant, each point continued from the last (as ``railsim curving`` does)."""
+    points = [steady_curving(params, RADII[0], 100 / 3.6, cant=0.1)]
+    for radius in RADII[1:]:
+        points.append(steady_curving(params, radius, 100 / 3.6, cant=0.1, start=points[-1]))
+    return points
 
 
 def _dynamic(params):
