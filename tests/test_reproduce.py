@@ -27,7 +27,7 @@ def test_page_and_every_listed_file(reproduced):
     assert result.exit_code == 0, result.output
     page = (folder / "index.html").read_text()
     summary = json.loads((folder / "summary.json").read_text())
-    assert [s["ok"] for s in summary["studies"]] == [True] * 8
+    assert [s["ok"] for s in summary["studies"]] == [True] * 9
     for study in summary["studies"]:
         for name in study["figures"]:
             image = matplotlib.image.imread(folder / name)  # decodes: a valid PNG
@@ -37,9 +37,10 @@ def test_page_and_every_listed_file(reproduced):
             assert (folder / name).stat().st_size > 100
             assert f'href="{name}"' in page
     figures = [n for s in summary["studies"] for n in s["figures"]]
-    # Figs. 3-15 of the paper (the root locus, 3-5, 6-8, 9, 10-13, 14, 15), the yaw dampers, the wagon
-    # and the real profiles (linear against the gauge, and the Hopf diagram on them).
-    assert len(figures) == 14
+    # Figs. 3-15 of the paper (the root locus, 3-5, 6-8, 9, 10-13, 14, 15), the yaw dampers, the wagon,
+    # the real profiles (linear against the gauge, and the Hopf diagram on them) and curving (the radius
+    # sweep, the stability-curving trade-off, the curve entry).
+    assert len(figures) == 17
     text = re.sub(r"data:image/png;base64,[A-Za-z0-9+/=]+", "", page)  # the images' bytes may spell anything
     assert "embedded" not in text and "http" not in text  # self-contained: no network needed
     assert re.search(rf"linear critical speed \[km/h\]</td><td>245.6</td><td>{headline.LINEAR_CRITICAL:.2f}", page)
@@ -57,6 +58,15 @@ def test_summary_numbers_equal_the_individual_commands(reproduced, run_cli):
     at_1435 = json.loads(run_cli("critical-speed", "--linear", "--contact", "--json").stdout)
     assert real["tables_kmh"][real["gauges_mm"].index(1435.0)] == at_1435["linear_critical_speed_kmh"]
     assert summary["paper"]["linear_critical_speed_kmh"] == 245.6
+    # The curving study's trade-off end point is the commands' own answers at its stiffest k_ox.
+    trade_off = summary["numbers"]["Beyond the paper: curving"]["trade_off"]
+    stiff = f"k_ox={trade_off['k_ox_N_per_m'][-1]!r}"
+    at_stiff = json.loads(run_cli("critical-speed", "--json", "--set", stiff).stdout)
+    assert trade_off["linear_critical_speed_kmh"][-1] == at_stiff["linear_critical_speed_kmh"]
+    curving = json.loads(run_cli("curving", "--radius", 600, "--speed", 71.3127198, "--cant", 100, "--json",
+                                 "--set", stiff).stdout)
+    assert trade_off["attack_angle_1_mrad"][-1] == pytest.approx(curving["wheelsets"][0]["attack_angle_mrad"],
+                                                                 rel=1e-4)  # the speed given to 7 digits
 
 
 @pytest.mark.slow

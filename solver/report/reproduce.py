@@ -493,6 +493,14 @@ def reproduce(folder, params=None, quick=False, progress=None):
     return document
 
 
+def study_curving(ps, folder, quick):
+    """Beyond the paper: steady curving against the radius, the stability-curving trade-off and a curve
+    entry at speed (``railsim.report.curving_study``)."""
+    from railsim.report.curving_study import study_curving as curving
+
+    return curving(ps, folder, quick, Outcome("Beyond the paper: curving"))
+
+
 def run_studies(ps, folder, quick=False, progress=None):
     """Every study, each caught: a failure is kept with its message and the rest go on.
 
@@ -516,7 +524,8 @@ def run_studies(ps, folder, quick=False, progress=None):
                ("Carbody comfort and the semi-active damper (Figs. 14-15)", study_comfort),
                ("Beyond the paper: yaw dampers and a two-axle wagon", study_beyond),
                ("Beyond the paper: the car on real wheel and rail profiles", study_contact),
-               ("Beyond the paper: hunting on real wheel and rail profiles", study_contact_hunting)]
+               ("Beyond the paper: hunting on real wheel and rail profiles", study_contact_hunting),
+               ("Beyond the paper: curving", study_curving)]
     for k, (title, study) in enumerate(studies, 1):
         if progress:
             progress(f"[{k}/{len(studies)}] {title} ...")
