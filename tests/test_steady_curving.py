@@ -5,6 +5,7 @@ import pytest
 
 from railsim.curving.steady import NoEquilibrium, steady_curving
 from railsim.errors import RailsimInputError
+from railsim import vehicles
 from railsim.parameters import load_parameter_set
 
 G = 9.81  # [m/s^2], docs/model.md
@@ -193,3 +194,23 @@ def test_a_sweep_continued_point_to_point_finds_the_same_equilibria(contact):
     for a, b in zip(cold, warm):
         np.testing.assert_allclose(b.q, a.q, atol=1e-10)
     assert sum(p.iterations for p in warm) < sum(p.iterations for p in cold)
+
+
+@pytest.mark.parametrize("vehicle", vehicles())
+def test_every_vehicle_curves_and_the_rails_hold_its_cant_deficiency(vehicle):
+    # Every vehicle gains the curve from the component library: in its equilibrium the rails'
+    # lateral forces carry the whole vehicle's cant deficiency force, sum_i sum_y_i = M a, with M the
+    # sum of the mass matrix's lateral diagonal (each body's mass: the lateral coordinates' entries)
+    # and a = v^2 / R - g cant / gauge. rtol 1e-8: Newton's residual. The wheelset and the bogie hang
+    # from a fixed frame, which would take a share: their lateral and yaw ties to it are cut.
+    from railsim.layout import coordinates
+    from railsim.linear.matrices import linearize
+
+    free = {"wheelset": dict(k_wy=0.0, k_wpsi=0.0), "bogie": dict(k_cy=0.0, k_cx=0.0)}
+    params = load_parameter_set(vehicle=vehicle).with_values(**free.get(vehicle, {}))
+    names = coordinates(params.vehicle)
+    mass = linearize(params, 20.0).mass
+    total = sum(mass[k, k] for k, name in enumerate(names) if name.startswith("y"))
+    result = steady_curving(params, 1000.0, 80 / 3.6, cant=0.05)
+    a = (80 / 3.6) ** 2 / 1000.0 - G * 0.05 / 1.5
+    assert np.sum(result.sum_y) == pytest.approx(total * a, rel=1e-8)
