@@ -89,7 +89,7 @@ def railsim_solve(case, rtol, method):
     status, count, _, states, _, _, _, _, n_fev = run_time_loop(
         loops, method, case.t_out(), x0, options.linear, p, options.speed, options.acceleration, case.track, offsets,
         no_law(), rtol, ATOL_FACTOR * rtol, options.substeps, options.max_wheelset_displacement, 10_000_000,
-        flange_corners(case.params, options), 0.0, step_bound(p, options, method))[:9]   # h0 = 0: its own first step
+        flange_corners(case.params, options), 0.0, step_bound(p, options, method), case.design)[:9]   # h0 = 0
     return states[:count, Y1], int(n_fev), status == 0
 
 
@@ -97,10 +97,12 @@ def _cyrk(rk_method):
     """CyRK's numba ``nbsolve_ivp`` (0 RK23, 1 RK45, 2 DOP853)."""
     from CyRK import nbsolve_ivp
 
+    from railsim.generated.paper import N_INPUTS
+
     def solve(case, rtol, atol=None):
         count = np.zeros(1, dtype=np.int64)
         result = nbsolve_ivp(field_counted, (0.0, case.t_out()[-1]), case.x0(),
-                             args=(*case.field_args(), np.zeros(6), count), rtol=rtol,
+                             args=(*case.field_args(), np.zeros(N_INPUTS), count), rtol=rtol,
                              atol=ATOL_FACTOR * rtol if atol is None else atol, rk_method=rk_method,
                              t_eval=case.t_out(), warnings=False)
         return result.y[Y1], int(count[0]), bool(result.success)
@@ -240,12 +242,14 @@ def rhs_cost(case, ref_states, inlined=False):
     or compiled into the loop (``inlined``, as dopri5's stage loop has it, ``integrate.stage_field``)."""
     import numba
 
-    from railsim.generated.paper import N_INPUTS, TRACK_INPUTS, rhs
+    from railsim.generated.paper import N_INPUTS, rhs
+
+    from .peer_cases import inputs_at
 
     t_out = case.t_out()
     inputs = np.zeros((t_out.size, N_INPUTS))
-    for i, offset in enumerate(case.offsets):
-        inputs[:, TRACK_INPUTS[i]] = case.track.deviation(case.speed * t_out + offset)
+    for k, t in enumerate(t_out):  # railsim's inputs at the output times (track, designed curve)
+        inputs_at(t, case.speed, case.track.kind, case.track.coeffs, case.track.samples, case.places(), inputs[k])
     states, out, p = np.ascontiguousarray(ref_states), np.empty(ref_states.shape[1]), case.p()
     loop = loop_calling(numba.njit(error_model="numpy", inline="always")(rhs.py_func), error_model="numpy") \
         if inlined else loop_calling(rhs)
@@ -270,8 +274,6 @@ def field_cost(case, ref_states):
 
     from railsim.generated.paper import N_DAMPERS, N_INPUTS
     from railsim.inputs.damper_laws import no_law, work_array
-    from railsim.inputs.track import placement
-    from railsim.time.records import STRAIGHT
     from railsim.kernels import passive_integrator
     from railsim.refcount import borrowed
 
@@ -296,7 +298,7 @@ def field_cost(case, ref_states):
 
     track = case.track
     args = (case.t_out(), np.ascontiguousarray(ref_states), case.p(), case.speed, track.kind, track.coeffs,
-            track.samples, placement(track.kind, track.coeffs, case.offsets, STRAIGHT), np.zeros(N_DAMPERS),
+            track.samples, case.places(), np.zeros(N_DAMPERS),
             work_array(DEFAULT_VEHICLE),
             np.zeros(N_INPUTS), np.empty(ref_states.shape[1]))
     return _seconds_per_call(loop, args)

@@ -24,7 +24,7 @@ from railsim.parameters import load_parameter_set
 p = load_parameter_set().vector()
 x = np.full(34, 1e-3)
 out = np.empty(34)
-vehicle.rhs(0.0, x, 30.0, p, np.zeros(6), out)
+vehicle.rhs(0.0, x, 30.0, p, np.zeros(vehicle.N_INPUTS), out)
 assert np.isfinite(out).all()
 print(repr(out[26]))
 """
