@@ -134,3 +134,36 @@ def test_simulate_reads_the_designed_track_from_a_file(run_cli, tmp_path):
 def test_simulate_refuses_a_bad_curve(run_cli, args, message):
     result = run_cli("simulate", "--speed", 100, "--duration", 1, *args)
     assert result.exit_code == 2 and message in result.stderr, result.stderr
+
+
+def _held_in_the_circle(params, radius=800.0, kmh=90.0, cant=0.08):
+    """A run in a circle (the whole track one arc) that starts at steady_curving's equilibrium; its
+    largest drift [m, rad] from that equilibrium over 1 s."""
+    from railsim.layout import sidecar
+
+    steady = steady_curving(params, radius, kmh / 3.6, cant)
+    names = sidecar(params.vehicle)
+    circle = DesignedTrack(np.array([-100.0, 500.0]), np.full(2, 1 / radius), np.full(2, cant))
+    initial = {**dict(zip(names["coordinates"], steady.q)), **dict(zip(names["internal"], steady.z))}
+    run = simulate(params, SimulationOptions(speed=kmh / 3.6, duration=1.0, initial=initial), geometry=circle)
+    assert run.success, run.message
+    return float(np.max(np.abs(run.q - steady.q)))
+
+
+@pytest.mark.parametrize("vehicle", ["paper", "paper-yaw-dampers", "bogie", "wheelset", "two-axle-wagon",
+                                     "coco-locomotive", "jacobs-pair"])
+def test_every_vehicle_stays_at_its_equilibrium_in_the_circle(vehicle):
+    # The time layer feeds each body its curvature and cant at its own place: started at the
+    # steady state that Newton finds on the same equations, a run in an endless circle stays there
+    # (x' = 0 at the equilibrium, to Newton's 1e-12 residual): drift below 1e-8 m over 1 s.
+    assert _held_in_the_circle(load_parameter_set(vehicle=vehicle)) < 1e-8
+
+
+@pytest.mark.slow  # compiles the car's time loop on contact tables
+def test_the_car_on_real_profiles_stays_at_its_equilibrium_in_the_circle():
+    # The same on S1002/UIC60 1:40 (the contact tables' form).
+    from railsim.contact.geometry import contact_geometry
+    from railsim.contact.tables import from_geometry
+
+    params = load_parameter_set()
+    assert _held_in_the_circle(params.with_contact(from_geometry(contact_geometry(), wheel_load=params["Q"]))) < 1e-8
