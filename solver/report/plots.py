@@ -291,7 +291,8 @@ def curving_figure(points, axis, path):
 
 
 def wheel_rail_figure(result, title=""):
-    """The wheel-rail forces of a time response against the distance travelled: Y and Q of the
+    """The wheel-rail forces of a time response against the distance travelled (and the time, on
+    the top axis): Y and Q of the
     leading wheelset's wheels, each wheelset's larger Y/Q, sum Y and larger T gamma, and the designed
     track's curvature under the leading wheelset where there is one (``SimulationResult.wheel_rail``).
 
@@ -326,5 +327,8 @@ def wheel_rail_figure(result, title=""):
         twin.plot(s, kappa * 1e3, color="0.6", lw=0.8)
         twin.set_ylabel("curvature at wheelset 1 [1/km]", color="0.4")
     axes[-1].set_xlabel("distance travelled [m]")
-    axes[0].set_title(title or f"Wheel-rail forces at {result.speed[0] * KMH:.1f} km/h ({result.message})")
+    time = result.time  # the time on the top axis (the distance grows with it: the speed stays > 0)
+    axes[0].secondary_xaxis("top", functions=(lambda x: np.interp(x, s, time), lambda t: np.interp(t, time, s)))
+    axes[0].set_title(f"{title or f'Wheel-rail forces at {result.speed[0] * KMH:.1f} km/h ({result.message})'}"
+                      "\n(top axis: time [s])")
     return fig
