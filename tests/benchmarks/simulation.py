@@ -51,12 +51,14 @@ def _baseline(ps, speed):
     f = first_order(eom, nonlinear_forcing(model, eom))
     numeric = {symbol: ps.values[name] for name, symbol in model.parameters.items() if name in ps.values}
     numeric[model.v] = speed                       # constant speed: substituted as well
+    curve = [symbol for _, kappa, cant, _ in model.curves for symbol in (kappa, cant)]
+    numeric.update(dict.fromkeys(curve, 0))         # straight track: the curve's inputs are 0
     f = f.subs(numeric)
-    states = [*eom.q, *eom.qd]
-    left = f.free_symbols - set(states) - set(model.inputs)
+    states, inputs = [*eom.q, *eom.qd], [u for u in model.inputs if u not in curve]
+    left = f.free_symbols - set(states) - set(inputs)
     if left:
         raise BenchmarkError(f"baseline x' still holds symbols after substitution: {sorted(map(str, left))}")
-    f_numeric = sympy.lambdify([*states, *model.inputs], f, modules=[{"SafeHypot": safe_hypot}, "numpy"])
+    f_numeric = sympy.lambdify([*states, *inputs], f, modules=[{"SafeHypot": safe_hypot}, "numpy"])
 
     l, a = ps["l"], ps["a"]
     x_i = np.array([l + a, l - a, -l + a, -l - a])
