@@ -167,3 +167,18 @@ def test_the_car_on_real_profiles_stays_at_its_equilibrium_in_the_circle():
 
     params = load_parameter_set()
     assert _held_in_the_circle(params.with_contact(from_geometry(contact_geometry(), wheel_load=params["Q"]))) < 1e-8
+
+
+def test_a_run_that_speeds_up_reads_the_curve_where_it_is():
+    # With an acceleration the distance is s = v0 t + a t^2 / 2 (the time layer's), and each body
+    # reads the designed track at s + x_b: the leading wheelset's curvature input is the clothoid's
+    # kappa at that place, exactly up to rounding (R 400 m, transition 60 m from s = 20 m).
+    params = load_parameter_set()
+    curve = DesignedTrack.curve(400.0, cant=0.05, transition=60.0, curve_length=100.0, straight_before=20.0)
+    options = SimulationOptions(speed=10.0, duration=6.0, acceleration=2.0)
+    result = simulate(params, options, geometry=curve)
+    s = 10.0 * result.time + result.time ** 2
+    np.testing.assert_allclose(result.distance, s, rtol=1e-14)
+    x1 = params["l"] + params["a"]  # the leading wheelset ahead of the carbody's centre
+    np.testing.assert_allclose(result["kappa_1"], np.clip((s + x1 - 20.0) / 60.0, 0.0, 1.0) / 400.0, rtol=1e-12,
+                               atol=1e-18)
