@@ -214,3 +214,21 @@ def test_every_vehicle_curves_and_the_rails_hold_its_cant_deficiency(vehicle):
     result = steady_curving(params, 1000.0, 80 / 3.6, cant=0.05)
     a = (80 / 3.6) ** 2 / 1000.0 - G * 0.05 / 1.5
     assert np.sum(result.sum_y) == pytest.approx(total * a, rel=1e-8)
+
+
+@pytest.mark.slow  # builds the contact tables
+def test_flange_climb_on_the_tables_is_no_answer():
+    # Nadal: (tan d - mu) / (1 + mu tan d). S1002/UIC60's steepest contact angle is 70.1 deg (tan 2.77):
+    # at mu = 0.3 the limit is 1.35, far above the car's Y/Q in a 60 m curve at 40 km/h (measured
+    # 0.67); at mu = 1.0 it is 0.47, which the leading outer wheel passes there (0.55): no
+    # equilibrium, the wheel would climb.
+    from railsim.contact.geometry import contact_geometry
+    from railsim.contact.tables import from_geometry
+    from railsim.curving.steady import nadal_limit
+
+    assert nadal_limit(np.arctan(2.77), 0.3) == pytest.approx((2.77 - 0.3) / (1 + 0.3 * 2.77))
+    params = load_parameter_set()
+    tables = params.with_contact(from_geometry(contact_geometry(), wheel_load=params["Q"]))
+    assert np.max(steady_curving(tables, 60.0, 40 / 3.6, cant=0.1).y_over_q) < 1.0
+    with pytest.raises(NoEquilibrium, match="flange climb: wheelset 1's Y/Q .* reaches Nadal's limit 0.469"):
+        steady_curving(tables.with_values(mu=1.0), 60.0, 40 / 3.6, cant=0.1)

@@ -147,7 +147,9 @@ def steady_curving(params, radius, speed, cant=0.0, gauge=DEFAULT_GAUGE, start=N
         A radius, speed, cant or gauge out of range.
     NoEquilibrium
         Newton does not converge, or the equilibrium leaves the model's range (a wheelset more
-        than 50 mm from the track centre); never a last iterate.
+        than 50 mm from the track centre, or beyond the contact tables; on the tables a wheel
+        whose Y/Q reaches Nadal's limit for their steepest contact angle: flange climb); never a
+        last iterate.
     """
     parameter_set(params)
     radius = number(radius, "radius", "m")
@@ -182,6 +184,8 @@ def steady_curving(params, radius, speed, cant=0.0, gauge=DEFAULT_GAUGE, start=N
     clearance = None if tables is None else tables.flange_clearance()
     on_flange = (column["flange_force"] != 0 if tables is None else
                  np.zeros(lateral.size, bool) if clearance is None else np.abs(lateral) >= clearance)
+    if tables is not None:
+        _check_flange_climb(wheels, tables, params["mu"])
     outer = np.sign(radius)  # the rails' force on a wheelset to the left: its force on the track to the right
     creep = np.column_stack([column[f"force_{axis}_{side}"] for axis in "xy" for side in ("left", "right")])
     return SteadyCurving(radius, cant, gauge, speed, tuple(sidecar(params.vehicle)["coordinates"]), q,
@@ -245,6 +249,24 @@ def _newton(model, p, speed, u, x0, limit):
         if np.max(np.abs(step)) < STEP_TOLERANCE:
             return x, iteration
     raise NoEquilibrium(f"Newton did not converge in {MAX_ITERATIONS} iterations")
+
+
+def nadal_limit(flange_angle, mu):
+    """Nadal's limit (Y/Q)lim = (tan d - mu) / (1 + mu tan d) for a flange angle d [rad] and friction mu."""
+    return (np.tan(flange_angle) - mu) / (1.0 + mu * np.tan(flange_angle))
+
+
+def _check_flange_climb(wheels, tables, mu):
+    """NoEquilibrium where a wheel's Y/Q reaches Nadal's limit for the contact tables' steepest contact
+    angle (the flange's) and mu: the wheel would climb the rail, which the model does not follow."""
+    flange = float(np.arctan(max(np.max(np.abs(tables.values["tan_left"])),
+                                 np.max(np.abs(tables.values["tan_right"])))))
+    limit = nadal_limit(flange, mu)
+    ratio = np.maximum(wheels["YQ_left"], wheels["YQ_right"])
+    if np.max(ratio) >= limit:
+        i = int(np.argmax(ratio))
+        raise NoEquilibrium(f"flange climb: wheelset {i + 1}'s Y/Q {ratio[i]:.3f} reaches Nadal's limit {limit:.3f} "
+                            f"(flange angle {np.degrees(flange):.1f} deg, mu {mu:g})")
 
 
 def _check_range(model, x, limit):
