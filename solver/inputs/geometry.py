@@ -74,14 +74,13 @@ def designed_at(s_breaks, curvature, cant, s):
             cant[lo] + t * (cant[hi] - cant[lo]))
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True)
 def designed_inputs(places, n_wheelsets, n_bodies, s, curvature_inputs, cant_inputs, u):
     """u[curvature_inputs[j]] and u[cant_inputs[j]]: the curvature [1/m] and cant ratio cant / gauge
     [1] under moving body j at s + x_j [m], from the rows of `design_rows` that
-    ``railsim.inputs.track.placement`` appended to the wheelsets' ``places``; nothing where there
-    are none (straight track: those inputs stay 0)."""
-    if places.shape[0] == n_wheelsets:
-        return
+    ``railsim.inputs.track.placement`` appended to the wheelsets' ``places`` (rows beyond the first
+    ``n_wheelsets``: call it only where there are some). Called, not inlined: the time loops test
+    for the rows and compile one call, not a copy in every stage."""
     first = n_wheelsets + n_bodies
     breaks, curvature, ratio = places[first:, 0], places[first:, 1], places[first:, 2]
     for j in range(n_bodies):

@@ -142,8 +142,9 @@ def track_inputs(t, v0, accel, kind, coeffs, samples, places, u):
     from ``railsim.inputs.track.placement``)."""
     s = v0 * t + 0.5 * accel * t * t
     wheelset_inputs(kind, coeffs, samples, places, s, vehicle.TRACK_INPUTS, u)
-    designed_inputs(places, vehicle.N_WHEELSETS, vehicle.N_CURVE_BODIES, s, vehicle.CURVATURE_INPUTS,
-                    vehicle.CANT_INPUTS, u)
+    if places.shape[0] > vehicle.N_WHEELSETS:  # a designed track (straight: its inputs stay 0)
+        designed_inputs(places, vehicle.N_WHEELSETS, vehicle.N_CURVE_BODIES, s, vehicle.CURVATURE_INPUTS,
+                        vehicle.CANT_INPUTS, u)
 
 
 @numba.njit(cache=True, inline="always")

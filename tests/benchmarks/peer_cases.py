@@ -135,8 +135,9 @@ def cases():
 def inputs_at(t, v, kind, coeffs, samples, places, u):
     """The track's inputs at t into ``u``: railsim's own, as ``vector_field`` computes them."""
     wheelset_inputs(kind, coeffs, samples, places, v * t, model.TRACK_INPUTS, u)
-    designed_inputs(places, model.N_WHEELSETS, model.N_CURVE_BODIES, v * t, model.CURVATURE_INPUTS,
-                    model.CANT_INPUTS, u)
+    if places.shape[0] > model.N_WHEELSETS:
+        designed_inputs(places, model.N_WHEELSETS, model.N_CURVE_BODIES, v * t, model.CURVATURE_INPUTS,
+                        model.CANT_INPUTS, u)
 
 
 @numba.njit
