@@ -94,7 +94,7 @@ def design_rows(track, body_positions):
 
     Parameters
     ----------
-    track : DesignedTrack or None
+    track : DesignedTrack
     body_positions : array_like, shape (b,)
         Each moving body's x along the vehicle [m] (the generated ``body_positions``); the
         vehicle's x = 0 is at s.
@@ -103,10 +103,8 @@ def design_rows(track, body_positions):
     -------
     ndarray, shape (b + k, 3)
         Each body's x in the first column, then each breakpoint's s [m], curvature [1/m] and cant
-        ratio cant / gauge [1]; shape (0, 3) for None (straight track).
+        ratio cant / gauge [1] (straight track has none: ``railsim.time.records.STRAIGHT``).
     """
-    if track is None:
-        return np.zeros((0, 3))
     bodies = np.zeros((len(body_positions), 3))
     bodies[:, 0] = body_positions
     return np.vstack([bodies, np.column_stack([track.s, track.curvature, track.cant / track.gauge])])
