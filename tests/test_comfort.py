@@ -161,8 +161,9 @@ def test_instability_limit():
     assert result["limit"] == pytest.approx((12 - 0.46) / 2, rel=1e-12)
     # The band is the hunting frequency +- 2 Hz.
     assert result["band_hz"] == [4.0, 8.0]
-    # 30 s, 2 s windows every 10 m / 50 m/s = 0.2 s: (30 - 2) / 0.2 + 1 windows.
-    assert len(result["sliding_rms"]) == 141
+    # 30 s of samples span 30 - 1/fs s: 2 s windows every 10 m / 50 m/s = 0.2 s fit while they start
+    # by 28 - 1/fs s, at 0, 0.2, ..., 27.8 s: 140 windows.
+    assert len(result["sliding_rms"]) == 140
 
 
 def test_hunting_above_the_limit_is_flagged():

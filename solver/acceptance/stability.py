@@ -60,19 +60,19 @@ def hunting_frequency(values, sample_rate):
     return float(freqs[inside][np.argmax(power[inside])])
 
 
-def band(f0):
-    """The band-pass's edges (f0 - 2, f0 + 2) [Hz], the lower one at least `LOWEST_EDGE`."""
-    return max(f0 - HALF_BAND, LOWEST_EDGE), f0 + HALF_BAND
+def band(f0, half=HALF_BAND):
+    """The band-pass's edges (f0 - half, f0 + half) [Hz], the lower one at least `LOWEST_EDGE`."""
+    return max(f0 - half, LOWEST_EDGE), f0 + half
 
 
-def bandpass(values, sample_rate, f0):
-    """``values`` (shape (k, ...)) band-pass filtered about f0 along axis 0, zero phase.
+def bandpass(values, sample_rate, f0, half=HALF_BAND):
+    """``values`` (shape (k, ...)) band-pass filtered about f0 [Hz] along axis 0, zero phase.
 
-    A Butterworth band-pass of order `ORDER` on each edge (`band`), forward and backward, the ends
-    extended by three periods of the lower edge (odd extension) so that the filter has rung in
-    before the signal starts.
+    A Butterworth band-pass of order `ORDER` on each edge (`band`, ``half`` [Hz] either side of
+    f0), forward and backward, the ends extended by three periods of the lower edge (odd
+    extension) so that the filter has rung in before the signal starts.
     """
-    edges = band(f0)
+    edges = band(f0, half)
     sos = signal.butter(ORDER, edges, btype="bandpass", fs=sample_rate, output="sos")
     padlen = min(values.shape[0] - 1, int(np.ceil(3 * sample_rate / edges[0])))
     return signal.sosfiltfilt(sos, values, axis=0, padlen=padlen)

@@ -416,23 +416,17 @@ def instability_limit(bogie_mass):
     return limit
 
 
-def _sliding_rms(x, width, step):
-    """RMS of x over windows of ``width`` samples starting every ``step`` samples."""
-    energy = np.concatenate([[0.0], np.cumsum(x ** 2)])
-    starts = np.arange(0, x.size - width + 1, step)
-    return np.sqrt(np.maximum(energy[starts + width] - energy[starts], 0.0) / width)
-
-
 def bogie_instability(acc, fs, speed, frequency, bogie_mass, window_length=100.0, step_length=10.0,
                       band_half_width=2.0):
     """The bogie-frame instability criterion of EN 14363 / UIC 518.
 
     The bogie-frame lateral acceleration is band-passed at ``frequency``
-    +- ``band_half_width`` (Butterworth, ``scipy.signal.butter`` order 4,
-    i.e. 8 poles, applied forward and backward with ``sosfiltfilt``: zero
-    phase), its RMS taken over ``window_length`` metres of track every
-    ``step_length`` metres (at ``speed``: windows of window_length / speed
-    seconds), and the largest value compared with the limit
+    +- ``band_half_width`` and its RMS taken over ``window_length`` metres
+    of track every ``step_length`` metres (the record's distance at
+    ``speed``), by the running-safety evaluation's own processing
+    (`railsim.acceptance.stability.bandpass`, a zero-phase Butterworth
+    band-pass of order 4 on each edge, and ``sliding_rms``, trapezoidal in
+    distance), and the largest value compared with the limit
     (12 - m/5)/2 m/s^2, m the bogie mass in tonnes
     (:func:`instability_limit`). The defaults (100 m window, 10 m step,
     +-2 Hz band around the hunting frequency) are those of the criterion in
@@ -480,22 +474,17 @@ def bogie_instability(acc, fs, speed, frequency, bogie_mass, window_length=100.0
         raise RailsimInputError(f"the band's high edge {hi:g} Hz is at or above the Nyquist frequency "
                                 f"{fs / 2:g} Hz (fs = {fs:g} Hz); sample faster than {2 * hi:g} Hz or "
                                 "check the frequency")
-    width = round(window_length / speed * fs)
-    step = max(1, round(step_length / speed * fs))
-    if width < 1:
+    if window_length / speed * fs < 1:
         raise RailsimInputError(f"window_length = {window_length:g} m at {speed:g} m/s lasts less than one "
                                 f"sample at {fs:g} Hz; expected a window of 100 m or so")
-    if x.size < width:
+    distance = np.arange(x.size) * (speed / fs)
+    if distance[-1] < window_length:
         raise RailsimInputError(f"the record is {x.size / fs:g} s long, shorter than one window of "
                                 f"{window_length:g} m at {speed:g} m/s ({window_length / speed:g} s); give a "
                                 "longer record or a shorter window_length")
-    sos = sps.butter(4, [lo, hi], btype="bandpass", fs=fs, output="sos")
-    try:
-        filtered = sps.sosfiltfilt(sos, x)
-    except ValueError:
-        raise RailsimInputError(f"the record has {x.size} samples, too few for the zero-phase band pass; "
-                                "give a longer record") from None
-    rms = _sliding_rms(filtered, width, step)
+    from railsim.acceptance.stability import band, bandpass, sliding_rms  # scipy.signal on first use
+
+    _, rms = sliding_rms(distance, bandpass(x, fs, frequency, half), window_length, step_length)
     peak = float(np.max(rms))
     return {"sliding_rms": [float(v) for v in rms], "max_sliding_rms": peak, "limit": limit,
-            "ok": bool(peak < limit), "band_hz": [lo, hi]}
+            "ok": bool(peak < limit), "band_hz": list(band(frequency, half))}
