@@ -223,10 +223,11 @@ def test_hopf_branch_fold(hopf_branch):
 
 
 def test_fold_is_located_superlinearly(monkeypatch):
-    """Regula falsi (Illinois) on dv/ds from the two orbits either side of the fold: superlinear,
-    so a handful of corrections reach |dv/ds| < 1e-6 from a bracket of about 0.1. (Halving the
-    kept end's slope at every iteration, instead of only when one end is kept twice, makes the
-    iterates alternate and shrink by half each time: 12 corrections here.)"""
+    """The turn of the cubic through the bracket's speeds and slopes, from the two orbits either
+    side of the fold: v(sigma) is smooth there, so a cubic's error is of the bracket's fourth power
+    and two corrections reach |dv/ds| < 1e-6 from a bracket of about 0.1 (regula falsi on dv/ds
+    alone took 4; halving the kept end's slope at every iteration, instead of only when one end is
+    kept twice, 12)."""
     located = {"inside": False, "corrections": 0}
     locate, correct = continuation._locate_fold, continuation.correct
 
@@ -246,7 +247,7 @@ def test_fold_is_located_superlinearly(monkeypatch):
     branch = continue_from_hopf(BautinShooting(), np.array([START_RADIUS, 0.0]), 2 * np.pi / OMEGA, V_H,
                                 HOPF_OPTIONS)
     assert abs(branch.folds[0].orbit.speed - FOLD_SPEED) < 1e-6
-    assert located["corrections"] <= 6  # measured 4
+    assert located["corrections"] <= 3  # measured 2
 
 
 def test_branch_stopped_at_its_fold_ends_with_the_orbit_past_it():
@@ -439,22 +440,41 @@ def test_a_closed_branch_ends_where_it_comes_back():
     assert radii.min() ** 2 == pytest.approx(ISOLA_R2 - ISOLA_RADIUS, abs=0.05)  # it went all the way round
 
 
-def test_backtracking_newton_closes_the_orbit_where_full_steps_overshoot():
+def test_backtracking_newton_closes_the_orbit_where_full_steps_overshoot(monkeypatch):
     """At a fixed speed on the stable circle r = 0.9 (radial multiplier exp(T (2 r^2 - 4 r^4)) = 0.42),
     with a monodromy's departure from I 2.5 times too small, a full step turns a radial error e into
-    about e - 2.5 e = -1.5 e: plain Newton does not converge. Halving the steps that make the
-    residual grow (e - 1.25 e = -0.25 e) reaches the analytic orbit (r, T = 2 pi / (omega + b r^2));
-    the error is of the order of the last step (below the 1e-8 tolerance)."""
+    about e - 2.5 e = -1.5 e: plain Newton (without Anderson's extrapolation) does not converge.
+    Halving the steps that make the residual grow (e - 1.25 e = -0.25 e) reaches the analytic orbit
+    (r, T = 2 pi / (omega + b r^2)); the error is of the order of the last step (below the 1e-8
+    tolerance)."""
     speed, period = analytic_speed(R_START), 2 * np.pi / (OMEGA + B * R_START ** 2)
     guess = np.array([R_START + 0.01, 0.0, 1.01 * period, speed])
     constraint = (np.array([0.0, 0.0, 0.0, 1.0]), speed)  # the speed held
     options = replace(ORBIT_OPTIONS, max_iterations=60, noise_residual=1e-10)  # the flow is exact to ~1e-11
-    with pytest.raises(continuation.NewtonFailure):
-        continuation.correct(FlatJacobianShooting(), guess, constraint, None, options)
+    with monkeypatch.context() as patch:
+        patch.setattr(continuation, "ANDERSON_BELOW", 0.0)
+        with pytest.raises(continuation.NewtonFailure):
+            continuation.correct(FlatJacobianShooting(), guess, constraint, None, options)
     z, _, _, iterations = continuation.correct(FlatJacobianShooting(), guess, constraint, None,
                                                replace(options, backtrack=True))
     assert z[0] == pytest.approx(R_START, abs=1e-7) and abs(z[1]) < 1e-7
     assert z[2] == pytest.approx(period, rel=1e-7) and z[3] == speed
+
+
+def test_anderson_extrapolation_closes_the_orbit_the_chord_overshoots():
+    """The same overshooting iteration (a radial error e becomes about -1.5 e per step: linear, along
+    one direction) is what Anderson's extrapolation of the chord's corrections undoes: over two
+    corrections g_1 = -1.5 g_0 it moves by g_1 / 2.5, onto the fixed point. Without backtracking,
+    from 0.001 off (below ANDERSON_BELOW, so every correction after the first is extrapolated), it
+    reaches the analytic orbit."""
+    speed, period = analytic_speed(R_START), 2 * np.pi / (OMEGA + B * R_START ** 2)
+    guess = np.array([R_START + 0.001, 0.0, 1.001 * period, speed])
+    constraint = (np.array([0.0, 0.0, 0.0, 1.0]), speed)
+    options = replace(ORBIT_OPTIONS, max_iterations=60, noise_residual=1e-10)
+    z, _, _, iterations = continuation.correct(FlatJacobianShooting(), guess, constraint, None, options)
+    assert z[0] == pytest.approx(R_START, abs=1e-7) and abs(z[1]) < 1e-7
+    assert z[2] == pytest.approx(period, rel=1e-7) and z[3] == speed
+    assert iterations < 10  # against none converging without it
 
 
 def test_the_lowest_sustained_speed_counts_only_stable_cycles_of_the_amplitude_asked():

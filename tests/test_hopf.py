@@ -78,13 +78,27 @@ def test_hopf_points_are_the_eigenvalue_critical_speed(table1, diagram):
         assert item.branch.hopf_speed == pytest.approx(item.start_speed, abs=0.01 / KMH)
 
 
-def test_every_cycle_has_a_unit_floquet_multiplier(diagram):
-    """The phase shift along a periodic orbit is neutral: one multiplier is 1 on every cycle."""
-    errors = [o.trivial_multiplier_error for b in diagram.branches for o in b.branch.orbits]
+def test_every_cycle_has_a_unit_floquet_multiplier(diagram, smoothed):
+    """The phase shift along a periodic orbit is neutral: one multiplier is 1 on every cycle, with
+    the orbit's rate x'(0) its eigenvector (M x'(0) = x'(T) = x'(0))."""
+    folds = np.array([f.orbit.speed for b in diagram.branches for f in b.branch.folds])
+    orbits = [o for b in diagram.branches for o in b.branch.orbits]
+    near = [min(abs(folds - o.speed)) < 0.001 / KMH for o in orbits]
+    errors = [o.trivial_multiplier_error for o, close in zip(orbits, near) if not close]
     assert len(errors) > 30
-    # Newton stops at a scaled correction of 1e-8 and the flow at rtol 1e-8; next to a fold the
-    # second multiplier near 1 amplifies that to ~1e-5 (measured); 1e-3 would mean a wrong monodromy.
+    # Newton stops at a scaled correction of 1e-5 and the flow at rtol 1e-7: measured up to 5e-5 on
+    # the orbits next to the folds' 0.001 km/h; 1e-3 would mean a wrong monodromy.
     assert max(errors) < 1e-4
+    # Within 0.001 km/h of a fold a second multiplier is next to 1, and the eigenvalues of the pair
+    # split by far more than the monodromy's error (2.5e-4 measured 1e-4 km/h from the fold at
+    # 209.2957 km/h): there the eigenvector is the check. The rate x'(0) from the generated rhs.
+    closest = min(orbits, key=lambda o: min(abs(folds - o.speed)))
+    vehicle, p = Vehicle.load(), smoothed.vector()
+    rate = np.zeros_like(closest.state)
+    vehicle.module.rhs(0.0, closest.state, closest.speed, p, np.zeros(vehicle.n_inputs), rate)
+    _, monodromy, _ = _end(closest.state, closest.period, closest.speed, p, variational=True)
+    # Measured 1.6e-6 of |x'(0)| (the orbit closes to 3e-8 of its state); a wrong column of M is O(1) off.
+    assert np.linalg.norm(monodromy @ rate - rate) < 1e-4 * np.linalg.norm(rate)
 
 
 def test_subcritical_hopf_fold_below_the_linear_critical_speed(table1, diagram):

@@ -70,10 +70,11 @@ def test_path_agrees_with_brute_force(with_k_oy, brute_speed, k_oy):
 
 def test_branch_stopped_on_its_budget_is_not_an_answer(with_k_oy, brute_speed):
     """k_oy = 1e9 N/m: the flange-contact cycle runs from 278 km/h down to its fold at 191 km/h; its
-    branch cut at 30 orbits ends high above its fold, still stable. That orbit is no answer:
-    a run from it still hunts 1 km/h lower, and the cycle is followed from there to its fold."""
+    branch cut at 20 orbits ends high above its fold, still stable (hopf 1 reaches its own fold at
+    193.47 km/h after 29). That orbit is no answer: a run from it still hunts 1 km/h lower, and the
+    cycle is followed from there to its fold."""
     rigid = with_k_oy(1e9)
-    diagram = hopf_diagram(rigid, stop_at_fold=True, max_points=30)
+    diagram = hopf_diagram(rigid, stop_at_fold=True, max_points=20)
     assert all(b.branch.outcome == "points" for b in diagram.branches)
     budget_end = diagram.nonlinear_critical_speed  # where the budget cut the branch
     speed, check = established_speed(rigid, diagram, lambda text: None)

@@ -11,8 +11,9 @@ point z_k with unit tangent t_k, the predictor z_k + ds t_k is corrected by
 Newton's method on the equations above plus t_k . (z - z_pred) = 0. The
 Jacobian is [[M - I, f(x(T)), dphi/dv], [e_phase, 0, 0]] with the monodromy
 matrix M from the variational equations. Newton starts with the Jacobian of
-the last orbit (a chord iteration, one plain flow per iterate) and takes a
-fresh one when that stalls; a step whose chord stalls more than
+the last orbit (a chord iteration, one plain flow per iterate, its small
+corrections extrapolated by Anderson's method) and takes a fresh one when
+that stalls; a step whose chord stalls more than
 ``max_stalls`` times is taken again shorter (from a predictor that far off,
 Newton can land on a branch that runs close by).
 
@@ -282,6 +283,10 @@ REVERSAL_COSINE = 0.9  # a point near an earlier orbit doubles back where their 
 TURN_SHARE = 0.8  # at the last step's curvature, the next step's tangent turns at most this share of the limit
 LOOSE_FOLD = 100  # with stop_at_fold, a fold that ends no stable cycles is located to this times fold_tolerance
 MIN_SHARE = 1 / 16  # the shortest share of a Newton step tried where the residual grows
+# The chord's iterates are extrapolated (Anderson) over the last ANDERSON_DEPTH corrections once
+# they are below ANDERSON_BELOW (scaled: near the orbit, where the chord's map is nearly linear).
+ANDERSON_DEPTH = 2
+ANDERSON_BELOW = 1e-2
 
 
 class NewtonFailure(NumericalError):
@@ -387,6 +392,7 @@ def correct(problem, z_guess, constraint, jac_guess, options, max_stalls=None):
     base_flow = reuse = None  # base's flow where it has the monodromy; the one to take again on a retry
     factor = None  # LU of the scaled Newton matrix
     stalls = 0
+    history = []
     for iteration in range(1, options.max_iterations + 1):
         fresh = jac is None
         try:
@@ -421,6 +427,11 @@ def correct(problem, z_guess, constraint, jac_guess, options, max_stalls=None):
             raise NewtonFailure(f"the Newton step near {z[n + 1] * KMH:.3f} km/h is not finite")
         step *= share
         norm = np.linalg.norm(step)
+        if fresh:
+            history = []  # the chord's iterates with this factor: (z / scale, its correction)
+        history.append((z / scale, step))
+        if len(history) > 1 and norm < ANDERSON_BELOW and not options.backtrack:
+            step = _anderson(history[-(ANDERSON_DEPTH + 1):])
         if norm > options.max_correction:  # far from the orbit: a damped step, then a fresh Jacobian
             step *= options.max_correction / norm
             z = z + step * scale
@@ -439,6 +450,23 @@ def correct(problem, z_guess, constraint, jac_guess, options, max_stalls=None):
         last_norm = norm
     raise NewtonFailure(f"Newton did not converge in {options.max_iterations} iterations "
                         f"near {z[n + 1] * KMH:.3f} km/h (last correction {last_norm:.2e}, scaled)")
+
+
+def _anderson(history):
+    """The next correction of a fixed-point iteration by Anderson's extrapolation (type II, no mixing).
+
+    ``history`` holds the last k + 1 iterates u_j (scaled z) with their corrections g_j (the chord's
+    Newton steps from them): with the differences dU, dG of consecutive ones, gamma minimises
+    |g_k - dG gamma|, and the iteration moves by g_k - (dU + dG) gamma. On a linear iteration
+    whose error is contracted by -0.24 along nearly one direction (Table 1's branches: successive
+    chord corrections anti-parallel, cosine -0.99), this removes that component, which the chord
+    otherwise takes an iteration per factor 4 to shed.
+    """
+    u = np.array([h[0] for h in history])
+    g = np.array([h[1] for h in history])
+    du, dg = np.diff(u, axis=0).T, np.diff(g, axis=0).T
+    gamma = np.linalg.lstsq(dg, g[-1], rcond=None)[0]
+    return g[-1] - (du + dg) @ gamma
 
 
 def _check_stalls(stalls, max_stalls, speed):
@@ -610,7 +638,8 @@ def _follow(problem, z, flow, jac, tangent, options, progress):
             bounds_stable = orbit.stable or new.stable
             # With stop_at_fold, a fold that ends no stable cycles neither ends the branch nor is an answer
             tolerance = options.fold_tolerance * (LOOSE_FOLD if options.stop_at_fold and not bounds_stable else 1)
-            fold = _locate_fold(problem, z, tangent, jac, ds, tangent_new[n + 1], arclength, options, tolerance)
+            fold = _locate_fold(problem, z, tangent, jac, (ds, z_new[n + 1], tangent_new), arclength, options,
+                                tolerance)
             if fold is not None and not _is_turning_point(fold, orbit, new, branch.folds):
                 fold = None
             if fold is not None:
@@ -683,35 +712,61 @@ def _is_new(fold, known):
                    np.allclose(f.orbit.amplitudes, fold.amplitudes, rtol=1e-4) for f in known)
 
 
-def _locate_fold(problem, z, tangent, jac, ds, slope_end, arclength, options, tolerance):
-    """The orbit where abs(dv/ds) < ``tolerance`` between z (step 0) and the next orbit (step ds).
+def _locate_fold(problem, z, tangent, jac, end, arclength, options, tolerance):
+    """The orbit where abs(dv/ds) < ``tolerance`` between z (step 0) and the next orbit.
 
-    Regula falsi (Illinois) on the step along ``tangent``: the slope kept
-    from an end is halved only when that end is kept a second time in a row,
-    so that the iteration stays superlinear; None if a correction fails.
+    Each iterate is the orbit on the plane tangent . (z' - z) / scale = sigma. The next sigma is
+    where the derivative of the cubic Hermite interpolant of v(sigma) through the bracket's ends
+    (their speeds and slopes dv/dsigma = t_v / (tangent . t), t the orbit's unit tangent) vanishes;
+    where that cubic has no such point inside, regula falsi (Illinois) on dv/ds, whose slope kept
+    from an end is halved only when that end is kept a second time in a row. None if a
+    correction fails.
+
+    Parameters
+    ----------
+    end : tuple (ds, speed, tangent)
+        The next orbit's step, speed [m/s] and unit tangent; its tangent's v component has the
+        other sign than ``tangent``'s.
     """
     n = z.size - 2
     scale = problem.scale
-    a, ga, b, gb = 0.0, tangent[n + 1], ds, slope_end
+    ds, speed_end, tangent_end = end
+    a, ga, va, sa = 0.0, tangent[n + 1], z[n + 1], tangent[n + 1]
+    b, gb, vb, sb = ds, tangent_end[n + 1], speed_end, tangent_end[n + 1] / (tangent @ tangent_end)
     kept = 0  # the end kept by the last iteration: -1 for a, +1 for b
     for _ in range(30):
-        target = b - gb * (b - a) / (gb - ga)
+        target = _hermite_turn(a, va, sa, b, vb, sb)
+        if target is None:
+            target = b - gb * (b - a) / (gb - ga)
         try:
             z_t, flow_t, jac_t, _ = correct(problem, z + target * tangent * scale,
                                             (tangent, tangent @ (z / scale) + target), jac, options)
-            g = _tangent(jac_t, scale, tangent)[n + 1]
+            tangent_t = _tangent(jac_t, scale, tangent)
         except NewtonFailure:
             return None
+        g, v, slope = tangent_t[n + 1], z_t[n + 1], tangent_t[n + 1] / (tangent @ tangent_t)
         if abs(g) < tolerance:
             return _orbit(z_t, flow_t, arclength + target)
         if np.sign(g) == np.sign(gb):
-            b, gb = target, g
+            b, gb, vb, sb = target, g, v, slope
             if kept == -1:
                 ga /= 2
             kept = -1
         else:
-            a, ga = target, g
+            a, ga, va, sa = target, g, v, slope
             if kept == 1:
                 gb /= 2
             kept = 1
     return None
+
+
+def _hermite_turn(a, va, sa, b, vb, sb):
+    """Where in (a, b) the derivative of the cubic through (a, va), (b, vb) with slopes sa, sb
+    vanishes (sa and sb of opposite signs: once), or None if not strictly inside."""
+    h = b - a
+    d = (vb - va) / h
+    # dv/dsigma at t = (sigma - a) / h: c2 t^2 + c1 t + c0
+    c2, c1, c0 = 3 * (sa + sb) - 6 * d, 6 * d - 4 * sa - 2 * sb, sa
+    roots = np.roots([c2, c1, c0]) if abs(c2) > 1e-14 * (abs(c1) + abs(c0)) else np.array([-c0 / c1])
+    inside = [t.real for t in np.atleast_1d(roots) if abs(t.imag) < 1e-12 and 0.0 < t.real < 1.0]
+    return a + h * inside[0] if len(inside) == 1 else None
