@@ -133,8 +133,15 @@ TABLE_QUANTITIES = (
     ("f_lateral_right", "N", "lateral creep coefficient of the right wheel"),
     ("f_longitudinal_left", "N", "longitudinal creep coefficient of the left wheel (Kalker's C11 G a b)"),
     ("f_longitudinal_right", "N", "longitudinal creep coefficient of the right wheel"),
+    ("lever_left", "m", "lateral distance in the track of the left contact point from the wheelset centre"),
+    ("lever_right", "m", "lateral distance in the track of the right contact point from the wheelset centre"),
+    ("f_spin_left", "N m", "lateral-spin creep coefficient of the left wheel (Kalker's C23 G (a b)^1.5)"),
+    ("f_spin_right", "N m", "lateral-spin creep coefficient of the right wheel"),
+    ("f_spin_moment_left", "N m^2", "spin-moment creep coefficient of the left wheel (Kalker's C33 G (a b)^2)"),
+    ("f_spin_moment_right", "N m^2", "spin-moment creep coefficient of the right wheel"),
 )
 TABLE_NAMES = tuple(name for name, _, _ in TABLE_QUANTITIES)
+SIDES = (("left", 1), ("right", -1))  # each wheel and the sign of its track y (left wheel at +y)
 
 
 def _tables(w):
@@ -145,47 +152,114 @@ def _tables(w):
 
 
 def _table_creepages(y, psi, eta, v, p, t, curvature=0):
-    """Each wheel's longitudinal creepage and the lateral one, on tables: (xi_left, xi_right, xi_y).
+    """Each wheel's creepages on tables, in its contact plane, and its contact angle's cosine.
 
-    The longitudinal creepages generalise Eq. 14's lam w / r0 to each wheel's own radius
-    difference; the lateral creepage keeps Eq. 14's form, kappa = 1 + r0 dphi/dw (the roll rate).
+    Per side, with l its lever arm, r its radius less r_c, delta its contact angle in the track and
+    Omega = psi' + v kappa the absolute yaw rate (docs/model.md, "The equations"):
+
+    - longitudinal (along the rail, which lies in the contact plane): xi_x = +-r / r0 + l Omega / v,
+      the left wheel's sign first (Eq. 14's lam w / r0 + e psi' / v with each wheel's own radius and
+      lever arm); the creep force on the wheel is +f_x xi_x forward on the left, -f_x xi_x on the right;
+    - lateral in the track: xi_y = kappa(w) y' / v - psi, kappa = 1 + r0 dphi/dw (the roll rate);
+      across the contact plane it is eta = xi_y / cos(delta) (the slip lies in the plane: the
+      contact point rises by tan(delta) per unit of lateral slip);
+    - spin, omega . n / v with n the rail's normal (up, tilted toward the wheel's flange):
+      phi = Omega cos(delta) / v -+ sin(delta -+ roll) / r0, the left wheel's signs first.
+
+    Returns
+    -------
+    dict
+        ``xi_y``, the table quantities (`_tables`), and per side ``xi_x_{side}``, ``eta_{side}``,
+        ``phi_{side}`` [1/m], ``cos_{side}``, ``sin_{side}`` of delta and ``wheel_cos_{side}``, the
+        cosine of the contact angle on the wheel, delta -+ roll.
     """
     c = _tables(y - eta)
-    e, r0 = p["e"], p["r0"]
-    spin = e * absolute_yaw_rate(psi, v, t, curvature) / v
-    kappa = 1 + r0 * c["roll_slope"]
-    return c["r_left"] / r0 + spin, -c["r_right"] / r0 + spin, kappa * y.diff(t) / v - psi, c
+    r0 = p["r0"]
+    yaw_rate = absolute_yaw_rate(psi, v, t, curvature)
+    c["xi_y"] = (1 + r0 * c["roll_slope"]) * y.diff(t) / v - psi
+    for side, sign in SIDES:
+        cos = 1 / sympy.sqrt(1 + c[f"tan_{side}"] ** 2)
+        sin = c[f"tan_{side}"] * cos
+        roll_cos, roll_sin = sympy.cos(c["roll"]), sympy.sin(c["roll"])
+        wheel_sin = sin * roll_cos - sign * cos * roll_sin  # sin(delta -+ roll), the angle on the wheel
+        c[f"cos_{side}"], c[f"sin_{side}"] = cos, sin
+        c[f"wheel_cos_{side}"] = cos * roll_cos + sign * sin * roll_sin
+        c[f"xi_x_{side}"] = sign * c[f"r_{side}"] / r0 + c[f"lever_{side}"] * yaw_rate / v
+        c[f"eta_{side}"] = c["xi_y"] / cos
+        c[f"phi_{side}"] = yaw_rate * cos / v - sign * wheel_sin / r0
+    return c
+
+
+def _table_creep_forces(c, eps):
+    """Each wheel's creep forces on tables: {side: (F_x, F_2, M_n)}, Kalker's linear law times the
+    wheel's saturation factor: F_x along the rail (forward on the left wheel, the sign of
+    `_table_creepages`), F_2 = -f_y eta - f_spin phi across the contact plane (its lateral
+    component in the track F_2 cos(delta)), M_n = f_spin eta - f_spin_moment phi about the normal."""
+    forces = {}
+    for (side, sign), factor in zip(SIDES, eps):
+        eta, phi = c[f"eta_{side}"], c[f"phi_{side}"]
+        forces[side] = (sign * factor * c[f"f_longitudinal_{side}"] * c[f"xi_x_{side}"],
+                        -factor * (c[f"f_lateral_{side}"] * eta + c[f"f_spin_{side}"] * phi),
+                        factor * (c[f"f_spin_{side}"] * eta - c[f"f_spin_moment_{side}"] * phi))
+    return forces
+
+
+def _contact_shift(c, psi, p, side, sign):
+    """x of a wheel's contact point [m] at yaw psi, to first order: sign (r sin(delta) / cos(gamma) - l) psi.
+
+    The wheel is a surface of revolution about the axle a = Rz(psi) Rx(roll) (0, 1, 0); the rail is a
+    prism along x, so its normal n has no x component, and n is the wheel's normal at the contact,
+    cos(gamma) e_r + sign sin(gamma) a, with gamma = delta - sign roll the contact angle on the wheel
+    and e_r the radial direction at the angle theta forward of the lowest point. n_x = 0 gives
+    sin(theta) = sign psi sin(delta) / cos(gamma): the contact point lies r sin(theta) ahead of the
+    axle's vertical plane, which has turned the contact point's own lateral position l to
+    x = -sign l psi. r is the wheel's rolling radius, l its lever arm, sign +1 on the left, -1 on the
+    right.
+    """
+    return sign * ((p["r0"] + c[f"r_{side}"]) * c[f"sin_{side}"] / c[f"wheel_cos_{side}"] - c[f"lever_{side}"]) * psi
 
 
 def table_wheelset_forces(y, psi, eta, v, p, t, eps_left, eps_right, curvature=0):
     """Generalized forces Q_y [N] and Q_psi [N m] of a wheelset on tabulated contact.
 
-    Eq. 14's creep terms with each wheel's own creep coefficients, rolling radius and saturation
-    factor (placeholders ``eps_left``, ``eps_right``); the gravitational force and yaw moment from
-    each wheel's contact angle in the track (normal force Q / cos delta): Q_y = -Q (tan d_L - tan d_R),
-    Q_psi = e Q psi (tan d_L + tan d_R). A flange is the steep rise of the contact angle, so there is
-    no separate flange force. The spin terms (f12, f22) are left out. In a curve (``curvature``) the
-    longitudinal creepages and the gyroscopic term take the absolute yaw rate (``wheelset_forces``).
+    Each wheel's forces act at its own contact point (docs/model.md, "The equations"): the normal
+    force Q / cos(delta) along the rail's normal, lateral component -+Q tan(delta) (the left wheel's
+    sign first); the creep forces of `_table_creep_forces` with each wheel's saturation factor
+    (placeholders ``eps_left``, ``eps_right``), the lateral one in the contact plane. Their vertical
+    components (F_2 sin(delta)) are not balanced against the wheel load: the normal force stays
+    Q / cos(delta). The yaw moment about the wheelset centre is -l F_x at each wheel's lever arm l,
+    each wheel's lateral force F_lat (normal and creep) times the x of its contact point
+    (`_contact_shift`), and the spin moments' vertical components M_n cos(delta); the normal forces'
+    part, about Q psi sum(l tan(delta) - r tan(delta)^2), is restoring where r tan(delta) > l, on the flange.
+    A flange is the steep rise of the contact angle, so there is no separate flange force. In a curve
+    (``curvature``) the creepages and the gyroscopic term take the absolute yaw rate
+    (``wheelset_forces``).
     """
-    xi_left, xi_right, xi_y, c = _table_creepages(y, psi, eta, v, p, t, curvature)
-    e, Q, I_oy, r0 = p["e"], p["Q"], p["I_oy"], p["r0"]
-    lateral = eps_left * c["f_lateral_left"] + eps_right * c["f_lateral_right"]
+    c = _table_creepages(y, psi, eta, v, p, t, curvature)
+    forces = _table_creep_forces(c, (eps_left, eps_right))
+    Q, I_oy, r0 = p["Q"], p["I_oy"], p["r0"]
     gyro = I_oy * (v / r0) * c["roll_slope"]
-    Q_y = (-lateral * xi_y - Q * (c["tan_left"] - c["tan_right"])
-           + p["gyro_lateral"] * gyro * absolute_yaw_rate(psi, v, t, curvature))
-    Q_psi = (-e * (eps_left * c["f_longitudinal_left"] * xi_left + eps_right * c["f_longitudinal_right"] * xi_right)
-             - gyro * y.diff(t) + e * Q * psi * (c["tan_left"] + c["tan_right"]))
+    Q_y = p["gyro_lateral"] * gyro * absolute_yaw_rate(psi, v, t, curvature)
+    Q_psi = -gyro * y.diff(t)
+    for side, sign in SIDES:
+        F_x, F_2, M_n = forces[side]
+        lateral = -sign * Q * c[f"tan_{side}"] + F_2 * c[f"cos_{side}"]
+        Q_y += lateral
+        Q_psi += (-sign * c[f"lever_{side}"] * F_x + _contact_shift(c, psi, p, side, sign) * lateral
+                  + M_n * c[f"cos_{side}"])
     return Q_y, Q_psi
 
 
 def table_nonlinear_terms(y, psi, eta, v, p, t, curvature=0):
-    """Each wheel's saturation factor on tabulated contact (``saturation_factor``), normal force Q / cos delta."""
-    xi_left, xi_right, xi_y, c = _table_creepages(y, psi, eta, v, p, t, curvature)
+    """Each wheel's saturation factor on tabulated contact (``saturation_factor``): u is the resultant
+    of its linear creep forces in the contact plane, sqrt(F_x^2 + F_2^2), over mu Q / cos(delta)."""
+    c = _table_creepages(y, psi, eta, v, p, t, curvature)
+    forces = _table_creep_forces(c, (1, 1))
     factors = []
-    for side, xi_x in (("left", xi_left), ("right", xi_right)):
-        F_x, F_y = c[f"f_longitudinal_{side}"] * xi_x, c[f"f_lateral_{side}"] * xi_y
-        normal = p["Q"] * sympy.sqrt(1 + c[f"tan_{side}"] ** 2)
-        factors.append(saturation_factor(SafeHypot(F_x, F_y) / (p["mu"] * normal), p["polach"]))
+    for side, _ in SIDES:
+        F_x, F_2, _ = forces[side]
+        normal = p["Q"] / c[f"cos_{side}"]
+        factors.append(saturation_factor(SafeHypot(F_x, F_2) / (p["mu"] * normal), p["polach"]))
     return tuple(factors)
 
 
@@ -252,16 +326,19 @@ def contact_outputs(y, psi, eta, v, p, t, curvature=0, roll_moment=0):
 
 def table_contact_outputs(y, psi, eta, v, p, t, curvature=0, roll_moment=0):
     """``CONTACT_OUTPUTS`` of a wheelset on tabulated contact, each wheel with its own creep
-    coefficients, saturation factor and contact angle (``table_wheelset_forces``); a flange is the
-    contact angle's steep rise, so the flange force is 0 and its share is gravity's in ``sum_y``:
-    each wheel's normal force has the lateral component -+Q tan(delta) of its own contact angle."""
-    xi_left, xi_right, xi_y, c = _table_creepages(y, psi, eta, v, p, t, curvature)
+    coefficients, saturation factor, lever arm and contact angle (``table_wheelset_forces``); a
+    flange is the contact angle's steep rise, so the flange force is 0 and its share is gravity's in
+    ``sum_y``: each wheel's normal force has the lateral component -+Q tan(delta) of its own contact
+    angle. Each wheel's lateral creep force is the lateral component F_2 cos(delta) of its force
+    across the contact plane."""
+    c = _table_creepages(y, psi, eta, v, p, t, curvature)
     eps = table_nonlinear_terms(y, psi, eta, v, p, t, curvature)
+    forces = _table_creep_forces(c, eps)
     placeholders = sympy.symbols("eps_outL eps_outR", real=True)
     Q_y, _ = table_wheelset_forces(y, psi, eta, v, p, t, *placeholders, curvature=curvature)
     sum_y = Q_y.xreplace(dict(zip(placeholders, eps)))
-    F_y_left, F_y_right = -eps[0] * c["f_lateral_left"] * xi_y, -eps[1] * c["f_lateral_right"] * xi_y
+    F_y_left, F_y_right = (forces[side][1] * c[f"cos_{side}"] for side, _ in SIDES)
     wheels = _wheel_outputs(F_y_left, F_y_right, -p["Q"] * c["tan_left"], p["Q"] * c["tan_right"], 0, 0, sum_y,
                             roll_moment, p)
-    return (-xi_left, xi_right, xi_y, eps[0] * c["f_longitudinal_left"] * xi_left,
-            -eps[1] * c["f_longitudinal_right"] * xi_right, F_y_left, F_y_right, sympy.S.Zero, sum_y, *wheels)
+    return (-c["xi_x_left"], c["xi_x_right"], c["xi_y"], forces["left"][0], forces["right"][0], F_y_left,
+            F_y_right, sympy.S.Zero, sum_y, *wheels)

@@ -118,7 +118,7 @@ def test_delta_r_and_profiles_together_are_refused(run_cli, tmp_path):
 
 def test_every_linear_command_runs_on_the_profiles(run_cli, tmp_path):
     """eig, rootlocus and linearize take the same vehicle options as critical-speed: on S1002/UIC60 1:40
-    the car's linear critical speed is the headline 201.77 km/h (tests/oracles/headline.py), its
+    the car's linear critical speed is the headline 204.26 km/h (tests/oracles/headline.py), its
     least damped mode at 200 km/h, just below it, is stable and at 250 km/h, above it, unstable."""
     from tests.oracles.headline import S1002_LINEAR_CRITICAL
 
@@ -155,9 +155,10 @@ def test_profile_options_without_contact_are_refused_by_every_command(run_cli, t
 @pytest.mark.slow  # the car's time loop on contact tables: its own kernels
 def test_simulate_and_comfort_run_on_the_profiles(run_cli, tmp_path):
     """simulate and comfort take --contact too. A run records that it ran the car's contact-table form
-    on S1002/UIC60; a wheelset displaced by 3 mm keeps hunting at 190 km/h, above the profiles'
-    nonlinear critical speed (115.19 km/h by path, docs/guide/profiles.md) though below the linear
-    201.77 km/h, and dies down at 100 km/h, below both."""
+    on S1002/UIC60; a wheelset displaced by 3 mm keeps hunting at 160 km/h, above the profiles'
+    nonlinear critical speed (118.13 km/h by path) though below the linear 204.26 km/h, and dies down
+    at 100 km/h, below both. (At 190 km/h the wheelsets strike their flanges and the run is not
+    established against a tighter one: exit 3.)"""
 
     def last_second(kmh):
         out = tmp_path / f"run{kmh}.csv"
@@ -170,7 +171,7 @@ def test_simulate_and_comfort_run_on_the_profiles(run_cli, tmp_path):
         y_1 = np.loadtxt(out, delimiter=",", skiprows=3)[-200:, lines[2].split(",").index("y_1")]  # 200 Hz
         return np.max(np.abs(y_1))
 
-    assert last_second(190) > 1e-3
+    assert last_second(160) > 1e-3  # 1.34 mm measured
     assert last_second(100) < 1e-3
     comfort = run_cli("comfort", "--contact", "--track", "psd", "--spectrum", "erri-low", "--seed", "1",
                       "--track-length", "600", "--duration", "10", "--damper", "passive", "--json")

@@ -90,7 +90,7 @@ def test_a_rail_drawn_the_other_way_round_is_oriented_by_its_gauge_face(run_cli,
 
 
 def test_the_linear_critical_speed_on_a_reversed_rail_is_that_of_the_pair(run_cli, reversed_rail):
-    # 201.77 km/h: the right answer, the shipped pair's (wrong today: 173.30).
+    # The shipped pair's linear critical speed (tests/oracles/headline.py): the right answer (wrong today: 173.30).
     result = run_cli("critical-speed", "--linear", "--contact", "--rail", reversed_rail, "--json")
     assert result.exit_code == 0, result.stderr
     assert json.loads(result.stdout)["linear_critical_speed_kmh"] == pytest.approx(headline.S1002_LINEAR_CRITICAL, abs=0.01)

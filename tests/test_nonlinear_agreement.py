@@ -115,7 +115,9 @@ def test_the_cars_path_reaches_its_small_cycles_fold_on_real_profiles(table1):
     a small cycle, 0.4-1 mm about the contact point's jumps near the centre, whose second Floquet
     multiplier is 0.998 (the two bogies' relative phase). The path's answer must be that small
     cycle's end, confirmed by runs either side, and meet brute force (5 km/h steps, time domain
-    only) within 2 km/h. Measured: path 115.19-115.21, brute force 115.13 km/h (1 km/h steps).
+    only) within 2 km/h. Measured: path 118.13 km/h (completed by brute force from the cycle hunting
+    at 122.22 km/h); before each wheel's forces acted at its own contact point, path 115.19-115.21,
+    brute force 115.13 km/h (1 km/h steps).
 
     Whether Newton closes the seeds of that small cycle depends on the last bits of the compiled
     kernels: the same sources freshly compiled and loaded from numba's cache take different

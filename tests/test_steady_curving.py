@@ -156,10 +156,13 @@ def test_a_purely_rolling_wheelset_has_no_creep_and_does_not_wear():
 @pytest.mark.slow  # compiles the wheelset's contact-table form
 @pytest.mark.parametrize("radius", [20000.0, 5000.0])
 def test_a_free_wheelset_on_real_profiles_rolls_where_its_radius_difference_says(radius):
-    # Pure rolling on the tables (docs/model.md, "Curves"): r_right(y) - r_left(y) = 2 e r0 kappa for
-    # the tables' own radii, read here from the tables with scipy's PCHIP (the tables' interpolant).
-    # rel 1e-2: the two wheels' creep coefficients differ (f_L / f_R = 0.94-0.98 here) and their radii
-    # do not sum to 2 r0, which shifts the yaw balance off the plain difference by under 1 %.
+    # Pure rolling on the tables (docs/model.md, "Curves"): each wheel's longitudinal creepage
+    # +-r_side / r0 + l_side kappa is 0 with its own lever arm l (docs/model.md, "The equations"), so
+    # r_right(y) - r_left(y) = (l_left(y) + l_right(y)) r0 kappa for the tables' own radii and lever
+    # arms, read here from the tables with scipy's PCHIP (the tables' interpolant). rel 1e-2: the two
+    # wheels' creep coefficients differ (f_L / f_R = 0.94-0.98 here), their radii do not sum to 2 r0 and
+    # the spin's yaw moments add a little, which shifts the yaw balance off the plain difference by
+    # under 1 % (0.7 % and 0.5 % measured).
     from scipy.interpolate import PchipInterpolator
 
     from railsim.contact.geometry import contact_geometry
@@ -172,7 +175,9 @@ def test_a_free_wheelset_on_real_profiles_rolls_where_its_radius_difference_says
     tables = params.contact
     difference = (PchipInterpolator(tables.w, tables.values["r_right"])(y)
                   - PchipInterpolator(tables.w, tables.values["r_left"])(y))
-    assert difference == pytest.approx(2 * params["e"] * params["r0"] / radius, rel=1e-2)
+    levers = (PchipInterpolator(tables.w, tables.values["lever_left"])(y)
+              + PchipInterpolator(tables.w, tables.values["lever_right"])(y))
+    assert difference == pytest.approx(levers * params["r0"] / radius, rel=1e-2)
 
 
 @pytest.mark.parametrize("contact", [False, True])

@@ -34,7 +34,9 @@ class ContactTables:
     values : dict of str to ndarray, shape (n,)
         Each of ``TABLE_QUANTITIES``: the rolling radius of each wheel less the centred one [m],
         the tangents of the contact angles in the track (the roll included) [1], the roll [rad],
-        and each wheel's lateral and longitudinal creep coefficients [N].
+        each wheel's lateral and longitudinal creep coefficients [N], the lateral distances in the
+        track of its contact point from the wheelset centre (its lever arm, positive) [m] and its
+        spin coefficients, lateral-spin [N m] and spin-moment [N m^2].
     source : str
         Where they come from (the profile pair, or a cone).
     e0 : float
@@ -63,8 +65,8 @@ class ContactTables:
                 raise RailsimInputError(f"contact table '{name}': expected {self.w.size} finite values "
                                         f"(NaN where the contact is not Hertzian: narrow the range of w)")
         at_zero = {name: float(PchipInterpolator(self.w, self.values[name])(0.0)) for name in TABLE_QUANTITIES}
-        for a, b in (("tan_left", "tan_right"), ("r_left", "r_right")):
-            sign = 1.0 if a.startswith("tan") else -1.0
+        for a, b in (("tan_left", "tan_right"), ("r_left", "r_right"), ("lever_left", "lever_right")):
+            sign = -1.0 if a.startswith("r_") else 1.0
             scale = max(abs(at_zero[a]), abs(at_zero[b]), 1e-9)
             if abs(at_zero[a] - sign * at_zero[b]) > SYMMETRY_TOLERANCE * scale + 1e-12:
                 raise RailsimInputError(f"contact tables from {self.source}: {a} = {at_zero[a]:.6g} and {b} = "
@@ -139,7 +141,7 @@ def check_tables(value, argument="tables"):
                             "from_geometry(contact_geometry(...), wheel_load=...)) or None", argument)
 
 
-def from_geometry(geometry, wheel_load=None, creep=None, young=None, poisson=None):
+def from_geometry(geometry, wheel_load=None, creep=None, young=None, poisson=None, spin=False):
     """Contact tables of a `railsim.contact.geometry.ContactGeometry`.
 
     Parameters
@@ -147,13 +149,23 @@ def from_geometry(geometry, wheel_load=None, creep=None, young=None, poisson=Non
     geometry : ContactGeometry
     wheel_load : float, optional
         Vertical load per wheel [N], for the Hertz ellipses and Kalker's coefficients
-        (``railsim.contact.hertz``): lateral C22 G a b, longitudinal C11 G a b.
+        (``railsim.contact.hertz``, at the normal force wheel_load / cos(delta)): lateral C22 G a b,
+        longitudinal C11 G a b [N], lateral-spin C23 G (a b)^1.5 [N m], spin-moment C33 G (a b)^2 [N m^2].
     creep : (float, float), optional
         Constant lateral and longitudinal creep coefficients [N] instead (e.g. a parameter set's
-        f11 and f33), for a comparison with the constant-conicity model.
+        f11 and f33), for a comparison with the constant-conicity model; the spin coefficients are
+        then 0, as the cone model's f12 and f22 are by default.
 
     young, poisson : float, optional
         Elastic constants for Hertz and Kalker (default steel, see `railsim.contact.hertz`).
+    spin : bool
+        With ``wheel_load``, keep Kalker's spin coefficients (C23, C33); by default they are 0.
+        Linear spin on the tables is not yet a model to trust (docs/model.md, "What the contact
+        tables do not model"): on S1002/UIC60 1:40 its lateral force cancels 82 % of the normal
+        forces' lateral stiffness at the centre, and on the flange (spin about 2 /m) its linear
+        force is several times mu N, so that the saturated resultant leaves the flange contact
+        almost no creep force to damp the wheelset's yaw; spin-aware saturation (Polach's) is not
+        built yet.
 
     Returns
     -------
@@ -176,19 +188,38 @@ def from_geometry(geometry, wheel_load=None, creep=None, young=None, poisson=Non
     rolling = 0.5 * (geometry.r_left[centre] + geometry.r_right[centre])
     values = {"r_left": geometry.r_left - rolling, "r_right": geometry.r_right - rolling,
               "tan_left": np.tan(geometry.angle_left), "tan_right": np.tan(geometry.angle_right),
-              "roll": geometry.roll}
+              "roll": geometry.roll, **lever_arms(geometry)}
     if creep is not None:
         lateral, longitudinal = creep
         ones = np.ones_like(geometry.y)
-        values.update({f"f_lateral_{s}": lateral * ones for s in ("left", "right")})
-        values.update({f"f_longitudinal_{s}": longitudinal * ones for s in ("left", "right")})
+        for side in ("left", "right"):
+            values.update({f"f_lateral_{side}": lateral * ones, f"f_longitudinal_{side}": longitudinal * ones,
+                           f"f_spin_{side}": 0 * ones, f"f_spin_moment_{side}": 0 * ones})
     elif wheel_load is not None:
         table = hertz.contact_creep_table(geometry, wheel_load, young, poisson)
         for side in ("left", "right"):
-            values[f"f_lateral_{side}"], values[f"f_longitudinal_{side}"] = table[f"f22_{side}"], table[f"f11_{side}"]
+            values.update({f"f_lateral_{side}": table[f"f22_{side}"], f"f_longitudinal_{side}": table[f"f11_{side}"],
+                           f"f_spin_{side}": table[f"f23_{side}"] * spin,
+                           f"f_spin_moment_{side}": table[f"f33_{side}"] * spin})
     else:
         raise RailsimInputError("contact tables: give the wheel load (Hertz and Kalker) or constant creep "
                                 "coefficients")
     name = f"{getattr(geometry.wheel, 'name', 'wheel')} on {getattr(geometry.rail, 'name', 'rail')}"
-    options = {"wheel_load": wheel_load, "creep": creep, "young": young, "poisson": poisson}
+    options = {"wheel_load": wheel_load, "creep": creep, "young": young, "poisson": poisson, "spin": spin}
     return ContactTables(np.asarray(geometry.y, dtype=float), values, name, float(geometry.e0), geometry, options)
+
+
+def lever_arms(geometry):
+    """Each wheel's lever arm [m]: the lateral distance in the track of its contact point from the
+    wheelset centre, y_contact_left - y on the left, y - y_contact_right on the right (both > 0).
+
+    Parameters
+    ----------
+    geometry : ContactGeometry
+
+    Returns
+    -------
+    dict of str to ndarray, shape (n,)
+        ``lever_left``, ``lever_right``.
+    """
+    return {"lever_left": geometry.y_contact_left - geometry.y, "lever_right": geometry.y - geometry.y_contact_right}

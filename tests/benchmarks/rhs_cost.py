@@ -73,12 +73,16 @@ def bench_rhs_cost():
     ]
 
 
-TABLES_TARGET = 2.0  # rhs on contact tables / rhs on cones (issue 14)
+# rhs on contact tables / rhs on cones: issue 34's 2.5 for the tables' forces at each wheel's own
+# contact point (lever arms, contact plane, spin, the yawed contact point); issue 14 had 2.0 for the
+# one-point equations before them (1.47 measured on the same machine as the first 2.5 row)
+TABLES_TARGET = 2.5
 
 
 def bench_rhs_on_contact_tables():
-    """The paper's car on S1002/UIC60 1:40 contact tables against the same car on cones, both
-    generated, in the same njit loop over the same states (ratio of ns/call)."""
+    """The paper's car on S1002/UIC60 1:40 contact tables (each wheel's forces at its own contact point,
+    the spin terms computed though their coefficients are 0 by default) against the same car on
+    cones, both generated, in the same njit loop over the same states (ratio of ns/call)."""
     from railsim.contact.geometry import contact_geometry
     from railsim.contact.tables import from_geometry
     from railsim.generated.paper import rhs as cone_rhs
