@@ -20,7 +20,8 @@ Newton can land on a branch that runs close by).
 The Floquet multipliers are the eigenvalues of M; one of them is 1 (the
 phase shift along the orbit), the orbit is stable when all others lie inside
 the unit circle. A fold of cycles is where dv/ds changes sign; it is located
-by secant iterations on the step from the last orbit before it.
+on the step from the last orbit before it, each iterate where the cubic
+through the bracket's speeds and slopes turns (``_locate_fold``).
 
 The problem is any object with the attributes and method of ``Shooting``;
 the vehicle's is ``railsim.cycles.hopf.VehicleShooting``.
