@@ -23,10 +23,10 @@ def cone_wheel(lam):
     return Profile("wheel", s, -lam * s, "cone")
 
 
-def round_rail(radius, flank=1.2):
-    """A rail whose head is a circular arc of ``radius`` about s = 0 for |s| <= radius sin(0.9),
-    continued by straight flanks of slope ``flank`` down to 20 mm; top at h = 0."""
-    edge = radius * math.sin(0.9)
+def round_rail(radius, flank=1.2, edge=None):
+    """A rail whose head is a circular arc of ``radius`` about s = 0 for |s| <= ``edge`` (default
+    radius sin(0.9)), continued by straight flanks of slope ``flank`` down to 20 mm; top at h = 0."""
+    edge = radius * math.sin(0.9) if edge is None else edge
     arc = np.linspace(-edge, edge, 181)
     h_arc = np.sqrt(radius ** 2 - arc ** 2) - radius
     h_edge = h_arc[0]

@@ -22,6 +22,7 @@ from railsim.contact.profiles import Profile
 from railsim.contact.tables import from_geometry
 from railsim.model.functions import ContactTable
 from railsim.model.wheel_rail import TABLE_NAMES, table_wheelset_forces
+from tests.test_contact_geometry import round_rail
 
 Q, R0 = 51250.0, 0.46
 
@@ -131,18 +132,6 @@ def test_the_lever_arms_are_the_contact_points_places_on_the_rolled_axle(flange)
     assert TABLE_NAMES.index("lever_left") > TABLE_NAMES.index("f_longitudinal_right")  # appended: old order kept
 
 
-def crowned_rail(radius, half_width=0.03, flank=1.2):
-    """A rail whose head is an arc of ``radius`` over |s| <= half_width, then straight flanks of slope
-    ``flank`` down to 20 mm below the top."""
-    arc = np.linspace(-half_width, half_width, 241)
-    h_arc = np.sqrt(radius ** 2 - arc ** 2) - radius
-    depth = 0.020 + h_arc[0]
-    side = np.linspace(half_width + 1e-4, half_width + depth / flank, 40)
-    s = np.concatenate((-side[::-1], arc, side))
-    h = np.concatenate((h_arc[0] - flank * (side[::-1] - half_width), h_arc, h_arc[0] - flank * (side - half_width)))
-    return Profile("rail", s, h, f"crown R{radius * 1e3:g}")
-
-
 def test_the_spin_coefficient_is_kalkers_on_a_hertz_circle():
     """A cylindrical wheel of radius 0.46 m on a rail crowned at 0.46 m touches on a circle (A = B =
     1 / (2 r)): Hertz gives a^3 = 3 N r / (4 E*), 1/E* = 2 (1 - nu^2) / E, and Kalker's table C23 = 1.47
@@ -152,7 +141,7 @@ def test_the_spin_coefficient_is_kalkers_on_a_hertz_circle():
     hertz module) for the circle."""
     young, nu = 2.1e11, 0.25
     wheel = Profile("wheel", np.linspace(-0.070, 0.060, 131), np.zeros(131), "cylinder")
-    geometry = contact_geometry(wheel, crowned_rail(R0), radius=R0, y_max=1e-3, step=5e-4)
+    geometry = contact_geometry(wheel, round_rail(R0, edge=0.03), radius=R0, y_max=1e-3, step=5e-4)
     tables = from_geometry(geometry, wheel_load=Q, young=young, poisson=nu, spin=True)
     centre = int(np.argmin(np.abs(tables.w)))
     assert tables.values["tan_left"][centre] == pytest.approx(0.0, abs=1e-6)
