@@ -11,7 +11,8 @@ import pytest
 from railsim.cycles.continuation import ContinuationOptions, continue_from_hopf
 from railsim.cycles.critical import nonlinear_critical_speed
 from railsim.errors import RailsimInputError
-from railsim.cycles.hopf import VehicleShooting, hopf_diagram, hopf_points, hopf_start, path_parameters
+from railsim.cycles.hopf import (VehicleShooting, hopf_diagram, hopf_points, hopf_start, mirror_symmetric,
+                                 path_parameters)
 from railsim import Vehicle
 from railsim.time.status import SUCCESS
 from railsim.cycles.nonlinear import brute_force, end_state, ramp, settle
@@ -99,6 +100,46 @@ def test_every_cycle_has_a_unit_floquet_multiplier(diagram, smoothed):
     _, monodromy, _ = _end(closest.state, closest.period, closest.speed, p, variational=True)
     # Measured 1.6e-6 of |x'(0)| (the orbit closes to 3e-8 of its state); a wrong column of M is O(1) off.
     assert np.linalg.norm(monodromy @ rate - rate) < 1e-4 * np.linalg.norm(rate)
+
+
+def test_the_half_period_map_gives_the_full_orbit_and_its_monodromy(diagram, smoothed):
+    """The lateral model's vector field is odd (the mirror changes the sign of every coordinate), so a
+    Hopf branch's cycles are mirror symmetric, x(t + T/2) = -x(t), and the path shoots over half a
+    period: x0 -> -x(T/2), whose Jacobian H = -Phi(T/2) gives the orbit's monodromy matrix H^2.
+    Checked on a cycle in flange contact against the flow over the whole period (rtol 1e-11)."""
+    p = smoothed.vector()
+    assert mirror_symmetric(p)
+    orbit = max(diagram.branches[1].branch.orbits, key=lambda o: o.amplitude)
+    assert orbit.amplitude > 8e-3  # on the flanges
+    x_half, half, _ = _end(orbit.state, orbit.period / 2, orbit.speed, p, variational=True)
+    x_end, monodromy, _ = _end(orbit.state, orbit.period, orbit.speed, p, variational=True)
+    scale = np.max(np.abs(orbit.state))
+    # Newton's 1e-5 (scaled) leaves the orbit within about 1e-8 m and its rates' equivalent; measured
+    # below; a cycle that were not symmetric would miss by its own size.
+    assert np.max(np.abs(x_half + orbit.state)) < 1e-5 * scale
+    assert np.max(np.abs(x_end - orbit.state)) < 1e-5 * scale
+    # Phi(T) = Phi(T/2 at -x0) Phi(T/2 at x0) = (-Phi(T/2)) (-Phi(T/2)) on the orbit; off it by Newton's
+    # tolerance, the product errs by that much times the monodromy's slope. A missing square or sign
+    # is O(1) off.
+    assert np.max(np.abs(monodromy - half @ half)) < 1e-4 * np.max(np.abs(monodromy))
+    multipliers = np.sort(np.abs(np.linalg.eigvals(monodromy)))[::-1]
+    np.testing.assert_allclose(np.abs(orbit.multipliers[:4]), multipliers[:4], rtol=1e-3)
+
+
+def test_an_asymmetric_vehicle_is_not_shot_over_half_periods(table1):
+    """Contact tables whose left wheel's radius is 0.1 mm larger throughout make the vector field
+    no longer odd: the full period is shot."""
+    from railsim.contact.geometry import contact_geometry
+    from railsim.contact.tables import TABLE_QUANTITIES, from_geometry
+
+    tables = from_geometry(contact_geometry(), creep=(table1["f11"], table1["f33"]))
+    params = table1.with_contact(tables)
+    p = params.vector().copy()
+    assert mirror_symmetric(p, params.vehicle)
+    n, start = tables.w.size, p.size - tables.block().size + 3
+    first = start + 2 * n * TABLE_QUANTITIES.index("r_left")
+    p[first:first + n] += 1e-4
+    assert not mirror_symmetric(p, params.vehicle)
 
 
 def test_subcritical_hopf_fold_below_the_linear_critical_speed(table1, diagram):

@@ -84,11 +84,13 @@ def test_branch_stopped_on_its_budget_is_not_an_answer(with_k_oy, brute_speed):
 
 
 def test_simulated_cycle_below_the_path_fold_is_followed(with_k_oy, brute_speed):
-    """Without the seeded branch and with hopf 2 cut at 40 orbits, hopf 1.s fold (191.7 km/h at 5 MN/m) is refuted by the
+    """Without the seeded branch and with hopf 2 cut at 38 orbits (unstable still: its first stable
+    orbit, at 189.64 km/h, is its 40th), hopf 1's fold (191.7 km/h at 5 MN/m) is refuted by the
     simulated cycle, which still hunts 1 km/h below it; its branch (followed from the top of the
     range, or from where it still hunts) gives the fold."""
     params = with_k_oy(5e6)
-    diagram = hopf_diagram(params, stop_at_fold=True, max_points=40, seed=False)
+    diagram = hopf_diagram(params, stop_at_fold=True, max_points=38, seed=False)
+    assert diagram.branches[1].branch.lowest_stable_speed() is None
     hopf_fold = diagram.nonlinear_critical_speed
     diagram.hunting = settled_hunting(params.with_values(flange_smoothing=1e-4), diagram.hunting_start)
     speed, check = established_speed(params, diagram, lambda text: None)

@@ -7,8 +7,10 @@ speed. The orbit satisfies
     x0[phase_index]   = 0         (phase condition: start where that rate is 0)
 
 and the branch is followed in the arclength s of the scaled unknowns: from a
-point z_k with unit tangent t_k, the predictor z_k + ds t_k is corrected by
-Newton's method on the equations above plus t_k . (z - z_pred) = 0. The
+point z_k with unit tangent t_k, the predictor z_k + ds t_k + ds^2 k_k / 2
+(k_k the branch's curvature, from the last step's turn of the tangent) is
+corrected by Newton's method on the equations above plus
+t_k . (z - z_pred) = 0. The
 Jacobian is [[M - I, f(x(T)), dphi/dv], [e_phase, 0, 0]] with the monodromy
 matrix M from the variational equations. Newton starts with the Jacobian of
 the last orbit (a chord iteration, one plain flow per iterate, its small
@@ -19,9 +21,14 @@ Newton can land on a branch that runs close by).
 
 The Floquet multipliers are the eigenvalues of M; one of them is 1 (the
 phase shift along the orbit), the orbit is stable when all others lie inside
-the unit circle. A fold of cycles is where dv/ds changes sign; it is located
-on the step from the last orbit before it, each iterate where the cubic
-through the bracket's speeds and slopes turns (``_locate_fold``).
+the unit circle. For an orbit with a symmetry S, x(t + T/2) = S x(t), the
+problem may shoot over half a period (``Flow.half_period``): phi is then
+S x(T/2), the equations above hold with it, M becomes H = S Phi(T/2), and the
+orbit's monodromy matrix is H^2.
+
+A fold of cycles is where dv/ds changes sign; it is located on the step from
+the last orbit before it, each iterate where the cubic through the bracket's
+speeds and slopes turns (``_locate_fold``).
 
 The problem is any object with the attributes and method of ``Shooting``;
 the vehicle's is ``railsim.cycles.hopf.VehicleShooting``.
@@ -79,6 +86,11 @@ class Flow:
     amplitudes : ndarray, shape (k,)
         Largest abs(value) over the orbit of each of the k measured components;
         the orbit's amplitude is the largest of them.
+    half_period : bool
+        The map is the half-period map x0 -> S x(T/2) of an orbit with the symmetry
+        x(t + T/2) = S x(t), S^2 = I, S commuting with the flow: ``x_end`` is S x(T/2), its
+        derivatives those of S x(T/2) (``f_end`` with respect to T), and the orbit's monodromy
+        matrix, S Phi(T/2) S Phi(T/2), is the square of ``monodromy``.
     """
 
     ok: bool
@@ -88,6 +100,7 @@ class Flow:
     monodromy: np.ndarray | None
     speed_sensitivity: np.ndarray | None
     amplitudes: np.ndarray
+    half_period: bool = False
 
 
 @dataclass(frozen=True)
@@ -335,8 +348,12 @@ def _tangent(jac, scale, previous=None):
     return tangent
 
 
-def _multipliers(monodromy):
-    values = np.linalg.eigvals(monodromy)
+def _multipliers(flow):
+    """The orbit's Floquet multipliers, largest modulus first: the eigenvalues of the monodromy
+    matrix, or their squares for a half-period map (``Flow.half_period``)."""
+    values = np.linalg.eigvals(flow.monodromy)
+    if flow.half_period:
+        values = values ** 2
     return values[np.argsort(-np.abs(values))]
 
 
@@ -491,7 +508,7 @@ def _factor(matrix, speed):
 def _orbit(z, flow, arclength):
     n = z.size - 2
     return Orbit(float(z[n + 1]), float(z[n]), z[:n].copy(), np.array(flow.amplitudes, dtype=float),
-                 _multipliers(flow.monodromy), float(arclength))
+                 _multipliers(flow), float(arclength))
 
 
 def _first_orbit(problem, z, row, target, options, toward):
@@ -614,14 +631,15 @@ def _follow(problem, z, flow, jac, tangent, options, progress):
     if progress:
         progress(orbit)
     ds = options.step
+    curvature = np.zeros_like(tangent)  # of the branch at z, from the last step's turn (scaled)
     while True:
         if len(branch.orbits) >= options.max_points:
             branch.outcome, branch.message = "points", f"stopped after {options.max_points} orbits"
             break
         try:
             z_new, flow_new, jac_new, iterations = correct(
-                problem, z + ds * tangent * scale, (tangent, tangent @ (z / scale) + ds), jac, options,
-                options.max_stalls)
+                problem, z + (ds * tangent + 0.5 * ds ** 2 * curvature) * scale,
+                (tangent, tangent @ (z / scale) + ds), jac, options, options.max_stalls)
             tangent_new = _tangent(jac_new, scale, tangent)
         except NewtonFailure as failure:
             if ds / 2 < options.min_step:
@@ -641,7 +659,8 @@ def _follow(problem, z, flow, jac, tangent, options, progress):
             tolerance = options.fold_tolerance * (LOOSE_FOLD if options.stop_at_fold and not bounds_stable else 1)
             fold = _locate_fold(problem, z, tangent, jac, (ds, z_new[n + 1], tangent_new), arclength, options,
                                 tolerance)
-            if fold is not None and not _is_turning_point(fold, orbit, new, branch.folds):
+            slope = tolerance * scale[n + 1]  # the located fold's abs(dv/ds) at most [m/s per unit arclength]
+            if fold is not None and not _is_turning_point(fold, orbit, new, branch.folds, slope):
                 fold = None
             if fold is not None:
                 branch.folds.append(Fold(fold, bounds_stable))
@@ -653,6 +672,8 @@ def _follow(problem, z, flow, jac, tangent, options, progress):
                     branch.message = f"stopped at the fold at {fold.speed * KMH:.3f} km/h"
                     break
         arclength += ds
+        curvature = (tangent_new - tangent) / ds
+        curvature -= (curvature @ tangent_new) * tangent_new  # normal to the branch: the predictor stays on its plane
         z, flow, jac, tangent, orbit = z_new, flow_new, jac_new, tangent_new, new
         if not vmin <= orbit.speed <= vmax:
             branch.outcome, branch.exit_speed = "range", orbit.speed
@@ -702,9 +723,19 @@ def _doubles_back(passed, tangents, point, tangent, ds):
     return bool(np.any(near & (np.abs(tangents[:-3] @ tangent) > REVERSAL_COSINE)))
 
 
-def _is_turning_point(fold, before, after, known):
-    """A fold has both neighbours on one side of its speed (the path turns there), and is new."""
-    return (before.speed - fold.speed) * (after.speed - fold.speed) > 0 and _is_new(fold, known)
+def _is_turning_point(fold, before, after, known, slope):
+    """A fold has both neighbours on one side of its speed (the path turns there), and is new.
+
+    A fold is located where abs(dv/ds) is below a tolerance, not at the turn itself: a neighbour on
+    the other side by no more than ``slope`` (that tolerance in m/s per unit of arclength) over its
+    arclength from the fold (a step that ended next to the turn) is on the fold's side."""
+    sides = np.array([before.speed - fold.speed, after.speed - fold.speed])
+    if sides[0] * sides[1] < 0:
+        near = int(np.argmin(np.abs(sides)))
+        reach = slope * abs((before, after)[near].arclength - fold.arclength)
+        if abs(sides[near]) > reach:
+            return False
+    return _is_new(fold, known)
 
 
 def _is_new(fold, known):

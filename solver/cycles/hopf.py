@@ -6,6 +6,12 @@ eigenvector and frequency, and follows the branch of limit cycles on a
 straight track; optionally also the branch through the cycle a simulation
 settles on above them. The lowest speed of a stable cycle, at a fold of
 cycles, is the nonlinear critical speed.
+
+A laterally symmetric vehicle's vector field is odd (``mirror_symmetric``),
+so the cycles born at its Hopf points are mirror symmetric, x(t + T/2) = -x(t),
+and their branches are shot over half a period, at half the cost of each flow.
+A simulated cycle's branch is shot over whole periods: a cycle found by a run
+need not be symmetric (one running on one flange).
 """
 
 import time
@@ -84,11 +90,16 @@ class VehicleShooting:
         Integration steps per flow at most.
     vehicle : str
         Whose flow (``railsim.kernels``); the sizes are its own.
+    symmetric : bool
+        Shoot over half a period for orbits of the mirror symmetry x(t + T/2) = -x(t): the map is
+        x0 -> -x(T/2) (``mirror_symmetric``: the vehicle's vector field must be odd). A Hopf
+        cycle of an odd vector field is such an orbit, and so is its branch of cycles; the
+        half-period map's Jacobian H gives the orbit's monodromy matrix H^2 (``Flow.half_period``).
     """
 
     def __init__(self, p, period, wheelset, rtol=1e-7, atol=1e-10, y_limit=0.05, max_steps=200_000,
-                 vehicle=DEFAULT_VEHICLE):
-        self.p, self.vehicle = p, vehicle
+                 vehicle=DEFAULT_VEHICLE, symmetric=False):
+        self.p, self.vehicle, self.symmetric = p, vehicle, symmetric
         self.shooting = kernels(vehicle).shooting
         self.phase_index = int(wheelset_y(vehicle)[wheelset])
         self.amplitude_index = generated(vehicle).N_COORDINATES + self.phase_index  # x = [q, q', z]
@@ -102,9 +113,39 @@ class VehicleShooting:
                         np.zeros(wheelset_y(self.vehicle).size))
         x0, p = self.shooting.check_flow_arguments(x0, self.p)
         status, x_end, f_end, monodromy, sensitivity, amplitudes, _ = self.shooting.flow(
-            x0, period, speed, p, self.rtol, self.atol, variational, self.y_limit, self.max_steps)
+            x0, period / 2 if self.symmetric else period, speed, p, self.rtol, self.atol, variational,
+            self.y_limit, self.max_steps)
+        if self.symmetric:  # -x(T/2) and its derivatives; d/dT of x(T/2) is x'(T/2) / 2
+            x_end, f_end, monodromy, sensitivity = -x_end, -0.5 * f_end, -monodromy, -sensitivity
         return Flow(status == SUCCESS, STATUS_TEXT[status], x_end, f_end,
-                    monodromy if variational else None, sensitivity if variational else None, amplitudes)
+                    monodromy if variational else None, sensitivity if variational else None, amplitudes,
+                    self.symmetric)
+
+
+def mirror_symmetric(p, vehicle=DEFAULT_VEHICLE, samples=8, tolerance=1e-9):
+    """True if the vehicle's vector field on a straight track is odd, f(-x) = -f(x), as a laterally
+    symmetric vehicle's is (every coordinate of the lateral model changes sign in the mirror).
+
+    Checked at ``samples`` states of wheelset displacements up to 10 mm (past the flanges) and
+    rates of that size at 5 Hz, at 50 m/s: abs(f(x) + f(-x)) within ``tolerance`` times abs(f(x))
+    (contact tables of a symmetric profile pair are odd to the rounding of their geometry).
+
+    Parameters
+    ----------
+    p : ndarray, shape (n_parameters,)
+        Generated parameter vector of ``vehicle``.
+    """
+    model = generated(vehicle)
+    scale = state_scale(0.2, vehicle) * 10
+    states = np.random.default_rng(0).uniform(-1.0, 1.0, (samples, model.N_STATES)) * scale
+    u = np.zeros(model.N_INPUTS)
+    rates, mirrored = np.empty(model.N_STATES), np.empty(model.N_STATES)
+    for x in states:
+        model.rhs(0.0, x, 50.0, p, u, rates)
+        model.rhs(0.0, -x, 50.0, p, u, mirrored)
+        if not np.all(np.abs(rates + mirrored) <= tolerance * np.abs(rates) + 1e-300):
+            return False
+    return True
 
 
 def state_scale(period, vehicle=DEFAULT_VEHICLE):
@@ -508,11 +549,12 @@ def hopf_diagram(params, vmin=None, vmax=None, smoothing=1e-4, max_points=BRANCH
                             f"critical speed is {critical.speed_kmh:.2f} km/h); widen the speed range (vmin, vmax)")
     options = ContinuationOptions(speed_range=(vmin, vmax), max_points=max_points, stop_at_fold=stop_at_fold)
     diagram = HopfDiagram(params["flange_smoothing"], (vmin, vmax), critical.speed, hopf, [], vehicle=vehicle)
+    symmetric = mirror_symmetric(p, vehicle)  # then every Hopf branch is of symmetric cycles: half periods
     for k, speed in enumerate(hopf):
         x0, period, wheelset = hopf_start(p, speed, HOPF_START_AMPLITUDE, vehicle)
         label = f"hopf {k + 1}"
-        branch = continue_from_hopf(VehicleShooting(p, period, wheelset, vehicle=vehicle), x0, period, speed, options,
-                                    _labelled(progress, label))
+        branch = continue_from_hopf(VehicleShooting(p, period, wheelset, vehicle=vehicle, symmetric=symmetric), x0,
+                                    period, speed, options, _labelled(progress, label))
         diagram.branches.append(DiagramBranch(label, speed, branch))
         lowest = branch.lowest_stable_speed()
         if lowest is not None and lowest < options.stop_below:

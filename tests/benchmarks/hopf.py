@@ -13,6 +13,8 @@ and a 0.02 km/h final bracket. Its error against the path is printed with it.
 
 import time
 
+import numpy as np
+
 from .core import Row, progress
 
 DIAGRAM_TARGET_S = 30.0
@@ -25,6 +27,7 @@ SPEEDUP_TARGET = 2.0
 SMOOTHING = 1e-4  # [m]
 BRUTE_RUN_S = 120.0
 BRUTE_BRACKET_KMH = 0.02
+ROUNDS = 3  # path and brute force, alternating; each one's best time is its figure
 
 
 def bench_hopf():
@@ -49,16 +52,17 @@ def bench_hopf():
     before_s = time.perf_counter() - start
     before_orbits = sum(len(b.branch.orbits) for b in as_before.branches)
 
-    start = time.perf_counter()
-    path = nonlinear_critical_speed(ps, "path", smoothing=SMOOTHING)
-    path_s = time.perf_counter() - start
-    progress(f"path: {path.speed * KMH:.3f} km/h in {path_s:.2f} s")
-
     smoothed = path_parameters(ps, SMOOTHING)
     begin = max(diagram.hopf_speeds) + 10 / KMH
-    start = time.perf_counter()
-    brute = brute_force(smoothed, begin, tolerance=BRUTE_BRACKET_KMH / KMH, duration=BRUTE_RUN_S)
-    brute_s = time.perf_counter() - start
+    path_s = brute_s = np.inf
+    for _ in range(ROUNDS):  # alternating, so that both see the machine alike; the best of each
+        start = time.perf_counter()
+        path = nonlinear_critical_speed(ps, "path", smoothing=SMOOTHING)
+        path_s = min(path_s, time.perf_counter() - start)
+        start = time.perf_counter()
+        brute = brute_force(smoothed, begin, tolerance=BRUTE_BRACKET_KMH / KMH, duration=BRUTE_RUN_S)
+        brute_s = min(brute_s, time.perf_counter() - start)
+    progress(f"path: {path.speed * KMH:.3f} km/h in {path_s:.2f} s")
     error = (brute.speed - path.speed) * KMH
     progress(f"brute force: {brute.speed_kmh:.3f} km/h ({error:+.3f} km/h against the path) in {brute_s:.2f} s")
 
@@ -67,7 +71,8 @@ def bench_hopf():
             f"{orbits} orbits, Hopf points and the hunting cycle's branch, 0.1 mm smoothing"),
         Row("nonlinear critical speed: brute force / path time", brute_s / path_s, "x", ">=", RATIO_TARGET,
             f"path {path.speed * KMH:.3f} km/h in {path_s:.2f} s; brute force {brute.speed_kmh:.3f} km/h "
-            f"({error:+.3f}) in {brute_s:.2f} s, {BRUTE_RUN_S:g} s runs, {BRUTE_BRACKET_KMH} km/h bracket"),
+            f"({error:+.3f}) in {brute_s:.2f} s, {BRUTE_RUN_S:g} s runs, {BRUTE_BRACKET_KMH} km/h bracket; best of "
+            f"{ROUNDS} each, alternating"),
         Row("Hopf diagram: before the integrator's rebuild / now", BEFORE_S["diagram"] / before_s, "x", ">=",
             SPEEDUP_TARGET, f"{BEFORE_S['diagram']:g} s then, {before_s:.2f} s now, both {BEFORE_POINTS} orbits "
                             f"per branch at most ({before_orbits} in all)"),
