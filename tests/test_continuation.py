@@ -487,7 +487,7 @@ def test_the_lowest_sustained_speed_counts_only_stable_cycles_of_the_amplitude_a
 
     def orbit(kmh, mm, stable):
         multipliers = np.array([1.0, 0.5 if stable else 1.5, 0.1], dtype=complex)
-        return Orbit(kmh / KMH, 0.2, np.zeros(3), np.array([mm * 1e-3]), multipliers, 0.0)
+        return Orbit(kmh / KMH, 0.2, np.zeros(3), np.array([mm * 1e-3]), np.diag(multipliers), 0.0)
 
     branch = Branch(orbits=[orbit(115, 0.4, True), orbit(150, 6.0, True), orbit(140, 8.0, False)],
                     folds=[Fold(orbit(145, 5.0, False), True)])

@@ -117,23 +117,36 @@ class Orbit:
         x0, the point of the orbit where x[phase_index] = 0.
     amplitudes : ndarray, shape (k,)
         Largest abs(value) of each measured component over the orbit.
-    multipliers : ndarray of complex, shape (n,)
-        Floquet multipliers, largest modulus first.
+    monodromy : ndarray, shape (n, n)
+        The Jacobian of the orbit's map (``Flow.monodromy``).
     arclength : float
         Along the branch, in scaled units.
+    half_period : bool
+        The map is a half-period map (``Flow.half_period``).
     """
 
     speed: float
     period: float
     state: np.ndarray
     amplitudes: np.ndarray
-    multipliers: np.ndarray
+    monodromy: np.ndarray
     arclength: float
+    half_period: bool = False
 
     @property
     def amplitude(self):
         """The largest of ``amplitudes``."""
         return float(np.max(self.amplitudes))
+
+    @cached_property
+    def multipliers(self):
+        """Floquet multipliers, largest modulus first, ndarray of complex, shape (n,): computed when
+        first asked for (most orbits' stability is never asked: the lowest stable speed looks at the
+        orbits in order of speed)."""
+        values = np.linalg.eigvals(self.monodromy)
+        if self.half_period:
+            values = values ** 2
+        return values[np.argsort(-np.abs(values))]
 
     @property
     def trivial_multiplier_error(self):
@@ -142,8 +155,7 @@ class Orbit:
 
     @cached_property
     def leading_multiplier(self):
-        """Largest abs(mu) among the multipliers other than the trivial one (computed once: the
-        stability of every orbit is asked for again after each branch)."""
+        """Largest abs(mu) among the multipliers other than the trivial one (computed once)."""
         others = np.delete(self.multipliers, np.argmin(np.abs(self.multipliers - 1.0)))
         return float(np.max(np.abs(others)))
 
@@ -214,9 +226,15 @@ class Branch:
     def lowest_stable_speed(self, min_amplitude=0.0):
         """The lowest speed of a stable orbit or of a fold that ends stable ones [m/s], of amplitude
         at least ``min_amplitude`` [m], or None."""
-        speeds = [o.speed for o in self.orbits if o.stable and o.amplitude >= min_amplitude]
-        speeds += [f.orbit.speed for f in self.folds if f.bounds_stable and f.orbit.amplitude >= min_amplitude]
-        return min(speeds) if speeds else None
+        folds = [f.orbit.speed for f in self.folds if f.bounds_stable and f.orbit.amplitude >= min_amplitude]
+        lowest = min(folds, default=np.inf)
+        for orbit in sorted(self.orbits, key=lambda o: o.speed):  # the first stable one, by speed
+            if orbit.speed >= lowest:
+                break
+            if orbit.amplitude >= min_amplitude and orbit.stable:
+                lowest = orbit.speed
+                break
+        return None if lowest == np.inf else lowest
 
 
 @dataclass(frozen=True)
@@ -346,15 +364,6 @@ def _tangent(jac, scale, previous=None):
     if previous is not None and tangent @ previous < 0:
         tangent = -tangent
     return tangent
-
-
-def _multipliers(flow):
-    """The orbit's Floquet multipliers, largest modulus first: the eigenvalues of the monodromy
-    matrix, or their squares for a half-period map (``Flow.half_period``)."""
-    values = np.linalg.eigvals(flow.monodromy)
-    if flow.half_period:
-        values = values ** 2
-    return values[np.argsort(-np.abs(values))]
 
 
 def _flow(problem, z, variational):
@@ -508,7 +517,7 @@ def _factor(matrix, speed):
 def _orbit(z, flow, arclength):
     n = z.size - 2
     return Orbit(float(z[n + 1]), float(z[n]), z[:n].copy(), np.array(flow.amplitudes, dtype=float),
-                 _multipliers(flow), float(arclength))
+                 flow.monodromy, float(arclength), flow.half_period)
 
 
 def _first_orbit(problem, z, row, target, options, toward):

@@ -465,8 +465,9 @@ def _lowest_stable(diagram):
     for item in diagram.branches:
         for fold in item.branch.folds:
             if fold.bounds_stable and fold.orbit.speed == speed:
-                stable = [o for o in item.branch.orbits if o.stable] or [fold.orbit]
-                start = min(stable, key=lambda o: np.linalg.norm(o.state[:n] - fold.orbit.state[:n]))
+                distance = [np.linalg.norm(o.state[:n] - fold.orbit.state[:n]) for o in item.branch.orbits]
+                nearest = (item.branch.orbits[k] for k in np.argsort(distance))
+                start = next((o for o in nearest if o.stable), fold.orbit)  # the nearest stable orbit
                 return item, fold.orbit, start, True
     item = next(b for b in diagram.branches if b.branch.lowest_stable_speed() == speed)
     orbit = next(o for o in item.branch.orbits if o.stable and o.speed == speed)
