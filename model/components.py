@@ -16,8 +16,8 @@ from dataclasses import dataclass
 import sympy
 
 from .kinematics import point_lateral
-from .wheel_rail import (contact_outputs, nonlinear_terms, table_contact_outputs, table_nonlinear_terms,
-                         table_wheelset_forces, wheelset_forces)
+from .wheel_rail import (SATURATION_SUFFIXES, contact_outputs, nonlinear_terms, table_contact_outputs,
+                         table_nonlinear_terms, table_wheelset_forces, wheelset_forces)
 
 
 @dataclass(frozen=True)
@@ -349,7 +349,7 @@ class WheelsetOnTrack:
         y, psi = self.body.lateral, self.body.yaw
         kappa = curve_inputs(self.body)[0]
         if self.contact == "tables":
-            eps = sympy.symbols(f"eps_{self.index}L eps_{self.index}R", real=True)
+            eps = sympy.symbols(" ".join(f"eps_{self.index}{suffix}" for suffix in SATURATION_SUFFIXES), real=True)
             Q_y, Q_psi = table_wheelset_forces(y, psi, self.track_input, v, p, t, *eps, curvature=kappa)
             factors = table_nonlinear_terms(y, psi, self.track_input, v, p, t, kappa)
             return {y: Q_y, psi: Q_psi}, dict(zip(eps, factors)), dict.fromkeys(eps, 1)

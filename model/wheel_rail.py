@@ -142,6 +142,13 @@ TABLE_QUANTITIES = (
 )
 TABLE_NAMES = tuple(name for name, _, _ in TABLE_QUANTITIES)
 SIDES = (("left", 1), ("right", -1))  # each wheel and the sign of its track y (left wheel at +y)
+# Each wheel's contact points: the tables' names are f"{quantity}{point}_{side}". One point for now; a
+# second ("_second", with its share of the load "share_second_{side}") is built in the tables
+# (railsim.contact.tables.second_points) but not yet read here.
+POINTS = ("",)
+# The saturation factors' placeholders of a wheelset, in `table_nonlinear_terms`' order: eps_{i}L ...
+SATURATION_SUFFIXES = tuple(f"{side[0].upper()}{'2' if point else ''}" for point in POINTS for side, _ in SIDES)
+SHARE_FLOOR = sympy.Rational(1, 10**12)  # added to a second point's share in its adhesion limit: u = 0, not 0/0, without load
 
 
 def _tables(w):
@@ -151,14 +158,20 @@ def _tables(w):
     return values
 
 
-def _table_creepages(y, psi, eta, v, p, t, curvature=0):
-    """Each wheel's creepages on tables, in its contact plane, and its contact angle's cosine.
+def _contact_points():
+    """(side, sign, point, key): each wheel's contact points, key(quantity) their table's name."""
+    return [(side, sign, point, lambda quantity, side=side, point=point: f"{quantity}{point}_{side}")
+            for point in POINTS for side, sign in SIDES]
 
-    Per side, with l its lever arm, r its radius less r_c, delta its contact angle in the track and
+
+def _table_creepages(y, psi, eta, v, p, t, curvature=0):
+    """Each contact point's creepages on tables, in its contact plane, and its contact angle's cosine.
+
+    Per point, with l its lever arm, r its radius less r_c, delta its contact angle in the track and
     Omega = psi' + v kappa the absolute yaw rate (docs/model.md, "The equations"):
 
     - longitudinal (along the rail, which lies in the contact plane): xi_x = +-r / r0 + l Omega / v,
-      the left wheel's sign first (Eq. 14's lam w / r0 + e psi' / v with each wheel's own radius and
+      the left wheel's sign first (Eq. 14's lam w / r0 + e psi' / v with each point's own radius and
       lever arm); the creep force on the wheel is +f_x xi_x forward on the left, -f_x xi_x on the right;
     - lateral in the track: xi_y = kappa(w) y' / v - psi, kappa = 1 + r0 dphi/dw (the roll rate);
       across the contact plane it is eta = xi_y / cos(delta) (the slip lies in the plane: the
@@ -169,43 +182,62 @@ def _table_creepages(y, psi, eta, v, p, t, curvature=0):
     Returns
     -------
     dict
-        ``xi_y``, the table quantities (`_tables`), and per side ``xi_x_{side}``, ``eta_{side}``,
-        ``phi_{side}`` [1/m], ``cos_{side}``, ``sin_{side}`` of delta and ``wheel_cos_{side}``, the
-        cosine of the contact angle on the wheel, delta -+ roll.
+        ``xi_y``, the table quantities (`_tables`), and per point (key ``{name}{point}_{side}``)
+        ``xi_x``, ``eta``, ``phi`` [1/m], ``cos``, ``sin`` of delta, ``wheel_cos``, the cosine of the
+        contact angle on the wheel, delta -+ roll, and ``share``, the point's share of the wheel load
+        (1 while each wheel has one point).
     """
     c = _tables(y - eta)
     r0 = p["r0"]
     yaw_rate = absolute_yaw_rate(psi, v, t, curvature)
     c["xi_y"] = (1 + r0 * c["roll_slope"]) * y.diff(t) / v - psi
-    for side, sign in SIDES:
-        cos = 1 / sympy.sqrt(1 + c[f"tan_{side}"] ** 2)
-        sin = c[f"tan_{side}"] * cos
-        roll_cos, roll_sin = sympy.cos(c["roll"]), sympy.sin(c["roll"])
+    roll_cos, roll_sin = sympy.cos(c["roll"]), sympy.sin(c["roll"])
+    for side, sign, _, key in _contact_points():
+        cos = 1 / sympy.sqrt(1 + c[key("tan")] ** 2)
+        sin = c[key("tan")] * cos
         wheel_sin = sin * roll_cos - sign * cos * roll_sin  # sin(delta -+ roll), the angle on the wheel
-        c[f"cos_{side}"], c[f"sin_{side}"] = cos, sin
-        c[f"wheel_cos_{side}"] = cos * roll_cos + sign * sin * roll_sin
-        c[f"xi_x_{side}"] = sign * c[f"r_{side}"] / r0 + c[f"lever_{side}"] * yaw_rate / v
-        c[f"eta_{side}"] = c["xi_y"] / cos
-        c[f"phi_{side}"] = yaw_rate * cos / v - sign * wheel_sin / r0
+        c[key("cos")], c[key("sin")] = cos, sin
+        c[key("wheel_cos")] = cos * roll_cos + sign * sin * roll_sin
+        c[key("xi_x")] = sign * c[key("r")] / r0 + c[key("lever")] * yaw_rate / v
+        c[key("eta")] = c["xi_y"] / cos
+        c[key("phi")] = yaw_rate * cos / v - sign * wheel_sin / r0
+        c.setdefault(f"share_{side}", 1 - c.get(f"share_second_{side}", 0))
     return c
 
 
 def _table_creep_forces(c, eps):
-    """Each wheel's creep forces on tables: {side: (F_x, F_2, M_n)}, Kalker's linear law times the
-    wheel's saturation factor: F_x along the rail (forward on the left wheel, the sign of
-    `_table_creepages`), F_2 = -f_y eta - f_spin phi across the contact plane (its lateral
-    component in the track F_2 cos(delta)), M_n = f_spin eta - f_spin_moment phi about the normal."""
+    """Each contact point's creep forces on tables at its share of the wheel load, {key(""): (F_x,
+    F_2, M_n)}: Kalker's linear law times the point's saturation factor (``eps``, in the order of
+    `_contact_points`): F_x along the rail (forward on the left wheel, the sign of `_table_creepages`),
+    F_2 = -f_y eta - f_spin phi across the contact plane (its lateral component in the track
+    F_2 cos(delta)), M_n = f_spin eta - f_spin_moment phi about the normal."""
     forces = {}
-    for (side, sign), factor in zip(SIDES, eps):
-        eta, phi = c[f"eta_{side}"], c[f"phi_{side}"]
-        forces[side] = (sign * factor * c[f"f_longitudinal_{side}"] * c[f"xi_x_{side}"],
-                        -factor * (c[f"f_lateral_{side}"] * eta + c[f"f_spin_{side}"] * phi),
-                        factor * (c[f"f_spin_{side}"] * eta - c[f"f_spin_moment_{side}"] * phi))
+    for (side, sign, point, key), factor in zip(_contact_points(), eps):
+        eta, phi = c[key("eta")], c[key("phi")]
+        forces[key("")] = (sign * factor * c[key("f_longitudinal")] * c[key("xi_x")],
+                           -factor * (c[key("f_lateral")] * eta + c[key("f_spin")] * phi),
+                           factor * (c[key("f_spin")] * eta - c[key("f_spin_moment")] * phi))
     return forces
 
 
-def _contact_shift(c, psi, p, side, sign):
-    """x of a wheel's contact point [m] at yaw psi, to first order: sign (r sin(delta) / cos(gamma) - l) psi.
+def _load_balance(c, force, Q, mu, key, sign, point):
+    """The factor rho [1] of a contact point's normal and creep forces at which they carry its share
+    of the wheel load.
+
+    At its share of Q / cos(delta) the point's normal force carries share Q vertically; its creep
+    force across the contact plane adds the vertical component s F_2 sin(delta) (up the flange for
+    F_2 > 0 on the left wheel). Both scaled by rho balance the share:
+    rho (share Q + s F_2 sin(delta)) = share Q. Scaling the creep force with the normal force is
+    exact where it saturates (mu N) and off by s F_2 sin(delta) / (share Q) in the linear range; it
+    keeps the equations explicit (docs/model.md, "The equations"). As |F_2| <= mu share Q / cos(delta),
+    rho is finite while mu tan(delta) < 1. A second point's share takes SHARE_FLOOR (no 0/0 without
+    load)."""
+    share = c[key("share")] + (SHARE_FLOOR if point else 0)
+    return 1 / (1 + sign * force * c[key("sin")] / (share * Q))
+
+
+def _contact_shift(c, psi, p, key, sign):
+    """x of a contact point [m] at yaw psi, to first order: sign (r sin(delta) / cos(gamma) - l) psi.
 
     The wheel is a surface of revolution about the axle a = Rz(psi) Rx(roll) (0, 1, 0); the rail is a
     prism along x, so its normal n has no x component, and n is the wheel's normal at the contact,
@@ -213,52 +245,74 @@ def _contact_shift(c, psi, p, side, sign):
     and e_r the radial direction at the angle theta forward of the lowest point. n_x = 0 gives
     sin(theta) = sign psi sin(delta) / cos(gamma): the contact point lies r sin(theta) ahead of the
     axle's vertical plane, which has turned the contact point's own lateral position l to
-    x = -sign l psi. r is the wheel's rolling radius, l its lever arm, sign +1 on the left, -1 on the
-    right.
+    x = -sign l psi. r is the point's rolling radius, l its lever arm, sign +1 on the left, -1 on the
+    right; ``key(quantity)`` names the point's tables.
     """
-    return sign * ((p["r0"] + c[f"r_{side}"]) * c[f"sin_{side}"] / c[f"wheel_cos_{side}"] - c[f"lever_{side}"]) * psi
+    return sign * ((p["r0"] + c[key("r")]) * c[key("sin")] / c[key("wheel_cos")] - c[key("lever")]) * psi
 
 
-def table_wheelset_forces(y, psi, eta, v, p, t, eps_left, eps_right, curvature=0):
+def _table_point_forces(y, psi, eta, v, p, t, eps, curvature=0):
+    """Each contact point's balanced forces on the wheel, {key(""): dict}, and the creepages
+    (`_table_creepages`). Per point: ``F_x``, ``F_2``, ``M_n`` (`_table_creep_forces` at its
+    saturation factor, times rho, `_load_balance`), ``normal``, its normal force's lateral component
+    -s rho share Q tan(delta), ``lateral`` = normal + F_2 cos(delta), its whole lateral force in the
+    track, and ``moment``, its forces' yaw moment about the wheelset centre, -s l F_x + x_c lateral
+    + M_n cos(delta) (`_contact_shift`). ``lateral`` and ``moment`` are written with the saturation
+    factor and rho once each, which keeps the derivatives of the equations small."""
+    c = _table_creepages(y, psi, eta, v, p, t, curvature)
+    linear = _table_creep_forces(c, (1,) * len(SATURATION_SUFFIXES))
+    out = {}
+    for (side, sign, point, key), factor in zip(_contact_points(), eps):
+        F_x, F_2, M_n = linear[key("")]
+        balance = _load_balance(c, factor * F_2, p["Q"], p["mu"], key, sign, point)
+        normal = -sign * c[key("share")] * p["Q"] * c[key("tan")]
+        x_c, cos = _contact_shift(c, psi, p, key, sign), c[key("cos")]
+        out[key("")] = {"F_x": balance * factor * F_x, "F_2": balance * factor * F_2, "M_n": balance * factor * M_n,
+                        "normal": balance * normal, "lateral": balance * (normal + factor * F_2 * cos),
+                        "moment": balance * (x_c * normal + factor * (-sign * c[key("lever")] * F_x + x_c * F_2 * cos
+                                                                      + M_n * cos))}
+    return out, c
+
+
+def table_wheelset_forces(y, psi, eta, v, p, t, *eps, curvature=0):
     """Generalized forces Q_y [N] and Q_psi [N m] of a wheelset on tabulated contact.
 
-    Each wheel's forces act at its own contact point (docs/model.md, "The equations"): the normal
-    force Q / cos(delta) along the rail's normal, lateral component -+Q tan(delta) (the left wheel's
-    sign first); the creep forces of `_table_creep_forces` with each wheel's saturation factor
-    (placeholders ``eps_left``, ``eps_right``), the lateral one in the contact plane. Their vertical
-    components (F_2 sin(delta)) are not balanced against the wheel load: the normal force stays
-    Q / cos(delta). The yaw moment about the wheelset centre is -l F_x at each wheel's lever arm l,
-    each wheel's lateral force F_lat (normal and creep) times the x of its contact point
-    (`_contact_shift`), and the spin moments' vertical components M_n cos(delta); the normal forces'
-    part, about Q psi sum(l tan(delta) - r tan(delta)^2), is restoring where r tan(delta) > l, on the flange.
-    A flange is the steep rise of the contact angle, so there is no separate flange force. In a curve
-    (``curvature``) the creepages and the gyroscopic term take the absolute yaw rate
-    (``wheelset_forces``).
+    Each wheel touches its rail at its contact points (``POINTS``, docs/model.md), and each
+    point's forces act there: its normal force, share Q / cos(delta) before the balance, along the
+    rail's normal, lateral component -+share Q tan(delta) (the left wheel's sign first); the creep
+    forces of `_table_creep_forces` with each point's saturation factor (placeholders ``eps``, one
+    per point in the order of `_contact_points`: left, right), the
+    lateral one in the contact plane. Each point's forces are scaled so that they carry its share of
+    the load with the creep force's vertical component (`_load_balance`). The yaw moment about the
+    wheelset centre is -l F_x at each point's lever arm l, each point's lateral force F_lat (normal
+    and creep) times the x of the point (`_contact_shift`), and the spin moments' vertical
+    components M_n cos(delta); the normal forces' part, about Q psi sum(l tan(delta) - r tan(delta)^2),
+    is restoring where r tan(delta) > l, on the flange. A flange is the steep rise of the contact
+    angle, so there is no separate flange force. In a curve (``curvature``) the creepages and the
+    gyroscopic term take the absolute yaw rate (``wheelset_forces``).
     """
-    c = _table_creepages(y, psi, eta, v, p, t, curvature)
-    forces = _table_creep_forces(c, (eps_left, eps_right))
-    Q, I_oy, r0 = p["Q"], p["I_oy"], p["r0"]
-    gyro = I_oy * (v / r0) * c["roll_slope"]
+    forces, c = _table_point_forces(y, psi, eta, v, p, t, eps, curvature)
+    gyro = p["I_oy"] * (v / p["r0"]) * c["roll_slope"]
     Q_y = p["gyro_lateral"] * gyro * absolute_yaw_rate(psi, v, t, curvature)
     Q_psi = -gyro * y.diff(t)
-    for side, sign in SIDES:
-        F_x, F_2, M_n = forces[side]
-        lateral = -sign * Q * c[f"tan_{side}"] + F_2 * c[f"cos_{side}"]
-        Q_y += lateral
-        Q_psi += (-sign * c[f"lever_{side}"] * F_x + _contact_shift(c, psi, p, side, sign) * lateral
-                  + M_n * c[f"cos_{side}"])
+    for point in forces.values():
+        Q_y += point["lateral"]
+        Q_psi += point["moment"]
     return Q_y, Q_psi
 
 
 def table_nonlinear_terms(y, psi, eta, v, p, t, curvature=0):
-    """Each wheel's saturation factor on tabulated contact (``saturation_factor``): u is the resultant
-    of its linear creep forces in the contact plane, sqrt(F_x^2 + F_2^2), over mu Q / cos(delta)."""
+    """Each contact point's saturation factor on tabulated contact (``saturation_factor``), in the
+    order of `_contact_points`: u is the resultant of its linear creep forces in the contact plane,
+    sqrt(F_x^2 + F_2^2), over mu share Q / cos(delta) (the limit at its share of the load before the
+    balance; a second point without load has u = 0 and no force: SHARE_FLOOR)."""
     c = _table_creepages(y, psi, eta, v, p, t, curvature)
-    forces = _table_creep_forces(c, (1, 1))
+    forces = _table_creep_forces(c, (1,) * len(SATURATION_SUFFIXES))
     factors = []
-    for side, _ in SIDES:
-        F_x, F_2, _ = forces[side]
-        normal = p["Q"] / c[f"cos_{side}"]
+    for _, _, point, key in _contact_points():
+        F_x, F_2, _ = forces[key("")]
+        share = c[key("share")] + (SHARE_FLOOR if point else 0)  # no 0/0 where a second point has no load
+        normal = share * p["Q"] / c[key("cos")]
         factors.append(saturation_factor(SafeHypot(F_x, F_2) / (p["mu"] * normal), p["polach"]))
     return tuple(factors)
 
@@ -325,20 +379,24 @@ def contact_outputs(y, psi, eta, v, p, t, curvature=0, roll_moment=0):
 
 
 def table_contact_outputs(y, psi, eta, v, p, t, curvature=0, roll_moment=0):
-    """``CONTACT_OUTPUTS`` of a wheelset on tabulated contact, each wheel with its own creep
-    coefficients, saturation factor, lever arm and contact angle (``table_wheelset_forces``); a
-    flange is the contact angle's steep rise, so the flange force is 0 and its share is gravity's in
-    ``sum_y``: each wheel's normal force has the lateral component -+Q tan(delta) of its own contact
-    angle. Each wheel's lateral creep force is the lateral component F_2 cos(delta) of its force
-    across the contact plane."""
-    c = _table_creepages(y, psi, eta, v, p, t, curvature)
+    """``CONTACT_OUTPUTS`` of a wheelset on tabulated contact, each contact point with its own creep
+    coefficients, saturation factor, lever arm and contact angle and each wheel's forces balanced
+    against its load (``table_wheelset_forces``); a flange is the contact angle's steep rise, so
+    the flange force is 0 and its share is gravity's in ``sum_y``: each point's normal force has the
+    lateral component -+rho share Q tan(delta) of its own contact angle. Each wheel's creep forces
+    are its points' sums, the lateral one of the components F_2 cos(delta) across the contact
+    planes; its creepages are its first point's."""
     eps = table_nonlinear_terms(y, psi, eta, v, p, t, curvature)
-    forces = _table_creep_forces(c, eps)
-    placeholders = sympy.symbols("eps_outL eps_outR", real=True)
+    forces, c = _table_point_forces(y, psi, eta, v, p, t, eps, curvature)
+    placeholders = sympy.symbols(" ".join(f"eps_out{suffix}" for suffix in SATURATION_SUFFIXES), real=True)
     Q_y, _ = table_wheelset_forces(y, psi, eta, v, p, t, *placeholders, curvature=curvature)
     sum_y = Q_y.xreplace(dict(zip(placeholders, eps)))
-    F_y_left, F_y_right = (forces[side][1] * c[f"cos_{side}"] for side, _ in SIDES)
-    wheels = _wheel_outputs(F_y_left, F_y_right, -p["Q"] * c["tan_left"], p["Q"] * c["tan_right"], 0, 0, sum_y,
+    wheel = {}
+    for side, _ in SIDES:
+        points = [forces[f"{point}_{side}"] for point in POINTS]
+        wheel[side] = (sum(f["F_x"] for f in points), sum(f["lateral"] - f["normal"] for f in points),
+                       sum(f["normal"] for f in points))
+    wheels = _wheel_outputs(wheel["left"][1], wheel["right"][1], wheel["left"][2], wheel["right"][2], 0, 0, sum_y,
                             roll_moment, p)
-    return (-c["xi_x_left"], c["xi_x_right"], c["xi_y"], forces["left"][0], forces["right"][0], F_y_left,
-            F_y_right, sympy.S.Zero, sum_y, *wheels)
+    return (-c["xi_x_left"], c["xi_x_right"], c["xi_y"], wheel["left"][0], wheel["right"][0], wheel["left"][1],
+            wheel["right"][1], sympy.S.Zero, sum_y, *wheels)

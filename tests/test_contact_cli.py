@@ -118,7 +118,7 @@ def test_delta_r_and_profiles_together_are_refused(run_cli, tmp_path):
 
 def test_every_linear_command_runs_on_the_profiles(run_cli, tmp_path):
     """eig, rootlocus and linearize take the same vehicle options as critical-speed: on S1002/UIC60 1:40
-    the car's linear critical speed is the headline 204.26 km/h (tests/oracles/headline.py), its
+    the car's linear critical speed is the headline 204.28 km/h (tests/oracles/headline.py), its
     least damped mode at 200 km/h, just below it, is stable and at 250 km/h, above it, unstable."""
     from tests.oracles.headline import S1002_LINEAR_CRITICAL
 
@@ -156,7 +156,7 @@ def test_profile_options_without_contact_are_refused_by_every_command(run_cli, t
 def test_simulate_and_comfort_run_on_the_profiles(run_cli, tmp_path):
     """simulate and comfort take --contact too. A run records that it ran the car's contact-table form
     on S1002/UIC60; a wheelset displaced by 3 mm keeps hunting at 160 km/h, above the profiles'
-    nonlinear critical speed (118.13 km/h by path) though below the linear 204.26 km/h, and dies down
+    nonlinear critical speed (118.13 km/h by path) though below the linear 204.28 km/h, and dies down
     at 100 km/h, below both. (At 190 km/h the wheelsets strike their flanges and the run is not
     established against a tighter one: exit 3.)"""
 

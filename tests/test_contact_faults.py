@@ -256,3 +256,25 @@ def test_the_point_named_of_a_descending_profile_is_the_files(tmp_path):
     v = np.r_[v[:50], v[40], v[51:]]
     with pytest.raises(RailsimInputError, match=r"turns back at point 51 \(.* mm after .* mm\).*descending"):
         read_profile(write_points(tmp_path / "down.csv", s, v), "wheel")
+
+
+def test_friction_at_which_the_flange_wedges_is_refused(run_cli, table1):
+    """On the tables each wheel's normal force carries its load with its creep force's vertical part,
+    N (cos(delta) - mu sin(delta)) = Q where the saturated creep force pulls the wheel down its flange:
+    no solution once mu tan(delta) >= 1. S1002/UIC60 1:40's steepest contact angle (about 70 deg,
+    from the geometry here) sets the largest mu: refused above it (exit 2, naming mu and that bound),
+    run below it."""
+    from railsim.contact.tables import from_geometry
+    from railsim.time.simulate import SimulationOptions, simulate
+
+    geometry = contact_geometry()
+    steepest = max(np.max(np.abs(np.tan(geometry.angle_left))), np.max(np.abs(np.tan(geometry.angle_right))))
+    assert 60 < math.degrees(math.atan(steepest)) < 80
+    bound = 1 / steepest
+    line = one_error(run_cli("simulate", "--contact", "--speed", 100, "--duration", 0.1, "--set",
+                             f"mu={bound * 1.02:.4f}"))
+    assert "mu = " in line and f"{bound:.3f}" in line and "wedges" in line
+    params = table1.with_contact(from_geometry(geometry, wheel_load=table1["Q"]))
+    with pytest.raises(RailsimInputError, match="wedges"):
+        simulate(params.with_values(mu=1.02 * bound), SimulationOptions(speed=30.0, duration=0.1))
+    assert simulate(params.with_values(mu=0.98 * bound), SimulationOptions(speed=30.0, duration=0.1)).success

@@ -334,12 +334,35 @@ def contact_creep_table(geometry, wheel_load, young=YOUNG, poisson=POISSON):
     instance(geometry, ContactGeometry, "geometry", "a ContactGeometry (contact_geometry(...))")
     wheel_load = in_range(number(wheel_load, "wheel_load", "N"), "wheel_load", *WHEEL_LOAD_RANGE,
                           "N (the vertical load per wheel)")
-    e_star = effective_modulus(young, poisson)
     out = {}
     for side in ("left", "right"):
         normal = wheel_load / np.cos(getattr(geometry, f"angle_{side}"))
-        a, b = _semi_axes(getattr(geometry, f"a_{side}"), getattr(geometry, f"b_{side}"), normal, e_star)
-        f = creep_coefficients(a, b, poisson=poisson, young=young)
-        out.update({f"normal_{side}": normal, f"a_{side}": a, f"b_{side}": b,
-                    **{f"{name}_{side}": f[name] for name in ("f11", "f22", "f23", "f33")}})
+        point = point_creep_coefficients(getattr(geometry, f"a_{side}"), getattr(geometry, f"b_{side}"), normal,
+                                         young, poisson)
+        out.update({f"{name}_{side}": values for name, values in point.items()})
+    return out
+
+
+def point_creep_coefficients(a_curvature, b_curvature, normal, young=YOUNG, poisson=POISSON):
+    """The Hertz ellipse and Kalker's coefficients of contact points at normal forces ``normal``.
+
+    Parameters
+    ----------
+    a_curvature, b_curvature : ndarray, shape (n,)
+        Relative curvatures A (rolling direction) and B (across) [1/m].
+    normal : ndarray, shape (n,)
+        Normal forces [N], >= 0.
+
+    Returns
+    -------
+    dict of str to ndarray, shape (n,)
+        ``normal`` [N], ``a``, ``b`` [m], ``f11``, ``f22`` [N], ``f23`` [N m], ``f33`` [N m^2]; NaN
+        where the loaded contact is not Hertzian (B <= 0), 0 where the normal force is 0.
+    """
+    normal = np.broadcast_to(np.asarray(normal, dtype=float), np.shape(a_curvature))
+    loaded = normal > 0
+    a, b = _semi_axes(a_curvature, b_curvature, np.where(loaded, normal, 1.0), effective_modulus(young, poisson))
+    f = creep_coefficients(a, b, poisson=poisson, young=young)
+    out = {"normal": normal, "a": np.where(loaded, a, 0.0), "b": np.where(loaded, b, 0.0)}
+    out.update({name: np.where(loaded, f[name], 0.0) for name in ("f11", "f22", "f23", "f33")})
     return out

@@ -20,6 +20,10 @@ from railsim.layout import DEFAULT_VEHICLE, sidecar
 # The quantities, in the generated models' order (model.wheel_rail.TABLE_QUANTITIES).
 TABLE_QUANTITIES = tuple(sidecar(DEFAULT_VEHICLE + "-contact")["table_quantities"])
 FLANGE_TAN = 0.5  # a contact angle steeper than this (27 deg) is on the flange, off the tread [1]
+# The generated models read each wheel's second point (docs/model.md, "Two points"); until they do,
+# the tables carry one point per wheel and the second points' columns are only `second_points`' output.
+TWO_POINTS = "share_second_left" in TABLE_QUANTITIES
+SAMPLE_STEP = 2e-5  # m, the profiles' sampling for the second contact points (contact_geometry's default)
 SYMMETRY_TOLERANCE = 1e-6  # relative: a table must give no force at w = 0 (a symmetric profile pair)
 
 
@@ -64,11 +68,12 @@ class ContactTables:
             if column.shape != self.w.shape or not np.all(np.isfinite(column)):
                 raise RailsimInputError(f"contact table '{name}': expected {self.w.size} finite values "
                                         f"(NaN where the contact is not Hertzian: narrow the range of w)")
-        at_zero = {name: float(PchipInterpolator(self.w, self.values[name])(0.0)) for name in TABLE_QUANTITIES}
-        for a, b in (("tan_left", "tan_right"), ("r_left", "r_right"), ("lever_left", "lever_right")):
-            sign = -1.0 if a.startswith("r_") else 1.0
+        pairs = [(f"{name}_left", f"{name}_right") for name in ("tan", "r", "lever", "share_second")
+                 if f"{name}_left" in TABLE_QUANTITIES]
+        at_zero = {name: float(PchipInterpolator(self.w, self.values[name])(0.0)) for pair in pairs for name in pair}
+        for a, b in pairs:
             scale = max(abs(at_zero[a]), abs(at_zero[b]), 1e-9)
-            if abs(at_zero[a] - sign * at_zero[b]) > SYMMETRY_TOLERANCE * scale + 1e-12:
+            if abs(at_zero[a] - at_zero[b]) > SYMMETRY_TOLERANCE * scale + 1e-12:
                 raise RailsimInputError(f"contact tables from {self.source}: {a} = {at_zero[a]:.6g} and {b} = "
                                         f"{at_zero[b]:.6g} at w = 0: the centred wheelset is not in equilibrium; "
                                         "give a symmetric profile pair (the same profiles both sides)")
@@ -184,29 +189,136 @@ def from_geometry(geometry, wheel_load=None, creep=None, young=None, poisson=Non
 
     young, poisson = hertz.YOUNG if young is None else young, hertz.POISSON if poisson is None else poisson
     hertz.effective_modulus(young, poisson)  # checks both
-    centre = int(np.argmin(np.abs(geometry.y)))
-    rolling = 0.5 * (geometry.r_left[centre] + geometry.r_right[centre])
-    values = {"r_left": geometry.r_left - rolling, "r_right": geometry.r_right - rolling,
-              "tan_left": np.tan(geometry.angle_left), "tan_right": np.tan(geometry.angle_right),
-              "roll": geometry.roll, **lever_arms(geometry)}
-    if creep is not None:
-        lateral, longitudinal = creep
-        ones = np.ones_like(geometry.y)
-        for side in ("left", "right"):
-            values.update({f"f_lateral_{side}": lateral * ones, f"f_longitudinal_{side}": longitudinal * ones,
-                           f"f_spin_{side}": 0 * ones, f"f_spin_moment_{side}": 0 * ones})
-    elif wheel_load is not None:
-        table = hertz.contact_creep_table(geometry, wheel_load, young, poisson)
-        for side in ("left", "right"):
-            values.update({f"f_lateral_{side}": table[f"f22_{side}"], f"f_longitudinal_{side}": table[f"f11_{side}"],
-                           f"f_spin_{side}": table[f"f23_{side}"] * spin,
-                           f"f_spin_moment_{side}": table[f"f33_{side}"] * spin})
-    else:
+    if creep is None and wheel_load is None:
         raise RailsimInputError("contact tables: give the wheel load (Hertz and Kalker) or constant creep "
                                 "coefficients")
+    points = second_points(geometry, wheel_load, young, poisson, two_points=TWO_POINTS)
+    values = {"tan_left": np.tan(geometry.angle_left), "tan_right": np.tan(geometry.angle_right),
+              "roll": geometry.roll, **lever_arms(geometry)}
+    for side in ("left", "right"):
+        second = points[side]
+        values.update({f"tan_second_{side}": np.tan(second["angle"]), f"lever_second_{side}": second["lever"],
+                       f"share_second_{side}": second["share"]})
+        for suffix, share, coefficients in (("", 1 - second["share"], second["first_creep"]),
+                                            ("_second", second["share"], second["creep"])):
+            if creep is not None:  # the wheel's constant coefficients, shared as its load is
+                lateral, longitudinal, spin_lateral, spin_moment = creep[0] * share, creep[1] * share, 0.0, 0.0
+            else:
+                lateral, longitudinal = coefficients["f22"], coefficients["f11"]
+                spin_lateral, spin_moment = coefficients["f23"] * spin, coefficients["f33"] * spin
+            values.update({f"f_lateral{suffix}_{side}": lateral, f"f_longitudinal{suffix}_{side}": longitudinal,
+                           f"f_spin{suffix}_{side}": spin_lateral * np.ones_like(share),
+                           f"f_spin_moment{suffix}_{side}": spin_moment * np.ones_like(share)})
+    rolling = free_rolling_radius(geometry, points, values)
+    for side in ("left", "right"):
+        values[f"r_{side}"] = getattr(geometry, f"r_{side}") - rolling
+        values[f"r_second_{side}"] = points[side]["radius"] - rolling
     name = f"{getattr(geometry.wheel, 'name', 'wheel')} on {getattr(geometry.rail, 'name', 'rail')}"
     options = {"wheel_load": wheel_load, "creep": creep, "young": young, "poisson": poisson, "spin": spin}
     return ContactTables(np.asarray(geometry.y, dtype=float), values, name, float(geometry.e0), geometry, options)
+
+
+def free_rolling_radius(geometry, points, values):
+    """r_c [m], the radius the tables' radii are measured from: that of the centred wheelset's
+    contact points, 0.5 (r_left + r_right); where the centred wheels touch at two points, the mean
+    of the four points' radii weighted by their longitudinal creep coefficients, at which the
+    centred wheelset rolls freely (its longitudinal creep forces have no moment about the axle)."""
+    centre = int(np.argmin(np.abs(geometry.y)))
+    if not any(points[side]["share"][centre] > 0 for side in ("left", "right")):
+        return 0.5 * (geometry.r_left[centre] + geometry.r_right[centre])
+    radii, weights = [], []
+    for side in ("left", "right"):
+        radii += [getattr(geometry, f"r_{side}")[centre], points[side]["radius"][centre]]
+        weights += [values[f"f_longitudinal_{side}"][centre], values[f"f_longitudinal_second_{side}"][centre]]
+    return float(np.dot(radii, weights) / np.sum(weights))
+
+
+def second_points(geometry, wheel_load=None, young=None, poisson=None, two_points=True):
+    """Each wheel's second contact point and the shares of its load, for two-point contact.
+
+    The points are those of `railsim.contact.multipoint` at the geometry's rigid positions (no yaw):
+    the least gap (the geometry's own point, the tables' first) and, where there is one, the lowest
+    other local minimum of the gap at least 2 mm along the wheel with a hump between them. The wheel
+    approaches its rail by a common dz until the points' Hertz forces N_i = k_i ((dz - g_i)
+    cos(delta_i))^1.5 carry the wheel load, sum N_i cos(delta_i) = ``wheel_load`` (the elastic
+    approach of the multi-Hertzian model, Piotrowski and Chollet, Vehicle System Dynamics 43, 2005,
+    without the tangential forces: the equations balance those, docs/model.md). The second point's
+    share is N_2 cos(delta_2) / wheel_load, the first point's 1 less it.
+
+    Parameters
+    ----------
+    geometry : ContactGeometry
+    wheel_load : float, optional
+        Vertical load per wheel [N]; None: one point per wheel (every share of a second point 0).
+    young, poisson : float
+        Elastic constants.
+    two_points : bool
+        False: one point per wheel, the first point's coefficients at the whole load.
+
+    Returns
+    -------
+    dict of str to dict of ndarray, shape (n,)
+        Per side: the second point's ``radius`` [m], ``angle`` in the track [rad], ``lever`` [m] and
+        ``share`` [1], where the wheel has no loaded second point its first point's radius, angle and
+        lever with share 0; ``A``, ``B`` its relative curvatures [1/m] (1 where it has none);
+        ``first_creep`` and ``creep``, the first and second point's
+        `railsim.contact.hertz.point_creep_coefficients` at their shares of the load (None without
+        ``wheel_load``).
+    """
+    from railsim.contact import hertz
+
+    n = geometry.y.size
+    levers = lever_arms(geometry)
+    out = {side: {"radius": getattr(geometry, f"r_{side}"), "angle": getattr(geometry, f"angle_{side}"),
+                  "lever": levers[f"lever_{side}"], "share": np.zeros(n), "A": np.ones(n), "B": np.ones(n),
+                  "first_creep": None, "creep": None}
+           for side in ("left", "right")}
+    if wheel_load is None:
+        return out
+    wheel_load = in_range(number(wheel_load, "wheel_load", "N"), "wheel_load", *hertz.WHEEL_LOAD_RANGE,
+                          "N (the vertical load per wheel)")
+    if two_points:
+        _share_load(geometry, wheel_load, young, poisson, out)
+    for side, point in out.items():
+        first = (getattr(geometry, f"a_{side}"), getattr(geometry, f"b_{side}"),
+                 wheel_load * (1 - point["share"]) / np.cos(getattr(geometry, f"angle_{side}")))
+        point["first_creep"] = hertz.point_creep_coefficients(*first, young, poisson)
+        point["creep"] = hertz.point_creep_coefficients(point["A"], point["B"],
+                                                        wheel_load * point["share"] / np.cos(point["angle"]),
+                                                        young, poisson)
+    return out
+
+
+def _share_load(geometry, wheel_load, young, poisson, out):
+    """`second_points`' second points and shares, into ``out`` (per side: radius, angle, lever, share
+    and the curvatures A, B where there is a loaded second point)."""
+    from railsim.contact import geometry as geo, hertz, multipoint
+
+    n = geometry.y.size
+    model = geo._Side(geometry.wheel, geometry.rail, geometry.gauge, geometry.flange_back, geometry.radius,
+                      SAMPLE_STEP, float(np.max(np.abs(geometry.y))))
+    rows_y, rows_roll = np.concatenate((geometry.y, -geometry.y)), np.concatenate((geometry.roll, -geometry.roll))
+    pts = _contact_points(model, rows_y, rows_roll)
+    multipoint._hertz(pts, young, poisson, hertz.effective_modulus(young, poisson), rows_y)
+    still = dict.fromkeys(("xi", "eta", "phi"), np.zeros_like(pts["gap"]))
+    approach = multipoint._share_load(pts, still, wheel_load, 1.0, young / (2 * (1 + poisson)), multipoint._saturated)
+    loads = multipoint._normal(pts, approach)[:, 1] * np.cos(pts["angle"][:, 1])
+    for (side, point), rows in zip(out.items(), (slice(0, n), slice(n, 2 * n))):
+        two = pts["present"][rows, 1] & (loads[rows] > 0)
+        share = np.where(two, loads[rows] / wheel_load, 0.0)
+        point.update({"radius": np.where(two, pts["radius"][rows, 1], point["radius"]),
+                      "angle": np.where(two, pts["angle"][rows, 1], point["angle"]),
+                      "lever": np.where(two, pts["y_track"][rows, 1] - rows_y[rows], point["lever"]),
+                      "share": share, "A": np.where(two, pts["A"][rows, 1], 1.0),
+                      "B": np.where(two, pts["B"][rows, 1], 1.0)})
+
+
+def _contact_points(side, y, roll, rows=128):
+    """`railsim.contact.multipoint`'s two points of each row (y, roll), in blocks of ``rows`` (memory)."""
+    from railsim.contact import multipoint
+
+    parts = [multipoint._points(side, y[k:k + rows], roll[k:k + rows]) for k in range(0, y.size, rows)]
+    return {key: np.concatenate([part[key] for part in parts]) for key in parts[0]}
 
 
 def lever_arms(geometry):

@@ -165,6 +165,10 @@ def steady_curving(params, radius, speed, cant=0.0, gauge=DEFAULT_GAUGE, start=N
     model = generated(params.vehicle)
     kappa, ratio = 1.0 / radius, np.sign(radius) * cant / gauge
     tables = params.contact
+    if tables is not None:
+        from railsim.time.simulate import check_adhesion
+
+        check_adhesion(params)  # the tables' balance of each wheel's load needs mu tan(delta) < 1
     limit = Y_LIMIT if tables is None else min(Y_LIMIT, -tables.w[0], tables.w[-1])
     p = params.vector()
     if start is None:

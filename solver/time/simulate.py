@@ -370,10 +370,25 @@ def failure_advice(result):
 
 
 def check_adhesion(params, fix=""):
-    """Raise RailsimInputError unless mu Q > 0, the nonlinear model's adhesion limit; ``fix`` ends the message."""
+    """Raise RailsimInputError unless mu Q > 0, the nonlinear model's adhesion limit, and, on contact
+    tables, mu tan(delta) < 1 at their steepest contact angle; ``fix`` ends the first message.
+
+    On the tables each wheel's normal and creep forces carry its load together (docs/model.md,
+    "The equations"): N (cos(delta) - mu sin(delta)) = Q where the saturated creep force pulls the
+    wheel down its flange, which has no solution once mu tan(delta) >= 1 (the flange wedges).
+    """
     if params["mu"] * params["Q"] <= 0:
         raise RailsimInputError(f"mu = {params['mu']:g}, Q = {params['Q']:g} N: the nonlinear model needs "
                                 f"mu > 0 and Q > 0 (the adhesion limit mu Q){fix}")
+    tables = params.contact
+    if tables is not None:
+        steepest = max(float(np.max(np.abs(tables.values[name]))) for name in ("tan_left", "tan_right"))
+        if params["mu"] * steepest >= 1:
+            raise RailsimInputError(
+                f"mu = {params['mu']:g} on the contact tables of {tables.source}, whose steepest contact angle is "
+                f"{np.degrees(np.arctan(steepest)):.1f} deg: mu tan(delta) = {params['mu'] * steepest:.3f} >= 1, where "
+                "a wheel's normal force cannot carry its load against a saturated creep force pulling it down the "
+                f"flange (the flange wedges); give mu below {1 / steepest:.3f}", "mu")
 
 
 def check_runnable(params, options):

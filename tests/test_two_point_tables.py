@@ -1,0 +1,208 @@
+"""The creep forces' vertical balance on the contact tables, flange climb against Nadal, and each
+wheel's second contact point with the shares of its load by the elastic approach (issue 34, item 1).
+
+The expected values do not come from the code under test:
+
+- flange climb against Nadal's limit, (tan(delta) - mu) / (1 + mu tan(delta)), with the contact angle
+  from the S1002 profile's steepest flange slope; at small angles of attack against the same balance
+  with the lateral share of the saturated creep force, mu c_y, c_y = F_2 / |F| of Kalker's linear
+  forces at the flange point, derived by hand below;
+- each wheel's forces against the equations of docs/model.md written out here in numpy;
+- the load shares against Hertz's approach (Johnson, Contact Mechanics, 1985, eq. 4.39: d = 3 N K(e)
+  / (2 pi a E*), a the major semi-axis) and the rigid gap between the two points from
+  `contact_geometry`'s own search.
+"""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.interpolate import PchipInterpolator
+from scipy.special import ellipk
+
+import railsim
+from railsim.contact import hertz
+from railsim.contact.geometry import contact_geometry
+from railsim.contact.tables import TWO_POINTS, from_geometry, second_points
+from railsim.layout import generated
+
+Q, R0, MU = 51250.0, 0.46, 0.3
+
+
+@pytest.fixture(scope="module")
+def wheelset():
+    """The wheelset on S1002/UIC60 1:40 at 1435 mm, Hertz-Kalker tables at Q, with its generated contact
+    kernel, and the geometry."""
+    geometry = contact_geometry(y_max=0.012, step=5e-5)
+    params = railsim.load_parameter_set("wheelset").with_contact(from_geometry(geometry, wheel_load=Q))
+    assert params["Q"] == Q and params["r0"] == R0 and params["mu"] == MU
+    return params, geometry
+
+
+def contact_at(params, w, psi, w_rate=0.0, psi_rate=0.0, speed=30.0):
+    """The generated ``CONTACT_OUTPUTS`` of the wheelset at y = w, yaw psi and the rates, by name."""
+    model = generated(params.vehicle)
+    x = np.zeros(model.N_STATES)
+    n = model.N_COORDINATES
+    x[[0, 1, n, n + 1]] = w, psi, w_rate, psi_rate
+    out = np.empty((model.N_WHEELSETS, len(model.CONTACT_OUTPUTS)))
+    model.wheel_rail_contact(x, speed, params.vector(), np.zeros(model.N_INPUTS), out)
+    return dict(zip(model.CONTACT_OUTPUTS, out[0]))
+
+
+def nadal(tan, mu):
+    return (tan - mu) / (1 + mu * tan)
+
+
+def climb(params, psi, shifts=np.arange(5.5e-3, 7.5e-3, 5e-6)):
+    """Push the wheelset at yaw psi (its angle of attack) to the left by a growing force H = -sum_y,
+    at rest: it climbs where H peaks. Returns (w [m], Y/Q of the left wheel there, its tan(delta))."""
+    rows = [contact_at(params, w, psi) for w in shifts]
+    k = int(np.argmax([-row["sum_y"] for row in rows]))
+    assert 0 < k < len(shifts) - 1  # a peak inside the range, not at its end
+    tan = float(PchipInterpolator(params.contact.w, params.contact.values["tan_left"])(shifts[k]))
+    return shifts[k], -rows[k]["lateral_left"] / params["Q"], tan
+
+
+def steepest_flange_angle(geometry, w):
+    """The S1002 flange's steepest slope on the wheel plus the wheelset's roll at w [rad]."""
+    wheel = geometry.wheel.sample(2e-5)
+    flange = wheel.lateral < -0.02
+    return float(np.max(np.arctan(-wheel.slope[flange])) + np.interp(w, geometry.y, geometry.roll))
+
+
+@pytest.mark.parametrize("polach", [0.0, 1.0])
+def test_flange_climb_at_a_large_angle_of_attack_is_nadals(wheelset, polach):
+    """At 20 mrad the flange's creep force saturates almost along the lateral direction, and the wheel
+    climbs where the flange is steepest (70.1 deg with the roll) at Y/Q within 10 % of Nadal's limit
+    for that angle and mu = 0.3 (1.348), above it (Nadal is the lower bound: part of the adhesion goes
+    to the longitudinal creepage): 1.43, with either saturation law. The one-point tables without the
+    vertical balance climbed at tan(delta) - mu = 2.47."""
+    params, geometry = wheelset
+    params = params.with_values(polach=polach)
+    w, y_over_q, tan = climb(params, 0.020)
+    assert math.atan(tan) == pytest.approx(steepest_flange_angle(geometry, w), abs=2e-3)
+    limit = nadal(tan, MU)
+    assert limit == pytest.approx(1.348, abs=2e-3)
+    assert limit < y_over_q < 1.10 * limit
+    assert y_over_q < 0.7 * (tan - MU)
+
+
+def test_flange_climb_at_small_angles_of_attack_is_above_nadal(wheelset):
+    """At 2 to 10 mrad the flange's longitudinal creepage (r_L - r_c) / r0 = 0.035 takes most of the
+    saturated force mu N, whose lateral share is c_y = f_y eta / |(f_x xi_x, f_y eta)|, eta =
+    psi / cos(delta): the wheel climbs at the balance (tan(delta) - mu c_y) / (1 + mu c_y tan(delta)),
+    to 1.5 %, above Nadal's limit by more the smaller the angle (Nadal is conservative there)."""
+    params, _ = wheelset
+    tables = params.contact
+    ratios = []
+    for psi in (0.002, 0.005, 0.010):
+        w, y_over_q, tan = climb(params, psi)
+        value = {name: float(PchipInterpolator(tables.w, tables.values[name])(w))
+                 for name in ("r_left", "f_lateral_left", "f_longitudinal_left")}
+        cos = 1 / math.sqrt(1 + tan ** 2)
+        lateral, longitudinal = value["f_lateral_left"] * psi / cos, value["f_longitudinal_left"] * value["r_left"] / R0
+        assert math.hypot(lateral, longitudinal) * cos / (MU * Q) > 3  # saturated: |F| = mu N
+        share = lateral / math.hypot(lateral, longitudinal)
+        assert y_over_q == pytest.approx(nadal(tan, MU * share), rel=0.015)
+        ratios.append(y_over_q / nadal(tan, MU))
+    assert ratios[0] > ratios[1] > ratios[2] > 1.10
+
+
+def one_point_oracle(tables, w, psi, w_rate, psi_rate, speed):
+    """Each wheel's (F_x, lateral force in the track) of docs/model.md's one-point equations [N], with
+    Kalker's linear forces saturated on the resultant (Shen-Hedrick-Elkins) at the normal force
+    Q / cos(delta), then scaled by rho = Q / (Q + s F_2 sin(delta)) (no spin: the default tables)."""
+    def at(name, order=0):
+        curve = PchipInterpolator(tables.w, tables.values[name])
+        return float(curve.derivative(order)(w) if order else curve(w))
+
+    xi_y = (1 + R0 * at("roll", 1)) * w_rate / speed - psi
+    out = {}
+    for side, s in (("left", 1), ("right", -1)):
+        tan = at(f"tan_{side}")
+        cos = 1 / math.sqrt(1 + tan ** 2)
+        xi_x = s * at(f"r_{side}") / R0 + at(f"lever_{side}") * psi_rate / speed
+        F_x, F_2 = s * at(f"f_longitudinal_{side}") * xi_x, -at(f"f_lateral_{side}") * xi_y / cos
+        u = math.hypot(F_x, F_2) * cos / (MU * Q)
+        eps = 1 - u / 3 + u ** 2 / 27 if u < 3 else 1 / u
+        rho = Q / (Q + s * eps * F_2 * tan * cos)
+        out[side] = (rho * eps * F_x, rho * (-s * Q * tan + eps * F_2 * cos))
+    return out
+
+
+@pytest.mark.parametrize("w", [0.0, 2.0e-3, 3.0123e-3, -2.5e-3, 6.8e-3])
+def test_each_wheel_runs_on_the_one_point_equations_balanced(wheelset, w):
+    """On the treads and on the flange (6.8 mm) each wheel's forces are the one-point equations' (those
+    before the balance, docs/model.md), scaled by the vertical balance rho, to 1e-9."""
+    params, _ = wheelset
+    tables = params.contact
+    state = dict(psi=1.5e-3, w_rate=0.02, psi_rate=-0.01, speed=30.0)
+    found = contact_at(params, w, **state)
+    expected = one_point_oracle(tables, w, **state)
+    for side in ("left", "right"):
+        assert found[f"force_x_{side}"] == pytest.approx(expected[side][0], rel=1e-9, abs=1e-6)
+        assert found[f"lateral_{side}"] == pytest.approx(expected[side][1], rel=1e-9, abs=1e-6)
+
+
+@pytest.fixture(scope="module")
+def shared():
+    """S1002 on UIC60 1:40 at 1435 mm and its second points at Table 1's wheel load."""
+    geometry = contact_geometry(y_max=0.012, step=5e-5)
+    return geometry, second_points(geometry, Q, hertz.YOUNG, hertz.POISSON)
+
+
+def test_the_load_shares_are_the_elastic_approachs(shared):
+    """Where a wheel touches at two points (S1002/UIC60 1:40, 1435 mm: the centred wheelset, and 4.45 to
+    5.3 mm), each point's normal force N_i = share_i Q / cos(delta_i) compresses it along its normal by
+    Hertz's approach 3 N K(e) / (2 pi a E*), the ellipse's at that force; one vertical approach dz of
+    the wheel compresses point i by (dz - g_i) cos(delta_i), so the points' vertical approaches differ
+    by the rigid gap between them (`contact_geometry`'s own second gap) to 0.3 micrometre. The shares
+    add up to the load (the first point's is 1 less the second's), lie in [0, 1) and are 0 where the
+    geometry's second gap exceeds 0.2 mm; the mirrored right wheel has the left one's shares."""
+    geometry, points = shared
+    share = points["left"]["share"]
+    assert np.all((share >= 0) & (share < 1))
+    two = np.nonzero(share > 0.02)[0]
+    assert geometry.y[two].min() < 0 < geometry.y[two].max()  # the centre
+    assert np.any(np.abs(geometry.y[two] - 5e-3) < 1e-4)
+    assert np.all(share[geometry.second_gap_left > 2e-4] == 0)
+    np.testing.assert_allclose(points["right"]["share"], share[::-1], atol=1e-9)
+    e_star = hertz.effective_modulus()
+    vertical = []
+    for angle, A, B, load in ((geometry.angle_left[two], geometry.a_left[two], geometry.b_left[two], 1 - share[two]),
+                              (points["left"]["angle"][two], points["left"]["A"][two], points["left"]["B"][two],
+                               share[two])):
+        normal = load * Q / np.cos(angle)
+        a, b = hertz.hertz_ellipse(A, B, normal)
+        major, minor = np.maximum(a, b), np.minimum(a, b)
+        approach = 3 * normal * ellipk(1 - (minor / major) ** 2) / (2 * math.pi * major * e_star)
+        vertical.append(approach / np.cos(angle))
+    np.testing.assert_allclose(np.abs(vertical[0] - vertical[1]), np.abs(geometry.second_gap_left[two]), atol=3e-7)
+
+
+def test_the_second_points_coefficients_are_their_ellipses(shared):
+    """Each point's creep coefficients are Kalker's on its own Hertz ellipse at its share of the load:
+    at the centre the first point's f_lateral is the one-point table's times (1 - share)^(2/3), to rounding
+    (a b grows as N^(2/3); the ratio of the semi-axes, and with it C22, does not change with N)."""
+    geometry, points = shared
+    centre = int(np.argmin(np.abs(geometry.y)))
+    share = points["left"]["share"][centre]
+    assert 0.2 < share < 0.4
+    whole = hertz.contact_creep_table(geometry, Q)["f22_left"][centre]
+    assert points["left"]["first_creep"]["f22"][centre] == pytest.approx(whole * (1 - share) ** (2 / 3), rel=1e-9)
+    assert points["left"]["creep"]["f22"][centre] > 0
+    unloaded = points["left"]["share"] == 0
+    assert np.all(points["left"]["creep"]["f22"][unloaded] == 0)
+
+
+def test_tables_carry_one_point_until_the_generated_models_read_two():
+    """The tables' first point is the whole wheel's while the generated models have no second point's
+    columns (``TWO_POINTS``): the tables the equations read are those of one point per wheel."""
+    geometry = contact_geometry(y_max=2e-3, step=5e-4)
+    tables = from_geometry(geometry, wheel_load=Q)
+    if TWO_POINTS:
+        pytest.skip("the generated models read two points")
+    whole = hertz.contact_creep_table(geometry, Q)
+    np.testing.assert_array_equal(tables.values["f_lateral_left"], whole["f22_left"])
+    assert not np.any(tables.values["share_second_left"])
