@@ -34,12 +34,18 @@ def cone(table1):
 
 def test_a_cone_on_tables_is_the_constant_conicity_model(table1, cone):
     """The same contact through the tables: the linear critical speed of the cone model with the
-    tables' own conicity (half the Δr slope at 0) and contact half distance e0, to 0.1 %. What is
-    left is the gravitational stiffness, which the tables take from the contact angles
-    (-Q (tan d_L - tan d_R), twice Eq. 14's -(Q lam/e) w: 0.03 % of the critical speed)."""
+    tables' own conicity (half the Δr slope at 0) and contact half distance e0, to 0.1 %, and the
+    lateral creep coefficient f11 (1 + tan^2 d) of the cone's contact angle d (tan d = lam = 0.14):
+    on the tables each wheel's normal and creep forces carry its load together, N cos d + F_2 sin d
+    = Q, so the lateral force -Q tan d + F_2 / cos d holds F_2 cos d (1 + tan^2 d) (0.77 % of the
+    critical speed; Eq. 14 leaves it out). What is left is the gravitational stiffness, which the
+    tables take from the contact angles (-Q (tan d_L - tan d_R), twice Eq. 14's -(Q lam/e) w: 0.03 %
+    of the critical speed); measured 0.05 % in all."""
     on_tables = table1.with_contact(cone)
     assert on_tables.vehicle == "paper-contact"
-    expected = railsim.linear_critical_speed(table1.with_values(lam=cone.conicity_at_centre(), e=cone.e0))
+    balanced = table1["f11"] * (1 + table1["lam"] ** 2)
+    expected = railsim.linear_critical_speed(table1.with_values(lam=cone.conicity_at_centre(), e=cone.e0,
+                                                                f11=balanced))
     found = railsim.linear_critical_speed(on_tables.with_values(e=cone.e0))
     assert found.speed_kmh == pytest.approx(expected.speed_kmh, rel=1e-3)
     assert cone.conicity_at_centre() == pytest.approx(table1["lam"], rel=0.15)  # the crown moves the contact

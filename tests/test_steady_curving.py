@@ -225,15 +225,20 @@ def test_every_vehicle_curves_and_the_rails_hold_its_cant_deficiency(vehicle):
 def test_flange_climb_on_the_tables_is_no_answer():
     # Nadal: (tan d - mu) / (1 + mu tan d). S1002/UIC60's steepest contact angle is 70.1 deg (tan 2.77):
     # at mu = 0.3 the limit is 1.35, far above the car's Y/Q in a 60 m curve at 40 km/h (measured
-    # 0.67); at mu = 1.0 it is 0.47, which the leading outer wheel passes there (0.55): no
-    # equilibrium, the wheel would climb.
+    # 0.67). A wheel whose Y/Q reaches it is no equilibrium (the wheel would climb). A mu at which
+    # the flange wedges, mu tan d >= 1 (mu = 1 here), is refused before any solve.
     from railsim.contact.geometry import contact_geometry
     from railsim.contact.tables import from_geometry
-    from railsim.curving.steady import nadal_limit
+    from railsim.curving.steady import _check_flange_climb, nadal_limit
 
     assert nadal_limit(np.arctan(2.77), 0.3) == pytest.approx((2.77 - 0.3) / (1 + 0.3 * 2.77))
     params = load_parameter_set()
     tables = params.with_contact(from_geometry(contact_geometry(), wheel_load=params["Q"]))
     assert np.max(steady_curving(tables, 60.0, 40 / 3.6, cant=0.1).y_over_q) < 1.0
-    with pytest.raises(NoEquilibrium, match="flange climb: wheelset 1's Y/Q .* reaches Nadal's limit 0.469"):
+    limit = (2.768 - 0.3) / (1 + 0.3 * 2.768)  # the tables' steepest tan d, 2.768 (70.1 deg)
+    wheels = {"YQ_left": np.array([0.2, 1.005 * limit]), "YQ_right": np.array([0.1, 0.1])}
+    with pytest.raises(NoEquilibrium, match="flange climb: wheelset 2's Y/Q .* reaches Nadal's limit 1.348"):
+        _check_flange_climb(wheels, tables.contact, 0.3)
+    _check_flange_climb({"YQ_left": 0.99 * wheels["YQ_left"], "YQ_right": wheels["YQ_right"]}, tables.contact, 0.3)
+    with pytest.raises(RailsimInputError, match="wedges"):
         steady_curving(tables.with_values(mu=1.0), 60.0, 40 / 3.6, cant=0.1)
