@@ -232,6 +232,7 @@ def test_a_package_registers_vehicles_by_entry_point(tmp_path, builtin_wagon_kmh
     assert "my-wagon" in [entry["vehicle"] for entry in json.loads(listed.stdout)]
 
 
+@pytest.mark.slow  # two generations (about 3 min); the guide page's own example runs the coach in the fast tier
 def test_the_guides_coach_is_the_paper_car_with_stiffer_vertical_secondary_springs(tmp_path, monkeypatch,
                                                                                    own_registry):
     """docs/guide/your-own-vehicle.md's coach: Table 1's car with an anti-roll bar k_arb per bogie.
