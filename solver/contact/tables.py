@@ -109,6 +109,11 @@ class ContactTables:
         on_flange = np.nonzero(self.values["tan_left"][outward] > FLANGE_TAN)[0]
         return float(self.w[outward][on_flange[0]]) if on_flange.size else None
 
+    def steepest_angle(self):
+        """The largest contact angle of either wheel in the tables [rad]: the flange's (Nadal's limit,
+        the balance of a wheel's load on its flange)."""
+        return float(np.arctan(max(np.max(np.abs(self.values["tan_left"])), np.max(np.abs(self.values["tan_right"])))))
+
     @property
     def step(self):
         """The tables' uniform spacing in w [m]."""

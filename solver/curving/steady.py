@@ -262,7 +262,7 @@ def nadal_limit(flange_angle, mu):
 
 def flange_angle(tables):
     """The contact tables' steepest contact angle [rad]: the flange's, for Nadal's limit."""
-    return float(np.arctan(max(np.max(np.abs(tables.values["tan_left"])), np.max(np.abs(tables.values["tan_right"])))))
+    return tables.steepest_angle()
 
 
 def _check_flange_climb(wheels, tables, mu):

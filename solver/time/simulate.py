@@ -382,11 +382,12 @@ def check_adhesion(params, fix=""):
                                 f"mu > 0 and Q > 0 (the adhesion limit mu Q){fix}")
     tables = params.contact
     if tables is not None:
-        steepest = max(float(np.max(np.abs(tables.values[name]))) for name in ("tan_left", "tan_right"))
+        angle = tables.steepest_angle()
+        steepest = math.tan(angle)
         if params["mu"] * steepest >= 1:
             raise RailsimInputError(
                 f"mu = {params['mu']:g} on the contact tables of {tables.source}, whose steepest contact angle is "
-                f"{np.degrees(np.arctan(steepest)):.1f} deg: mu tan(delta) = {params['mu'] * steepest:.3f} >= 1, where "
+                f"{math.degrees(angle):.1f} deg: mu tan(delta) = {params['mu'] * steepest:.3f} >= 1, where "
                 "a wheel's normal force cannot carry its load against a saturated creep force pulling it down the "
                 f"flange (the flange wedges); give mu below {1 / steepest:.3f}", "mu")
 
