@@ -14,6 +14,7 @@ from pathlib import Path
 
 import sympy
 
+from railsim.model.functions import ContactTable
 from railsim.model.kinematics import GRAVITY
 from railsim.model.parameters import DEFAULTS, PARAMETERS
 from railsim.model.wheel_rail import CONTACT_OUTPUTS
@@ -21,6 +22,7 @@ from railsim.model.vehicles import (all_forms, build_model, forms, generated_mod
                                     vehicle_module)
 
 from .hashing import files_hash, source_hash
+from .chain import chained_forms
 from .lagrange import form_lagranges_equations
 from .layout import build_layout
 from .linearize import first_order, linear_forcing, linear_matrices, nonlinear_forcing
@@ -78,14 +80,23 @@ def build_sources(vehicle="paper"):
 
     f_nonlinear = first_order(eom, nonlinear_forcing(model, eom))
     f_linear = first_order(eom, linear_forcing(model, eom))
-    jac_nonlinear = f_nonlinear.jacobian(states)
-    speed_nonlinear = f_nonlinear.diff(model.v)
     state_matrix = f_linear.jacobian(states)
+    # On tables, the saturation factors of each contact point are intermediates (codegen.chain).
+    chained = chained_forms(model, eom, model.v) if eom.forcing.has(ContactTable) else None
+    if chained:
+        jac_nonlinear, speed_nonlinear = chained.jacobian, chained.speed
+        inner = {"rhs": chained.factors, "jacobian_nonzeros": chained.factors + chained.jacobian_terms,
+                 "rhs_speed": chained.factors + chained.speed_terms}
+    else:
+        jac_nonlinear, speed_nonlinear = f_nonlinear.jacobian(states), f_nonlinear.diff(model.v)
+        inner = {}
 
     layout = build_layout(model, eom)
     COORDINATES, INPUTS = layout.coordinates, layout.input_names
-    used = set().union(*(m.free_symbols for m in (f_nonlinear, jac_nonlinear, lin.input)),
-                       *(expr.free_symbols for _, expr in layout.assignments()))
+    used = set().union(*(m.free_symbols for m in (f_nonlinear, lin.input)),
+                       *(expr.free_symbols for _, expr in layout.assignments()),
+                       *(expr.free_symbols for terms in inner.values() for _, expr in terms),
+                       set() if chained else jac_nonlinear.free_symbols)
     vector = [name for name in declared if model.parameters[name] in used]
     parameter_sources = {model.parameters[name]: f"p[{k}]" for k, name in enumerate(vector)}
     sources = dict(parameter_sources)
@@ -127,7 +138,7 @@ def build_sources(vehicle="paper"):
         ("state_matrix", "v, p, out", doc("Fill out (n_x, n_x) with the state matrix E of Eq. 16-17.", v_doc, p_doc),
          _matrix_assignments(state_matrix), "out[:, :] = 0.0", [n_x, n_x]),
         ("rhs", "t, x, v, p, u, out", doc("Fill out (n_x,) with x' of the nonlinear model.", t_doc, state_doc, v_doc, p_doc, u_doc),
-         _vector_assignments(f_nonlinear), "out[:] = 0.0", [n_x]),
+         _vector_assignments(chained.rhs if chained else f_nonlinear), "out[:] = 0.0", [n_x]),
         ("jacobian", "t, x, v, p, u, out", doc("Fill out (n_x, n_x) with d(x')/dx of the nonlinear model.", t_doc, state_doc, v_doc, p_doc, u_doc),
          [], "out[:, :] = 0.0", [n_x, n_x]),
         ("jacobian_nonzeros", "t, x, v, p, u, out",
@@ -202,7 +213,7 @@ def build_sources(vehicle="paper"):
     tails = {"jacobian": ["jacobian_nonzeros(t, x, v, p, u, out)"], "jacobian_product": _jacobian_product(jac_nonlinear)}
     body = "\n\n".join(function_source(name, args, fdoc, assignments,
                                        ride_sources if name in ride else sources, zero_fill,
-                                       tails.get(name, ()))
+                                       tails.get(name, ()), inner.get(name, ()))
                        for name, args, fdoc, assignments, zero_fill, _ in functions)
     constants = layout.constants(n, len(vector), vector)
     helpers = HELPERS + (TABLE_HELPERS if layout.table_quantities else "")

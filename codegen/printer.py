@@ -151,7 +151,37 @@ def _located(expr):
     return expr.replace(ContactTable, read)
 
 
-def function_source(name, args, docstring, assignments, sources, zero_fill=None, tail=()):
+def _fixed_reads(exprs):
+    """{ContactTable(k, order, w0): symbol ``table{k}_{order}``} for each table read at a fixed w0 in
+    ``exprs`` (the linear model's, at the centre): read once, as an intermediate, the expressions
+    reading it hold a symbol instead of the interpolant's sum, which keeps their cse small."""
+    reads = {read for expr in exprs for read in expr.atoms(ContactTable) if not read.args[2].free_symbols}
+    if len({read.args[2] for read in reads}) > 1:
+        raise ValueError("the table reads at fixed points are at more than one point")
+    return {read: sympy.Symbol(f"table{read.args[0]}_{read.args[1]}", real=True)
+            for read in sorted(reads, key=lambda read: tuple(map(int, read.args[:2])))}
+
+
+def _in_order(assignments):
+    """``assignments`` (symbol, expr) reordered so that each follows the locals it reads; otherwise
+    in their given order (cse's temporaries are in order already: they are unchanged)."""
+    local = {symbol for symbol, _ in assignments}
+    done, ordered = set(), []
+    while assignments:
+        waiting = []
+        for symbol, expr in assignments:
+            if expr.free_symbols & local <= done:
+                ordered.append((symbol, expr))
+                done.add(symbol)
+            else:
+                waiting.append((symbol, expr))
+        if len(waiting) == len(assignments):
+            raise ValueError(f"intermediates reading one another in a cycle: {[str(s) for s, _ in waiting]}")
+        assignments = waiting
+    return ordered
+
+
+def function_source(name, args, docstring, assignments, sources, zero_fill=None, tail=(), intermediates=()):
     """Source of one ``numba.njit(cache=True)`` function filling ``out``.
 
     Parameters
@@ -169,26 +199,33 @@ def function_source(name, args, docstring, assignments, sources, zero_fill=None,
         e.g. ``"out[:, :] = 0.0"`` for sparse outputs; a dense one is written whole without it.
     tail : sequence of str
         Lines run last, indented as given (e.g. a loop reading the assigned locals).
+    intermediates : sequence of (sympy.Symbol, sympy.Expr)
+        Locals assigned before ``assignments``, which may read them (``codegen.chain``).
 
     Returns
     -------
     str
     """
     printer = NumbaPrinter({"fully_qualified_modules": True, "standard": "python3"})
-    nonzero = [(target, _located(expr)) for target, expr in assignments if expr != 0]
-    temporaries, reduced = sympy.cse([expr for _, expr in nonzero],
+    nonzero = [(target, expr) for target, expr in assignments if expr != 0]
+    fixed = _fixed_reads([expr for _, expr in intermediates] + [expr for _, expr in nonzero])
+    nonzero = [(target, _located(expr.xreplace(fixed))) for target, expr in nonzero]
+    inner = [(symbol, _located(read)) for read, symbol in fixed.items()]
+    inner += [(symbol, _located(expr.xreplace(fixed))) for symbol, expr in intermediates]
+    temporaries, reduced = sympy.cse([expr for _, expr in inner + nonzero],
                                      symbols=sympy.numbered_symbols("c"), order="canonical")
-    used = set().union(*(expr.free_symbols for _, expr in nonzero)) if nonzero else set()
+    names = {symbol for symbol, _ in inner}
+    used = set().union(set(), *(expr.free_symbols for _, expr in inner + nonzero)) - names
     lines = [f'@numba.njit(cache=True, error_model="numpy")', f"def {name}({args}):",
              f'    """{docstring}"""']
     for symbol, source in sources.items():
         if symbol in used and source != str(symbol):
             lines.append(f"    {symbol} = {source}")
-    for symbol, expr in temporaries:
+    for symbol, expr in _in_order(temporaries + [(symbol, expr) for (symbol, _), expr in zip(inner, reduced)]):
         lines.append(f"    {symbol} = {printer.doprint(expr)}")
     if zero_fill and not (assignments and len(nonzero) == len(assignments)):
         lines.append(f"    {zero_fill}")
-    for (target, _), expr in zip(nonzero, reduced):
+    for (target, _), expr in zip(nonzero, reduced[len(inner):]):
         lines.append(f"    {target} = {printer.doprint(expr)}")
     lines.extend(f"    {line}" for line in tail)
     unknown = used - set(sources)
