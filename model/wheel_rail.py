@@ -148,7 +148,7 @@ SIDES = (("left", 1), ("right", -1))  # each wheel and the sign of its track y (
 POINTS = ("",)
 # The saturation factors' placeholders of a wheelset, in `table_nonlinear_terms`' order: eps_{i}L ...
 SATURATION_SUFFIXES = tuple(f"{side[0].upper()}{'2' if point else ''}" for point in POINTS for side, _ in SIDES)
-SHARE_FLOOR = sympy.Rational(1, 10**12)  # added to a second point's share in its adhesion limit: u = 0, not 0/0, without load
+SHARE_FLOOR = sympy.Rational(1, 10**12)  # added to a second point's share: u = 0, not 0/0, without load
 
 
 def _tables(w):
@@ -220,7 +220,7 @@ def _table_creep_forces(c, eps):
     return forces
 
 
-def _load_balance(c, force, Q, mu, key, sign, point):
+def _load_balance(c, force, Q, key, sign, point):
     """The factor rho [1] of a contact point's normal and creep forces at which they carry its share
     of the wheel load.
 
@@ -264,7 +264,7 @@ def _table_point_forces(y, psi, eta, v, p, t, eps, curvature=0):
     out = {}
     for (side, sign, point, key), factor in zip(_contact_points(), eps):
         F_x, F_2, M_n = linear[key("")]
-        balance = _load_balance(c, factor * F_2, p["Q"], p["mu"], key, sign, point)
+        balance = _load_balance(c, factor * F_2, p["Q"], key, sign, point)
         normal = -sign * c[key("share")] * p["Q"] * c[key("tan")]
         x_c, cos = _contact_shift(c, psi, p, key, sign), c[key("cos")]
         out[key("")] = {"F_x": balance * factor * F_x, "F_2": balance * factor * F_2, "M_n": balance * factor * M_n,

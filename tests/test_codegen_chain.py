@@ -35,10 +35,14 @@ def test_the_chained_derivatives_are_the_direct_ones(toy):
     out, identically (their difference simplifies to 0)."""
     model, eom, plain, _ = toy
     chained = chained_forms(model, eom, model.v)
-    written = {**{s: e for s, e in chained.factors}, **dict(chained.jacobian_terms), **dict(chained.speed_terms)}
+    written = {**dict(chained.factors), **dict(chained.jacobian_terms), **dict(chained.speed_terms)}
+
+    def out(matrix):  # the derivatives' symbols, then the factors inside them
+        return matrix.xreplace(written).xreplace(written)
+
     states = list(eom.states)
-    assert sympy.simplify(chained.jacobian.xreplace(written).xreplace(written) - plain.jacobian(states)) == sympy.zeros(4, 4)
-    assert sympy.simplify(chained.speed.xreplace(written).xreplace(written) - plain.diff(model.v)) == sympy.zeros(4, 1)
+    assert sympy.simplify(out(chained.jacobian) - plain.jacobian(states)) == sympy.zeros(4, 4)
+    assert sympy.simplify(out(chained.speed) - plain.diff(model.v)) == sympy.zeros(4, 1)
     # Only the factors' nonzero derivatives are intermediates: eps_0R does not depend on y or psi'.
     assert {str(s) for s, _ in chained.jacobian_terms} == {"eps_0L_dx0", "eps_0L_dx3", "eps_0R_dx1", "eps_0R_dx2"}
 

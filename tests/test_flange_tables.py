@@ -21,7 +21,7 @@ from railsim.contact.geometry import contact_geometry
 from railsim.contact.profiles import Profile
 from railsim.contact.tables import from_geometry
 from railsim.model.functions import ContactTable
-from railsim.model.wheel_rail import TABLE_NAMES, table_wheelset_forces
+from railsim.model.wheel_rail import SATURATION_SUFFIXES, TABLE_NAMES, table_wheelset_forces
 from tests.test_contact_geometry import round_rail
 
 Q, R0 = 51250.0, 0.46
@@ -61,7 +61,7 @@ def normal_yaw_moment(tables, i, psi):
     t, v = sympy.symbols("t v", positive=True)
     y, yaw = sympy.Function("y")(t), sympy.Function("psi")(t)
     p = {name: sympy.Symbol(name) for name in ("r0", "Q", "I_oy", "gyro_lateral", "mu", "polach")}
-    _, Q_psi = table_wheelset_forces(y, yaw, 0, v, p, t, 0, 0)
+    _, Q_psi = table_wheelset_forces(y, yaw, 0, v, p, t, *(0,) * len(SATURATION_SUFFIXES))
     Q_psi = Q_psi.subs({y.diff(t): 0, yaw.diff(t): 0})
     block = tables.block()
     n = tables.w.size

@@ -109,10 +109,12 @@ def test_flange_climb_at_small_angles_of_attack_is_above_nadal(wheelset):
     assert ratios[0] > ratios[1] > ratios[2] > 1.10
 
 
-def one_point_oracle(tables, w, psi, w_rate, psi_rate, speed):
-    """Each wheel's (F_x, lateral force in the track) of docs/model.md's one-point equations [N], with
-    Kalker's linear forces saturated on the resultant (Shen-Hedrick-Elkins) at the normal force
-    Q / cos(delta), then scaled by rho = Q / (Q + s F_2 sin(delta)) (no spin: the default tables)."""
+def point_oracle(tables, w, psi, w_rate, psi_rate, speed):
+    """Each wheel's (F_x, lateral force in the track) of docs/model.md's equations [N], summed over its
+    two points: each point at its share sigma of the load (the first 1 - sigma_2), Kalker's linear
+    forces on its own coefficients, saturated on their resultant (Shen-Hedrick-Elkins) at its normal
+    force sigma Q / cos(delta), then scaled by rho = sigma Q / (sigma Q + s F_2 sin(delta)) (no spin:
+    the default tables). A second point without load (sigma_2 = 0) adds nothing."""
     def at(name, order=0):
         curve = PchipInterpolator(tables.w, tables.values[name])
         return float(curve.derivative(order)(w) if order else curve(w))
@@ -120,29 +122,38 @@ def one_point_oracle(tables, w, psi, w_rate, psi_rate, speed):
     xi_y = (1 + R0 * at("roll", 1)) * w_rate / speed - psi
     out = {}
     for side, s in (("left", 1), ("right", -1)):
-        tan = at(f"tan_{side}")
-        cos = 1 / math.sqrt(1 + tan ** 2)
-        xi_x = s * at(f"r_{side}") / R0 + at(f"lever_{side}") * psi_rate / speed
-        F_x, F_2 = s * at(f"f_longitudinal_{side}") * xi_x, -at(f"f_lateral_{side}") * xi_y / cos
-        u = math.hypot(F_x, F_2) * cos / (MU * Q)
-        eps = 1 - u / 3 + u ** 2 / 27 if u < 3 else 1 / u
-        rho = Q / (Q + s * eps * F_2 * tan * cos)
-        out[side] = (rho * eps * F_x, rho * (-s * Q * tan + eps * F_2 * cos))
+        second = at(f"share_second_{side}")
+        out[side] = np.zeros(2)
+        for point, share in (("", 1 - second), ("_second", second)):
+            if share <= 0:
+                continue
+            tan = at(f"tan{point}_{side}")
+            cos = 1 / math.sqrt(1 + tan ** 2)
+            xi_x = s * at(f"r{point}_{side}") / R0 + at(f"lever{point}_{side}") * psi_rate / speed
+            F_x, F_2 = s * at(f"f_longitudinal{point}_{side}") * xi_x, -at(f"f_lateral{point}_{side}") * xi_y / cos
+            u = math.hypot(F_x, F_2) * cos / (MU * share * Q)
+            eps = 1 - u / 3 + u ** 2 / 27 if u < 3 else 1 / u
+            rho = share * Q / (share * Q + s * eps * F_2 * tan * cos)
+            out[side] += rho * eps * F_x, rho * (-s * share * Q * tan + eps * F_2 * cos)
     return out
 
 
-@pytest.mark.parametrize("w", [0.0, 2.0e-3, 3.0123e-3, -2.5e-3, 6.8e-3])
-def test_each_wheel_runs_on_the_one_point_equations_balanced(wheelset, w):
-    """On the treads and on the flange (6.8 mm) each wheel's forces are the one-point equations' (those
-    before the balance, docs/model.md), scaled by the vertical balance rho, to 1e-9."""
+@pytest.mark.parametrize("w", [0.0, 2.0e-3, 3.0123e-3, -2.5e-3, 4.8e-3, 6.8e-3])
+def test_each_wheel_sums_its_points_balanced(wheelset, w):
+    """On the treads, at the centre and 4.8 mm (where the geometry has two points: tread and tread,
+    tread and flange root) and on the flange (6.8 mm) each wheel's forces are the sums over its points
+    of docs/model.md's equations, each point saturated and balanced on its own share of the load (one
+    point at the whole load while the models read one, ``TWO_POINTS``), to 1e-9."""
     params, _ = wheelset
     tables = params.contact
     state = dict(psi=1.5e-3, w_rate=0.02, psi_rate=-0.01, speed=30.0)
     found = contact_at(params, w, **state)
-    expected = one_point_oracle(tables, w, **state)
+    expected = point_oracle(tables, w, **state)
     for side in ("left", "right"):
         assert found[f"force_x_{side}"] == pytest.approx(expected[side][0], rel=1e-9, abs=1e-6)
         assert found[f"lateral_{side}"] == pytest.approx(expected[side][1], rel=1e-9, abs=1e-6)
+    if TWO_POINTS and w in (0.0, 4.8e-3):
+        assert np.interp(w, tables.w, tables.values["share_second_left"]) > 0.05  # the case is two points
 
 
 @pytest.fixture(scope="module")
