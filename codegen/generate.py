@@ -21,8 +21,8 @@ from railsim.model.wheel_rail import CONTACT_OUTPUTS
 from railsim.model.vehicles import (all_forms, build_model, forms, generated_module, source_files, title, variant_of,
                                     vehicle_module)
 
-from .hashing import files_hash, source_hash
 from .chain import chained_forms
+from .hashing import files_hash, source_hash
 from .lagrange import form_lagranges_equations
 from .layout import build_layout
 from .linearize import first_order, linear_forcing, linear_matrices, nonlinear_forcing

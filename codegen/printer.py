@@ -215,8 +215,8 @@ def function_source(name, args, docstring, assignments, sources, zero_fill=None,
     temporaries, reduced = sympy.cse([expr for _, expr in inner + nonzero],
                                      symbols=sympy.numbered_symbols("c"), order="canonical")
     names = {symbol for symbol, _ in inner}
-    used = set().union(set(), *(expr.free_symbols for _, expr in inner + nonzero)) - names
-    lines = [f'@numba.njit(cache=True, error_model="numpy")', f"def {name}({args}):",
+    used = set().union(*(expr.free_symbols for _, expr in inner + nonzero)) - names
+    lines = ['@numba.njit(cache=True, error_model="numpy")', f"def {name}({args}):",
              f'    """{docstring}"""']
     for symbol, source in sources.items():
         if symbol in used and source != str(symbol):
