@@ -258,6 +258,7 @@ def test_the_point_named_of_a_descending_profile_is_the_files(tmp_path):
         read_profile(write_points(tmp_path / "down.csv", s, v), "wheel")
 
 
+@pytest.mark.slow  # the car's time loop on contact tables: its own kernels
 def test_friction_at_which_the_flange_wedges_is_refused(run_cli, table1):
     """On the tables each wheel's normal force carries its load with its creep force's vertical part,
     N (cos(delta) - mu sin(delta)) = Q where the saturated creep force pulls the wheel down its flange:

@@ -150,8 +150,9 @@ def _held_in_the_circle(params, radius=800.0, kmh=90.0, cant=0.08):
     return float(np.max(np.abs(run.q - steady.q)))
 
 
-@pytest.mark.parametrize("vehicle", ["paper", "paper-yaw-dampers", "bogie", "wheelset", "two-axle-wagon",
-                                     "coco-locomotive", "jacobs-pair"])
+# Each vehicle but the paper's car compiles its own time loop: those run in the full suite.
+@pytest.mark.parametrize("vehicle", ["paper", *(pytest.param(name, marks=pytest.mark.slow) for name in (
+    "paper-yaw-dampers", "bogie", "wheelset", "two-axle-wagon", "coco-locomotive", "jacobs-pair"))])
 def test_every_vehicle_stays_at_its_equilibrium_in_the_circle(vehicle):
     # The time layer feeds each body its curvature and cant at its own place: started at the
     # steady state that Newton finds on the same equations, a run in an endless circle stays there
