@@ -180,7 +180,8 @@ def test_a_free_wheelset_on_real_profiles_rolls_where_its_radius_difference_says
     assert difference == pytest.approx(levers * params["r0"] / radius, rel=1e-2)
 
 
-@pytest.mark.parametrize("contact", [False, True])
+# On the tables it compiles the car's contact-table kernels: the full suite.
+@pytest.mark.parametrize("contact", [False, pytest.param(True, marks=pytest.mark.slow)])
 def test_a_sweep_continued_point_to_point_finds_the_same_equilibria(contact):
     # Continuation (each point started from the last) and the homotopy from straight track solve the
     # same equations to the same tolerance: the same equilibria to Newton's accuracy (atol 1e-10 m, rad),
