@@ -81,9 +81,7 @@ class RunSignals:
             raise RailsimInputError("the result carries no wheel-rail forces (it was made without its recorded "
                                     "inputs); evaluate a result of railsim.simulate", "result")
         params = result.params
-        from railsim.curving.steady import flange_angle
-
-        flange = None if params.contact is None else flange_angle(params.contact)
+        flange = None if params.contact is None else params.contact.steepest_angle()
         return _assemble(cls, str(params.vehicle), params.values, result.time, result.distance,
                          lambda name: result[name], {name: signals[name] for name in FORCES},
                          "design" in result.track_description, flange, params.sources.get("contact_tables"),

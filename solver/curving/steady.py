@@ -260,15 +260,10 @@ def nadal_limit(flange_angle, mu):
     return (np.tan(flange_angle) - mu) / (1.0 + mu * np.tan(flange_angle))
 
 
-def flange_angle(tables):
-    """The contact tables' steepest contact angle [rad]: the flange's, for Nadal's limit."""
-    return tables.steepest_angle()
-
-
 def _check_flange_climb(wheels, tables, mu):
     """NoEquilibrium where a wheel's Y/Q reaches Nadal's limit for the contact tables' steepest contact
     angle (the flange's) and mu: the wheel would climb the rail, which the model does not follow."""
-    flange = flange_angle(tables)
+    flange = tables.steepest_angle()
     limit = nadal_limit(flange, mu)
     ratio = np.maximum(wheels["YQ_left"], wheels["YQ_right"])
     if np.max(ratio) >= limit:

@@ -31,11 +31,11 @@ def study_safety(ps, folder, quick, outcome):
 def _y_over_q_against_radius(tables, folder, quick, outcome):
     """Steady Y/Q of the leading outer wheel against the radius at each of DEFICIENCIES, with Nadal's
     limit for the tables' steepest contact angle and the set's friction coefficient."""
-    from railsim.curving.steady import NoEquilibrium, flange_angle, nadal_limit, steady_curving
+    from railsim.curving.steady import NoEquilibrium, nadal_limit, steady_curving
     from railsim.report.plots import subplots
 
     radii = np.geomspace(150.0, 3000.0, 8 if quick else 20)
-    angle = flange_angle(tables.contact)
+    angle = tables.contact.steepest_angle()
     limit = float(nadal_limit(angle, tables["mu"]))
     fig, ax = subplots(figsize=(8, 5))
     rows, refused = [], []
