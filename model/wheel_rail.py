@@ -148,7 +148,22 @@ SIDES = (("left", 1), ("right", -1))  # each wheel and the sign of its track y (
 POINTS = ("",)
 # The saturation factors' placeholders of a wheelset, in `table_nonlinear_terms`' order: eps_{i}L ...
 SATURATION_SUFFIXES = tuple(f"{side[0].upper()}{'2' if point else ''}" for point in POINTS for side, _ in SIDES)
+SMALL_ANGLE = 0.2  # rad, the largest tabulated roll `small_angle_cos_sin` is exact for (to 3e-14)
 SHARE_FLOOR = sympy.Rational(1, 10**12)  # added to a second point's share: u = 0, not 0/0, without load
+
+
+def small_angle_cos_sin(angle):
+    """cos and sin of a small angle [rad] by their Taylor polynomials, to the 8th and 9th power.
+
+    Below ``SMALL_ANGLE`` (0.2 rad) the remainders are under 3e-14 and 6e-16; a wheelset's roll on
+    its rails is a few hundredths. The polynomials cost a few multiplications where cos and sin are
+    two calls of the maths library per wheelset and rhs call."""
+    square = angle**2
+    cos = 1 + square * (-sympy.Rational(1, 2) + square * (sympy.Rational(1, 24) + square * (
+        -sympy.Rational(1, 720) + square * sympy.Rational(1, 40320))))
+    sin = angle * (1 + square * (-sympy.Rational(1, 6) + square * (sympy.Rational(1, 120) + square * (
+        -sympy.Rational(1, 5040) + square * sympy.Rational(1, 362880)))))
+    return cos, sin
 
 
 def _tables(w):
@@ -191,7 +206,7 @@ def _table_creepages(y, psi, eta, v, p, t, curvature=0):
     r0 = p["r0"]
     yaw_rate = absolute_yaw_rate(psi, v, t, curvature)
     c["xi_y"] = (1 + r0 * c["roll_slope"]) * y.diff(t) / v - psi
-    roll_cos, roll_sin = sympy.cos(c["roll"]), sympy.sin(c["roll"])
+    roll_cos, roll_sin = small_angle_cos_sin(c["roll"])
     for side, sign, _, key in _contact_points():
         cos = 1 / sympy.sqrt(1 + c[key("tan")] ** 2)
         sin = c[key("tan")] * cos

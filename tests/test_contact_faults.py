@@ -279,3 +279,25 @@ def test_friction_at_which_the_flange_wedges_is_refused(run_cli, table1):
     with pytest.raises(RailsimInputError, match="wedges"):
         simulate(params.with_values(mu=1.02 * bound), SimulationOptions(speed=30.0, duration=0.1))
     assert simulate(params.with_values(mu=0.98 * bound), SimulationOptions(speed=30.0, duration=0.1)).success
+
+
+def test_tables_with_a_roll_beyond_the_models_small_angle_are_refused():
+    """The models take cos and sin of the tabulated roll by Taylor polynomials
+    (`model.wheel_rail.small_angle_cos_sin`), exact to 3e-14 below 0.2 rad (the 10th-power term,
+    0.2^10 / 10! = 2.8e-14): checked against math.cos and math.sin, and tables with a roll beyond
+    that are refused with the value."""
+    import sympy
+
+    from railsim.contact.tables import ROLL_LIMIT, TABLE_QUANTITIES, ContactTables
+    from railsim.model.wheel_rail import SMALL_ANGLE, small_angle_cos_sin
+
+    assert ROLL_LIMIT == SMALL_ANGLE
+    phi = sympy.Symbol("phi")
+    cos, sin = (sympy.lambdify(phi, f) for f in small_angle_cos_sin(phi))
+    for angle in np.linspace(-SMALL_ANGLE, SMALL_ANGLE, 41):
+        assert abs(cos(angle) - math.cos(angle)) < 3e-14 and abs(sin(angle) - math.sin(angle)) < 1e-15
+    w = np.linspace(-1e-3, 1e-3, 21)
+    values = {name: np.zeros_like(w) for name in TABLE_QUANTITIES}
+    values["roll"] = np.where(np.abs(w) > 9e-4, 0.3 * np.sign(w), 0.0)
+    with pytest.raises(RailsimInputError, match="a roll of 0.3 rad, beyond the models' 0.2 rad"):
+        ContactTables(w, values, "a steep pair", 0.75)

@@ -24,6 +24,7 @@ FLANGE_TAN = 0.5  # a contact angle steeper than this (27 deg) is on the flange,
 # the tables carry one point per wheel and the second points' columns are only `second_points`' output.
 TWO_POINTS = "share_second_left" in TABLE_QUANTITIES
 SAMPLE_STEP = 2e-5  # m, the profiles' sampling for the second contact points (contact_geometry's default)
+ROLL_LIMIT = 0.2  # rad, model.wheel_rail.SMALL_ANGLE: the models' cos and sin of the roll hold to 3e-14
 SYMMETRY_TOLERANCE = 1e-6  # relative: a table must give no force at w = 0 (a symmetric profile pair)
 
 
@@ -68,6 +69,11 @@ class ContactTables:
             if column.shape != self.w.shape or not np.all(np.isfinite(column)):
                 raise RailsimInputError(f"contact table '{name}': expected {self.w.size} finite values "
                                         f"(NaN where the contact is not Hertzian: narrow the range of w)")
+        largest = float(np.max(np.abs(self.values["roll"])))
+        if largest > ROLL_LIMIT:
+            raise RailsimInputError(f"contact tables from {self.source}: a roll of {largest:.3g} rad, beyond the "
+                                    f"models' {ROLL_LIMIT} rad: narrow the range of w to where the wheels stay on "
+                                    "their treads and flanges")
         pairs = [(f"{name}_left", f"{name}_right") for name in ("tan", "r", "lever", "share_second")
                  if f"{name}_left" in TABLE_QUANTITIES]
         at_zero = {name: float(PchipInterpolator(self.w, self.values[name])(0.0)) for pair in pairs for name in pair}
