@@ -98,6 +98,9 @@ class NumbaPrinter(PythonCodePrinter):
         j, order, s, i = expr.args
         return f"_contact_basis(p, TABLE_OFFSET, {int(j)}, {int(order)}, {self._print(s)}, {self._print(i)})"
 
+    def _print_Magnitude(self, expr):
+        return f"abs({self._print(expr.args[0])})"
+
     def _print_SafeHypot(self, expr):
         return "_safe_hypot({}, {})".format(*(self._print(arg) for arg in expr.args))
 

@@ -41,6 +41,20 @@ def safe_hypot(a, b):
     return math.sqrt(a * a + b * b) + HYPOT_FLOOR
 
 
+class Magnitude(sympy.Function):
+    """|x| of a real expression, printed as abs(x): unlike sympy.Abs it is not rewritten (into
+    products of conjugates) where sympy cannot prove its argument real, as of table reads."""
+
+    nargs = 1
+
+    def fdiff(self, argindex=1):
+        return sympy.sign(self.args[0])
+
+    def _eval_evalf(self, prec):
+        x = self.args[0].evalf(prec)
+        return sympy.Float(abs(float(x)), prec) if x.is_Number else None
+
+
 class ContactTable(sympy.Function):
     """Tabulated contact quantity number k (``model.wheel_rail.TABLE_QUANTITIES``) at w = y - eta,
     or its ``order``-th derivative in w: ``ContactTable(k, order, w)``.

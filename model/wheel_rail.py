@@ -7,7 +7,7 @@ the state. The linear model is eps_i = 1, F_fl,i = 0 (docs/model.md).
 
 import sympy
 
-from .functions import ContactTable, SafeHypot
+from .functions import ContactTable, Magnitude, SafeHypot
 
 
 POLACH_SERIES = 1e-2  # below this epsilon Polach's factor is its series (no 0/0 in the Jacobian at u -> 0)
@@ -139,17 +139,27 @@ TABLE_QUANTITIES = (
     ("f_spin_right", "N m", "lateral-spin creep coefficient of the right wheel"),
     ("f_spin_moment_left", "N m^2", "spin-moment creep coefficient of the left wheel (Kalker's C33 G (a b)^2)"),
     ("f_spin_moment_right", "N m^2", "spin-moment creep coefficient of the right wheel"),
-)
+) + tuple((f"{name}_second_{side}", unit, f"the {side} wheel's flange point: {meaning}")
+          for name, unit, meaning in (
+              ("r", "m", "rolling radius minus r0"),
+              ("tan", "1", "tangent of the contact angle in the track"),
+              ("f_lateral", "N", "lateral creep coefficient"),
+              ("f_longitudinal", "N", "longitudinal creep coefficient"),
+              ("lever", "m", "lateral distance in the track from the wheelset centre"),
+              ("f_spin", "N m", "lateral-spin creep coefficient"),
+              ("f_spin_moment", "N m^2", "spin-moment creep coefficient"),
+              ("share", "1", "share of the wheel load"))
+          for side in ("left", "right"))
 TABLE_NAMES = tuple(name for name, _, _ in TABLE_QUANTITIES)
 SIDES = (("left", 1), ("right", -1))  # each wheel and the sign of its track y (left wheel at +y)
-# Each wheel's contact points: the tables' names are f"{quantity}{point}_{side}". One point for now; a
-# second ("_second", with its share of the load "share_second_{side}") is built in the tables
-# (railsim.contact.tables.second_points) but not yet read here.
-POINTS = ("",)
+# Each wheel's contact points: the tables' names are f"{quantity}{point}_{side}": its tread's ("") and
+# its flange's ("_second", with its share of the load "share_second_{side}"), the resultants of its
+# semi-Hertzian contact (railsim.contact.tables.contact_points).
+POINTS = ("", "_second")
 # The saturation factors' placeholders of a wheelset, in `table_nonlinear_terms`' order: eps_{i}L ...
 SATURATION_SUFFIXES = tuple(f"{side[0].upper()}{'2' if point else ''}" for point in POINTS for side, _ in SIDES)
 SMALL_ANGLE = 0.2  # rad, the largest tabulated roll `small_angle_cos_sin` is exact for (to 3e-14)
-SHARE_FLOOR = sympy.Rational(1, 10**12)  # added to a second point's share: u = 0, not 0/0, without load
+SHARE_FLOOR = sympy.Rational(1, 10**12)  # added to each point's share: u = 0, not 0/0, without load
 
 
 def small_angle_cos_sin(angle):
@@ -235,7 +245,7 @@ def _table_creep_forces(c, eps):
     return forces
 
 
-def _load_balance(c, force, Q, key, sign, point):
+def _load_balance(c, force, Q, key, sign):
     """The factor rho [1] of a contact point's normal and creep forces at which they carry its share
     of the wheel load.
 
@@ -245,9 +255,9 @@ def _load_balance(c, force, Q, key, sign, point):
     rho (share Q + s F_2 sin(delta)) = share Q. Scaling the creep force with the normal force is
     exact where it saturates (mu N) and off by s F_2 sin(delta) / (share Q) in the linear range; it
     keeps the equations explicit (docs/model.md, "The equations"). As |F_2| <= mu share Q / cos(delta),
-    rho is finite while mu tan(delta) < 1. A second point's share takes SHARE_FLOOR (no 0/0 without
+    rho is finite while mu tan(delta) < 1. Each share takes SHARE_FLOOR (no 0/0 without
     load)."""
-    share = c[key("share")] + (SHARE_FLOOR if point else 0)
+    share = c[key("share")] + SHARE_FLOOR
     return 1 / (1 + sign * force * c[key("sin")] / (share * Q))
 
 
@@ -279,7 +289,7 @@ def _table_point_forces(y, psi, eta, v, p, t, eps, curvature=0):
     out = {}
     for (side, sign, point, key), factor in zip(_contact_points(), eps):
         F_x, F_2, M_n = linear[key("")]
-        balance = _load_balance(c, factor * F_2, p["Q"], key, sign, point)
+        balance = _load_balance(c, factor * F_2, p["Q"], key, sign)
         normal = -sign * c[key("share")] * p["Q"] * c[key("tan")]
         x_c, cos = _contact_shift(c, psi, p, key, sign), c[key("cos")]
         out[key("")] = {"F_x": balance * factor * F_x, "F_2": balance * factor * F_2, "M_n": balance * factor * M_n,
@@ -320,13 +330,13 @@ def table_nonlinear_terms(y, psi, eta, v, p, t, curvature=0):
     """Each contact point's saturation factor on tabulated contact (``saturation_factor``), in the
     order of `_contact_points`: u is the resultant of its linear creep forces in the contact plane,
     sqrt(F_x^2 + F_2^2), over mu share Q / cos(delta) (the limit at its share of the load before the
-    balance; a second point without load has u = 0 and no force: SHARE_FLOOR)."""
+    balance; a point without load has u = 0 and no force: SHARE_FLOOR)."""
     c = _table_creepages(y, psi, eta, v, p, t, curvature)
     forces = _table_creep_forces(c, (1,) * len(SATURATION_SUFFIXES))
     factors = []
     for _, _, point, key in _contact_points():
         F_x, F_2, _ = forces[key("")]
-        share = c[key("share")] + (SHARE_FLOOR if point else 0)  # no 0/0 where a second point has no load
+        share = c[key("share")] + SHARE_FLOOR  # no 0/0 where a point has no load
         normal = share * p["Q"] / c[key("cos")]
         factors.append(saturation_factor(SafeHypot(F_x, F_2) / (p["mu"] * normal), p["polach"]))
     return tuple(factors)
@@ -337,11 +347,12 @@ def table_nonlinear_terms(y, psi, eta, v, p, t, curvature=0):
 # coefficient times the creepage), each wheel's longitudinal and lateral creep force on the wheel [N]
 # (forward, to the left), the flange force [N], the sum of the rails' lateral forces on the
 # wheelset [N] (creep, gravity's share through the contact angles, flange; to the left): Q_y, each
-# rail's lateral force on its wheel [N] (to the left; ``lateral_left + lateral_right = sum_y``) and
-# each wheel's vertical load [N] with its quasi-static transfer (``wheel_loads``).
+# rail's lateral force on its wheel [N] (to the left; ``lateral_left + lateral_right = sum_y``),
+# each wheel's vertical load [N] with its quasi-static transfer (``wheel_loads``) and each wheel's
+# wear number T gamma [N], |F_x xi_x| + |F_y xi_y| summed over its contact points.
 CONTACT_OUTPUTS = ("creepage_x_left", "creepage_x_right", "creepage_y", "force_x_left", "force_x_right",
                    "force_y_left", "force_y_right", "flange_force", "sum_y", "lateral_left", "lateral_right",
-                   "load_left", "load_right")
+                   "load_left", "load_right", "wear_left", "wear_right")
 
 
 def wheel_loads(sum_y, roll_moment, p):
@@ -390,7 +401,8 @@ def contact_outputs(y, psi, eta, v, p, t, curvature=0, roll_moment=0):
     wheels = _wheel_outputs(F_y, F_y, -Q * lam * (1 + w / (2 * e)), Q * lam * (1 - w / (2 * e)),
                             sympy.Piecewise((F_fl, w > 0), (0, True)), sympy.Piecewise((F_fl, w < 0), (0, True)),
                             sum_y, roll_moment, p)
-    return (-xi_x, xi_x, xi_y, F_x, -F_x, F_y, F_y, F_fl, sum_y, *wheels)
+    wear = Magnitude(F_x * xi_x) + Magnitude(F_y * xi_y)
+    return (-xi_x, xi_x, xi_y, F_x, -F_x, F_y, F_y, F_fl, sum_y, *wheels, wear, wear)
 
 
 def table_contact_outputs(y, psi, eta, v, p, t, curvature=0, roll_moment=0):
@@ -400,7 +412,8 @@ def table_contact_outputs(y, psi, eta, v, p, t, curvature=0, roll_moment=0):
     the flange force is 0 and its share is gravity's in ``sum_y``: each point's normal force has the
     lateral component -+rho share Q tan(delta) of its own contact angle. Each wheel's creep forces
     are its points' sums, the lateral one of the components F_2 cos(delta) across the contact
-    planes; its creepages are its first point's."""
+    planes; its creepages are its first point's, and its wear number sums each point's
+    |F_x xi_x| + |F_2 eta| in its own contact plane."""
     eps = table_nonlinear_terms(y, psi, eta, v, p, t, curvature)
     forces, c = _table_point_forces(y, psi, eta, v, p, t, eps, curvature)
     placeholders = sympy.symbols(" ".join(f"eps_out{suffix}" for suffix in SATURATION_SUFFIXES), real=True)
@@ -410,8 +423,10 @@ def table_contact_outputs(y, psi, eta, v, p, t, curvature=0, roll_moment=0):
     for side, _ in SIDES:
         points = [forces[f"{point}_{side}"] for point in POINTS]
         wheel[side] = (sum(f["F_x"] for f in points), sum(f["lateral"] - f["normal"] for f in points),
-                       sum(f["normal"] for f in points))
+                       sum(f["normal"] for f in points),
+                       sum(Magnitude(forces[k]["F_x"] * c[f"xi_x{k}"]) + Magnitude(forces[k]["F_2"] * c[f"eta{k}"])
+                           for k in (f"{point}_{side}" for point in POINTS)))
     wheels = _wheel_outputs(wheel["left"][1], wheel["right"][1], wheel["left"][2], wheel["right"][2], 0, 0, sum_y,
                             roll_moment, p)
     return (-c["xi_x_left"], c["xi_x_right"], c["xi_y"], wheel["left"][0], wheel["right"][0], wheel["left"][1],
-            wheel["right"][1], sympy.S.Zero, sum_y, *wheels)
+            wheel["right"][1], sympy.S.Zero, sum_y, *wheels, wheel["left"][3], wheel["right"][3])

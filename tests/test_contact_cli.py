@@ -118,24 +118,24 @@ def test_delta_r_and_profiles_together_are_refused(run_cli, tmp_path):
 
 def test_every_linear_command_runs_on_the_profiles(run_cli, tmp_path):
     """eig, rootlocus and linearize take the same vehicle options as critical-speed: on S1002/UIC60 1:40
-    the car's linear critical speed is the headline 204.28 km/h (tests/oracles/headline.py), its
-    least damped mode at 200 km/h, just below it, is stable and at 250 km/h, above it, unstable."""
+    the car's linear critical speed is the headline 145.41 km/h (tests/oracles/headline.py), its
+    least damped mode at 130 km/h, below it, is stable and at 170 km/h, above it, unstable."""
     from tests.oracles.headline import S1002_LINEAR_CRITICAL
 
     locus = run_cli("rootlocus", "--contact", "--points", "20", "--out", tmp_path / "rl.png")
     assert locus.exit_code == 0 and f"linear critical speed {S1002_LINEAR_CRITICAL:.2f} km/h" in locus.output
-    below = json.loads(run_cli("eig", "--speed", "200", "--contact", "--json").stdout)
-    above = json.loads(run_cli("eig", "--speed", "250", "--contact", "--json").stdout)
+    below = json.loads(run_cli("eig", "--speed", "130", "--contact", "--json").stdout)
+    above = json.loads(run_cli("eig", "--speed", "170", "--contact", "--json").stdout)
     assert below["vehicle"] == "paper-contact" and "S1002" in below["contact_tables"]  # its provenance
     cone = json.loads(run_cli("eig", "--speed", "200", "--conicity-at", "3", "--json").stdout)
     assert cone["vehicle"] == "paper" and cone["contact_tables"] is None  # cones of the pair's conicity
     assert below["modes"][0]["real"] < 0 < above["modes"][0]["real"]
-    written = run_cli("linearize", "--speed", "200", "--contact", "--out", tmp_path / "lin.npz")
+    written = run_cli("linearize", "--speed", "130", "--contact", "--out", tmp_path / "lin.npz")
     assert written.exit_code == 0
     saved = np.load(tmp_path / "lin.npz")
     assert str(saved["vehicle"]) == "paper-contact"
     assert np.max(np.linalg.eigvals(saved["A"]).real) < 0
-    run_cli("linearize", "--speed", "200", "--out", tmp_path / "cones.npz")
+    run_cli("linearize", "--speed", "130", "--out", tmp_path / "cones.npz")
     assert not np.allclose(np.load(tmp_path / "cones.npz")["K"], saved["K"])  # the tables' contact, not lam's
 
 

@@ -29,9 +29,12 @@ Q, R0 = 51250.0, 0.46
 
 @pytest.fixture(scope="module")
 def flange():
-    """S1002 on UIC60 1:40 at 1435 mm with Hertz-Kalker tables at Table 1's wheel load."""
+    """S1002 on UIC60 1:40 at 1435 mm, tables with constant creep coefficients: each wheel's point is
+    then the rigid geometry's contact point (`contact_points` without a wheel load), whose yawed
+    position this file finds by its own search (with a wheel load the points are the resultants of
+    the semi-Hertzian patches, tests/test_semi_hertz.py)."""
     geometry = contact_geometry(y_max=0.012, step=5e-4)
-    return geometry, from_geometry(geometry, wheel_load=Q)
+    return geometry, from_geometry(geometry, creep=(1e7, 1e7))
 
 
 def yawed_contact_x(side, y, roll, psi, thetas=np.linspace(-0.01, 0.01, 2001)):
@@ -155,11 +158,11 @@ def test_the_spin_coefficient_is_kalkers_on_a_hertz_circle():
         assert tables.values[f"f_spin_moment_{side}"][centre] == pytest.approx(
             shear * a_cubed ** (4 / 3) * 1.1764, rel=5e-3)
     # Spin is off unless asked for (the paper's case without spin), and tables made again keep the choice:
-    # at twice the load the circle's a^3 doubles, and so does f_spin.
+    # at twice the load the circle's a^3 doubles, and so does f_spin (to the 0.1 mm strips' resolution).
     default = from_geometry(geometry, wheel_load=Q, young=young, poisson=nu)
     assert not np.any(default.values["f_spin_left"]) and not np.any(default.values["f_spin_moment_left"])
     heavier = tables.rebuilt(wheel_load=2 * Q)
-    assert heavier.values["f_spin_left"][centre] == pytest.approx(2 * tables.values["f_spin_left"][centre], rel=1e-9)
+    assert heavier.values["f_spin_left"][centre] == pytest.approx(2 * tables.values["f_spin_left"][centre], rel=1e-3)
 
 
 @pytest.mark.slow

@@ -1,5 +1,5 @@
 """The creep forces' vertical balance on the contact tables, flange climb against Nadal, and each
-wheel's second contact point with the shares of its load by the elastic approach (issue 34, item 1).
+wheel's two contact points, its tread's and its flange's (issue 34, item 1).
 
 The expected values do not come from the code under test:
 
@@ -8,9 +8,8 @@ The expected values do not come from the code under test:
   with the lateral share of the saturated creep force, mu c_y, c_y = F_2 / |F| of Kalker's linear
   forces at the flange point, derived by hand below;
 - each wheel's forces against the equations of docs/model.md written out here in numpy;
-- the load shares against Hertz's approach (Johnson, Contact Mechanics, 1985, eq. 4.39: d = 3 N K(e)
-  / (2 pi a E*), a the major semi-axis) and the rigid gap between the two points from
-  `contact_geometry`'s own search.
+- on a Hertzian tread (one patch) the tread point's coefficients against Kalker's on Hertz's ellipse
+  (`railsim.contact.hertz`), within the semi-Hertzian method's own error (tests/test_semi_hertz.py).
 """
 
 import math
@@ -18,12 +17,11 @@ import math
 import numpy as np
 import pytest
 from scipy.interpolate import PchipInterpolator
-from scipy.special import ellipk
 
 import railsim
 from railsim.contact import hertz
 from railsim.contact.geometry import contact_geometry
-from railsim.contact.tables import TWO_POINTS, from_geometry, second_points
+from railsim.contact.tables import contact_points, from_geometry
 from railsim.layout import generated
 
 Q, R0, MU = 51250.0, 0.46, 0.3
@@ -60,7 +58,9 @@ def climb(params, psi, shifts=np.arange(5.5e-3, 7.5e-3, 5e-6)):
     rows = [contact_at(params, w, psi) for w in shifts]
     k = int(np.argmax([-row["sum_y"] for row in rows]))
     assert 0 < k < len(shifts) - 1  # a peak inside the range, not at its end
-    tan = float(PchipInterpolator(params.contact.w, params.contact.values["tan_left"])(shifts[k]))
+    values = params.contact.values
+    assert float(PchipInterpolator(params.contact.w, values["share_second_left"])(shifts[k])) > 0.99  # the flange alone
+    tan = float(PchipInterpolator(params.contact.w, values["tan_second_left"])(shifts[k]))
     return shifts[k], -rows[k]["lateral_left"] / params["Q"], tan
 
 
@@ -98,10 +98,10 @@ def test_flange_climb_at_small_angles_of_attack_is_above_nadal(wheelset):
     ratios = []
     for psi in (0.002, 0.005, 0.010):
         w, y_over_q, tan = climb(params, psi)
-        value = {name: float(PchipInterpolator(tables.w, tables.values[name])(w))
-                 for name in ("r_left", "f_lateral_left", "f_longitudinal_left")}
+        value = {name: float(PchipInterpolator(tables.w, tables.values[f"{name}_second_left"])(w))
+                 for name in ("r", "f_lateral", "f_longitudinal")}
         cos = 1 / math.sqrt(1 + tan ** 2)
-        lateral, longitudinal = value["f_lateral_left"] * psi / cos, value["f_longitudinal_left"] * value["r_left"] / R0
+        lateral, longitudinal = value["f_lateral"] * psi / cos, value["f_longitudinal"] * value["r"] / R0
         assert math.hypot(lateral, longitudinal) * cos / (MU * Q) > 3  # saturated: |F| = mu N
         share = lateral / math.hypot(lateral, longitudinal)
         assert y_over_q == pytest.approx(nadal(tan, MU * share), rel=0.015)
@@ -140,10 +140,9 @@ def point_oracle(tables, w, psi, w_rate, psi_rate, speed):
 
 @pytest.mark.parametrize("w", [0.0, 2.0e-3, 3.0123e-3, -2.5e-3, 4.8e-3, 6.8e-3])
 def test_each_wheel_sums_its_points_balanced(wheelset, w):
-    """On the treads, at the centre and 4.8 mm (where the geometry has two points: tread and tread,
-    tread and flange root) and on the flange (6.8 mm) each wheel's forces are the sums over its points
-    of docs/model.md's equations, each point saturated and balanced on its own share of the load (one
-    point at the whole load while the models read one, ``TWO_POINTS``), to 1e-9."""
+    """On the treads, at the centre (one merged patch), at 4.8 mm (tread and flange root at once) and on
+    the flange (6.8 mm) each wheel's forces are the sums over its points of docs/model.md's equations,
+    each point saturated and balanced on its own share of the load, to 1e-9."""
     params, _ = wheelset
     tables = params.contact
     state = dict(psi=1.5e-3, w_rate=0.02, psi_rate=-0.01, speed=30.0)
@@ -152,68 +151,43 @@ def test_each_wheel_sums_its_points_balanced(wheelset, w):
     for side in ("left", "right"):
         assert found[f"force_x_{side}"] == pytest.approx(expected[side][0], rel=1e-9, abs=1e-6)
         assert found[f"lateral_{side}"] == pytest.approx(expected[side][1], rel=1e-9, abs=1e-6)
-    if TWO_POINTS and w in (0.0, 4.8e-3):
-        assert np.interp(w, tables.w, tables.values["share_second_left"]) > 0.05  # the case is two points
+    if w == 4.8e-3:
+        assert 0.05 < np.interp(w, tables.w, tables.values["share_second_left"]) < 0.95  # the case is two points
 
 
 @pytest.fixture(scope="module")
-def shared():
-    """S1002 on UIC60 1:40 at 1435 mm and its second points at Table 1's wheel load."""
+def points():
+    """S1002 on UIC60 1:40 at 1435 mm and each wheel's two points at Table 1's wheel load."""
     geometry = contact_geometry(y_max=0.012, step=5e-5)
-    return geometry, second_points(geometry, Q, hertz.YOUNG, hertz.POISSON)
+    return geometry, contact_points(geometry, Q, hertz.YOUNG, hertz.POISSON)
 
 
-def test_the_load_shares_are_the_elastic_approachs(shared):
-    """Where a wheel touches at two points (S1002/UIC60 1:40, 1435 mm: the centred wheelset, and 4.45 to
-    5.3 mm), each point's normal force N_i = share_i Q / cos(delta_i) compresses it along its normal by
-    Hertz's approach 3 N K(e) / (2 pi a E*), the ellipse's at that force; one vertical approach dz of
-    the wheel compresses point i by (dz - g_i) cos(delta_i), so the points' vertical approaches differ
-    by the rigid gap between them (`contact_geometry`'s own second gap) to 0.3 micrometre. The shares
-    add up to the load (the first point's is 1 less the second's), lie in [0, 1) and are 0 where the
-    geometry's second gap exceeds 0.2 mm; the mirrored right wheel has the left one's shares."""
-    geometry, points = shared
-    share = points["left"]["share"]
-    assert np.all((share >= 0) & (share < 1))
-    two = np.nonzero(share > 0.02)[0]
-    assert geometry.y[two].min() < 0 < geometry.y[two].max()  # the centre
-    assert np.any(np.abs(geometry.y[two] - 5e-3) < 1e-4)
-    assert np.all(share[geometry.second_gap_left > 2e-4] == 0)
-    np.testing.assert_allclose(points["right"]["share"], share[::-1], atol=1e-9)
-    e_star = hertz.effective_modulus()
-    vertical = []
-    for angle, A, B, load in ((geometry.angle_left[two], geometry.a_left[two], geometry.b_left[two], 1 - share[two]),
-                              (points["left"]["angle"][two], points["left"]["A"][two], points["left"]["B"][two],
-                               share[two])):
-        normal = load * Q / np.cos(angle)
-        a, b = hertz.hertz_ellipse(A, B, normal)
-        major, minor = np.maximum(a, b), np.minimum(a, b)
-        approach = 3 * normal * ellipk(1 - (minor / major) ** 2) / (2 * math.pi * major * e_star)
-        vertical.append(approach / np.cos(angle))
-    np.testing.assert_allclose(np.abs(vertical[0] - vertical[1]), np.abs(geometry.second_gap_left[two]), atol=3e-7)
-
-
-def test_the_second_points_coefficients_are_their_ellipses(shared):
-    """Each point's creep coefficients are Kalker's on its own Hertz ellipse at its share of the load:
-    at the centre the first point's f_lateral is the one-point table's times (1 - share)^(2/3), to rounding
-    (a b grows as N^(2/3); the ratio of the semi-axes, and with it C22, does not change with N)."""
-    geometry, points = shared
-    centre = int(np.argmin(np.abs(geometry.y)))
-    share = points["left"]["share"][centre]
-    assert 0.2 < share < 0.4
-    whole = hertz.contact_creep_table(geometry, Q)["f22_left"][centre]
-    assert points["left"]["first_creep"]["f22"][centre] == pytest.approx(whole * (1 - share) ** (2 / 3), rel=1e-9)
-    assert points["left"]["creep"]["f22"][centre] > 0
-    unloaded = points["left"]["share"] == 0
-    assert np.all(points["left"]["creep"]["f22"][unloaded] == 0)
-
-
-def test_tables_carry_one_point_until_the_generated_models_read_two():
-    """The tables' first point is the whole wheel's while the generated models have no second point's
-    columns (``TWO_POINTS``): the tables the equations read are those of one point per wheel."""
-    geometry = contact_geometry(y_max=2e-3, step=5e-4)
-    tables = from_geometry(geometry, wheel_load=Q)
-    if TWO_POINTS:
-        pytest.skip("the generated models read two points")
+def test_a_hertzian_tread_has_hertzs_coefficients(points):
+    """At 2 to 3 mm the left wheel touches at one Hertzian patch on its tread: the tread point carries
+    the whole load, at the rigid contact point's angle to 0.005 in tan, and its Kalker coefficients
+    are those on Hertz's ellipse at the normal force Q / cos(delta) within the method's 7 % on the
+    area (f22, f11 scale as a b)."""
+    geometry, found = points
+    rows = (geometry.y >= 2e-3) & (geometry.y <= 3e-3)
+    tread = found["left"][""]
+    np.testing.assert_allclose(tread["share"][rows], 1.0, rtol=1e-12)
+    np.testing.assert_allclose(np.tan(tread["angle"][rows]), np.tan(geometry.angle_left[rows]), atol=5e-3)
     whole = hertz.contact_creep_table(geometry, Q)
-    np.testing.assert_array_equal(tables.values["f_lateral_left"], whole["f22_left"])
-    assert not np.any(tables.values["share_second_left"])
+    for name in ("f11", "f22"):
+        np.testing.assert_allclose(tread["creep"][name][rows], whole[f"{name}_left"][rows], rtol=0.07)
+
+
+def test_each_wheel_has_a_tread_and_a_flange_point(points):
+    """The shares add up to the load; the flange point carries none at the centre, all of it on the
+    flange (6.8 mm: the rigid contact angle 60-70 deg, its own resultant's within 1 deg), and the
+    mirrored right wheel has the left one's shares at -y."""
+    geometry, found = points
+    left = found["left"]
+    np.testing.assert_allclose(left[""]["share"] + left["_second"]["share"], 1.0, atol=1e-12)
+    centre, flange = int(np.argmin(np.abs(geometry.y))), int(np.argmin(np.abs(geometry.y - 6.8e-3)))
+    assert left["_second"]["share"][centre] == 0 and left["_second"]["share"][flange] == 1
+    assert math.degrees(left["_second"]["angle"][flange]) == pytest.approx(math.degrees(geometry.angle_left[flange]),
+                                                                          abs=1.0)
+    np.testing.assert_allclose(found["right"]["_second"]["share"], left["_second"]["share"][::-1], atol=1e-9)
+    unloaded = left["_second"]["share"] == 0
+    assert np.all(left["_second"]["creep"]["f22"][unloaded] == 0)

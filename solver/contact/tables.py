@@ -14,16 +14,12 @@ import numpy as np
 from scipy.interpolate import PchipInterpolator
 
 from railsim.checks import in_range, instance, number
+from railsim.contact.semi_hertz import FLANGE_TAN
 from railsim.errors import RailsimInputError
 from railsim.layout import DEFAULT_VEHICLE, sidecar
 
 # The quantities, in the generated models' order (model.wheel_rail.TABLE_QUANTITIES).
 TABLE_QUANTITIES = tuple(sidecar(DEFAULT_VEHICLE + "-contact")["table_quantities"])
-FLANGE_TAN = 0.5  # a contact angle steeper than this (27 deg) is on the flange, off the tread [1]
-# The generated models read each wheel's second point (docs/model.md, "Two points"); until they do,
-# the tables carry one point per wheel and the second points' columns are only `second_points`' output.
-TWO_POINTS = "share_second_left" in TABLE_QUANTITIES
-SAMPLE_STEP = 2e-5  # m, the profiles' sampling for the second contact points (contact_geometry's default)
 ROLL_LIMIT = 0.2  # rad, model.wheel_rail.SMALL_ANGLE: the models' cos and sin of the roll hold to 3e-14
 SYMMETRY_TOLERANCE = 1e-6  # relative: a table must give no force at w = 0 (a symmetric profile pair)
 
@@ -37,11 +33,12 @@ class ContactTables:
     w : ndarray, shape (n,)
         Uniform grid of the wheelset's position on the rails, w = y - eta [m], symmetric about 0.
     values : dict of str to ndarray, shape (n,)
-        Each of ``TABLE_QUANTITIES``: the rolling radius of each wheel less the centred one [m],
-        the tangents of the contact angles in the track (the roll included) [1], the roll [rad],
-        each wheel's lateral and longitudinal creep coefficients [N], the lateral distances in the
-        track of its contact point from the wheelset centre (its lever arm, positive) [m] and its
-        spin coefficients, lateral-spin [N m] and spin-moment [N m^2].
+        Each of ``TABLE_QUANTITIES``, per wheel and contact point (its tread's, and its flange's,
+        ``_second``): the rolling radius less the centred one [m], the tangent of the contact angle
+        in the track (the roll included) [1], the lateral and longitudinal creep coefficients [N],
+        the lateral distance in the track from the wheelset centre (its lever arm, positive) [m],
+        the spin coefficients, lateral-spin [N m] and spin-moment [N m^2], and the flange point's
+        share of the wheel load [1]; the roll [rad].
     source : str
         Where they come from (the profile pair, or a cone).
     e0 : float
@@ -108,17 +105,23 @@ class ContactTables:
             options["wheel_load"] = wheel_load
         return from_geometry(geometry, **options)
 
+    def steepest_tangent(self, side):
+        """At each w, the largest |tan(delta)| of the wheel's points that carry load; shape (n,)."""
+        second = self.values[f"share_second_{side}"]
+        return np.maximum(np.where(second < 1, np.abs(self.values[f"tan_{side}"]), 0.0),
+                          np.where(second > 0, np.abs(self.values[f"tan_second_{side}"]), 0.0))
+
     def flange_clearance(self):
-        """The smallest w >= 0 [m] at which the left wheel's contact angle passes FLANGE_TAN (its
-        flange touches), or None where the tables stay on the tread."""
+        """The smallest w >= 0 [m] at which a loaded point of the left wheel has a contact angle above
+        FLANGE_TAN (its flange touches), or None where the tables stay on the tread."""
         outward = self.w >= 0
-        on_flange = np.nonzero(self.values["tan_left"][outward] > FLANGE_TAN)[0]
+        on_flange = np.nonzero(self.steepest_tangent("left")[outward] > FLANGE_TAN)[0]
         return float(self.w[outward][on_flange[0]]) if on_flange.size else None
 
     def steepest_angle(self):
-        """The largest contact angle of either wheel in the tables [rad]: the flange's (Nadal's limit,
-        the balance of a wheel's load on its flange)."""
-        return float(np.arctan(max(np.max(np.abs(self.values["tan_left"])), np.max(np.abs(self.values["tan_right"])))))
+        """The largest contact angle of a loaded point of either wheel in the tables [rad]: the
+        flange's (Nadal's limit, the balance of a wheel's load on its flange)."""
+        return float(np.arctan(max(np.max(self.steepest_tangent(side)) for side in ("left", "right"))))
 
     @property
     def step(self):
@@ -203,133 +206,99 @@ def from_geometry(geometry, wheel_load=None, creep=None, young=None, poisson=Non
     if creep is None and wheel_load is None:
         raise RailsimInputError("contact tables: give the wheel load (Hertz and Kalker) or constant creep "
                                 "coefficients")
-    points = second_points(geometry, wheel_load, young, poisson, two_points=TWO_POINTS)
-    values = {"tan_left": np.tan(geometry.angle_left), "tan_right": np.tan(geometry.angle_right),
-              "roll": geometry.roll, **lever_arms(geometry)}
+    points = contact_points(geometry, wheel_load, young, poisson)
+    values = {"roll": geometry.roll}
     for side in ("left", "right"):
-        second = points[side]
-        values.update({f"tan_second_{side}": np.tan(second["angle"]), f"lever_second_{side}": second["lever"],
-                       f"share_second_{side}": second["share"]})
-        for suffix, share, coefficients in (("", 1 - second["share"], second["first_creep"]),
-                                            ("_second", second["share"], second["creep"])):
+        for suffix, point in points[side].items():
+            share = point["share"]
             if creep is not None:  # the wheel's constant coefficients, shared as its load is
                 lateral, longitudinal, spin_lateral, spin_moment = creep[0] * share, creep[1] * share, 0.0, 0.0
             else:
-                lateral, longitudinal = coefficients["f22"], coefficients["f11"]
-                spin_lateral, spin_moment = coefficients["f23"] * spin, coefficients["f33"] * spin
-            values.update({f"f_lateral{suffix}_{side}": lateral, f"f_longitudinal{suffix}_{side}": longitudinal,
+                lateral, longitudinal = point["creep"]["f22"], point["creep"]["f11"]
+                spin_lateral, spin_moment = point["creep"]["f23"] * spin, point["creep"]["f33"] * spin
+            values.update({f"tan{suffix}_{side}": np.tan(point["angle"]), f"lever{suffix}_{side}": point["lever"],
+                           f"f_lateral{suffix}_{side}": lateral, f"f_longitudinal{suffix}_{side}": longitudinal,
                            f"f_spin{suffix}_{side}": spin_lateral * np.ones_like(share),
                            f"f_spin_moment{suffix}_{side}": spin_moment * np.ones_like(share)})
+        values[f"share_second_{side}"] = points[side]["_second"]["share"]
     rolling = free_rolling_radius(geometry, points, values)
     for side in ("left", "right"):
-        values[f"r_{side}"] = getattr(geometry, f"r_{side}") - rolling
-        values[f"r_second_{side}"] = points[side]["radius"] - rolling
+        for suffix, point in points[side].items():
+            values[f"r{suffix}_{side}"] = point["radius"] - rolling
     name = f"{getattr(geometry.wheel, 'name', 'wheel')} on {getattr(geometry.rail, 'name', 'rail')}"
     options = {"wheel_load": wheel_load, "creep": creep, "young": young, "poisson": poisson, "spin": spin}
     return ContactTables(np.asarray(geometry.y, dtype=float), values, name, float(geometry.e0), geometry, options)
 
 
 def free_rolling_radius(geometry, points, values):
-    """r_c [m], the radius the tables' radii are measured from: that of the centred wheelset's
-    contact points, 0.5 (r_left + r_right); where the centred wheels touch at two points, the mean
-    of the four points' radii weighted by their longitudinal creep coefficients, at which the
-    centred wheelset rolls freely (its longitudinal creep forces have no moment about the axle)."""
+    """r_c [m], the radius the tables' radii are measured from: the mean of the centred wheelset's
+    contact points' radii weighted by their longitudinal creep coefficients, at which it rolls
+    freely (its longitudinal creep forces have no moment about the axle); with one point per wheel,
+    0.5 (r_left + r_right)."""
     centre = int(np.argmin(np.abs(geometry.y)))
-    if not any(points[side]["share"][centre] > 0 for side in ("left", "right")):
-        return 0.5 * (geometry.r_left[centre] + geometry.r_right[centre])
     radii, weights = [], []
     for side in ("left", "right"):
-        radii += [getattr(geometry, f"r_{side}")[centre], points[side]["radius"][centre]]
-        weights += [values[f"f_longitudinal_{side}"][centre], values[f"f_longitudinal_second_{side}"][centre]]
+        for suffix, point in points[side].items():
+            radii.append(point["radius"][centre])
+            weights.append(values[f"f_longitudinal{suffix}_{side}"][centre])
     return float(np.dot(radii, weights) / np.sum(weights))
 
 
-def second_points(geometry, wheel_load=None, young=None, poisson=None, two_points=True):
-    """Each wheel's second contact point and the shares of its load, for two-point contact.
+def contact_points(geometry, wheel_load=None, young=None, poisson=None):
+    """Each wheel's two contact points: its tread's and its flange's resultant.
 
-    The points are those of `railsim.contact.multipoint` at the geometry's rigid positions (no yaw):
-    the least gap (the geometry's own point, the tables' first) and, where there is one, the lowest
-    other local minimum of the gap at least 2 mm along the wheel with a hump between them. The wheel
-    approaches its rail by a common dz until the points' Hertz forces N_i = k_i ((dz - g_i)
-    cos(delta_i))^1.5 carry the wheel load, sum N_i cos(delta_i) = ``wheel_load`` (the elastic
-    approach of the multi-Hertzian model, Piotrowski and Chollet, Vehicle System Dynamics 43, 2005,
-    without the tangential forces: the equations balance those, docs/model.md). The second point's
-    share is N_2 cos(delta_2) / wheel_load, the first point's 1 less it.
+    With ``wheel_load``, the wheel's semi-Hertzian contact (`railsim.contact.semi_hertz`) at the
+    geometry's rigid positions (no yaw) carries the load, and each point is the resultant of its
+    part of the wheel: its share of the vertical load, the angle of its resultant normal force, its
+    load-weighted rolling radius and lateral position, and Kalker's coefficients on the ellipse of its
+    area. A merged, nearly conformal patch (S1002/UIC60 about the centre) is one continuous
+    resultant, not two Hertz points that appear and vanish. Without ``wheel_load``, the first point
+    is the geometry's rigid contact point and carries the whole load.
 
     Parameters
     ----------
     geometry : ContactGeometry
     wheel_load : float, optional
-        Vertical load per wheel [N]; None: one point per wheel (every share of a second point 0).
+        Vertical load per wheel [N].
     young, poisson : float
         Elastic constants.
-    two_points : bool
-        False: one point per wheel, the first point's coefficients at the whole load.
 
     Returns
     -------
-    dict of str to dict of ndarray, shape (n,)
-        Per side: the second point's ``radius`` [m], ``angle`` in the track [rad], ``lever`` [m] and
-        ``share`` [1], where the wheel has no loaded second point its first point's radius, angle and
-        lever with share 0; ``A``, ``B`` its relative curvatures [1/m] (1 where it has none);
-        ``first_creep`` and ``creep``, the first and second point's
-        `railsim.contact.hertz.point_creep_coefficients` at their shares of the load (None without
-        ``wheel_load``).
+    dict of str to dict of str to dict of str to ndarray, shape (n,)
+        Per side, per point suffix ("": the tread, "_second": the flange): ``radius`` [m], ``angle`` in
+        the track [rad], ``lever``, the lateral distance of the point from the wheelset centre [m],
+        ``share`` of the wheel load [1] (the two add up to 1) and ``creep``, Kalker's ``f11``,
+        ``f22`` [N], ``f23`` [N m], ``f33`` [N m^2] (None without ``wheel_load``). A point without
+        load has the other one's radius, angle and lever, and coefficients 0.
     """
-    from railsim.contact import hertz
+    from railsim.contact import geometry as geo, hertz, semi_hertz
 
     n = geometry.y.size
     levers = lever_arms(geometry)
-    out = {side: {"radius": getattr(geometry, f"r_{side}"), "angle": getattr(geometry, f"angle_{side}"),
-                  "lever": levers[f"lever_{side}"], "share": np.zeros(n), "A": np.ones(n), "B": np.ones(n),
-                  "first_creep": None, "creep": None}
-           for side in ("left", "right")}
     if wheel_load is None:
-        return out
+        return {side: {suffix: {"radius": getattr(geometry, f"r_{side}"), "angle": getattr(geometry, f"angle_{side}"),
+                                "lever": levers[f"lever_{side}"], "share": np.full(n, 1.0 - k), "creep": None}
+                       for k, suffix in enumerate(("", "_second"))} for side in ("left", "right")}
     wheel_load = in_range(number(wheel_load, "wheel_load", "N"), "wheel_load", *hertz.WHEEL_LOAD_RANGE,
                           "N (the vertical load per wheel)")
-    if two_points:
-        _share_load(geometry, wheel_load, young, poisson, out)
-    for side, point in out.items():
-        first = (getattr(geometry, f"a_{side}"), getattr(geometry, f"b_{side}"),
-                 wheel_load * (1 - point["share"]) / np.cos(getattr(geometry, f"angle_{side}")))
-        point["first_creep"] = hertz.point_creep_coefficients(*first, young, poisson)
-        point["creep"] = hertz.point_creep_coefficients(point["A"], point["B"],
-                                                        wheel_load * point["share"] / np.cos(point["angle"]),
-                                                        young, poisson)
-    return out
-
-
-def _share_load(geometry, wheel_load, young, poisson, out):
-    """`second_points`' second points and shares, into ``out`` (per side: radius, angle, lever, share
-    and the curvatures A, B where there is a loaded second point)."""
-    from railsim.contact import geometry as geo, hertz, multipoint
-
-    n = geometry.y.size
     model = geo._Side(geometry.wheel, geometry.rail, geometry.gauge, geometry.flange_back, geometry.radius,
-                      SAMPLE_STEP, float(np.max(np.abs(geometry.y))))
+                      semi_hertz.STRIP, float(np.max(np.abs(geometry.y))))
     rows_y, rows_roll = np.concatenate((geometry.y, -geometry.y)), np.concatenate((geometry.roll, -geometry.roll))
-    pts = _contact_points(model, rows_y, rows_roll)
-    multipoint._hertz(pts, young, poisson, hertz.effective_modulus(young, poisson), rows_y)
-    still = dict.fromkeys(("xi", "eta", "phi"), np.zeros_like(pts["gap"]))
-    approach = multipoint._share_load(pts, still, wheel_load, 1.0, young / (2 * (1 + poisson)), multipoint._saturated)
-    loads = multipoint._normal(pts, approach)[:, 1] * np.cos(pts["angle"][:, 1])
-    for (side, point), rows in zip(out.items(), (slice(0, n), slice(n, 2 * n))):
-        two = pts["present"][rows, 1] & (loads[rows] > 0)
-        share = np.where(two, loads[rows] / wheel_load, 0.0)
-        point.update({"radius": np.where(two, pts["radius"][rows, 1], point["radius"]),
-                      "angle": np.where(two, pts["angle"][rows, 1], point["angle"]),
-                      "lever": np.where(two, pts["y_track"][rows, 1] - rows_y[rows], point["lever"]),
-                      "share": share, "A": np.where(two, pts["A"][rows, 1], 1.0),
-                      "B": np.where(two, pts["B"][rows, 1], 1.0)})
-
-
-def _contact_points(side, y, roll, rows=128):
-    """`railsim.contact.multipoint`'s two points of each row (y, roll), in blocks of ``rows`` (memory)."""
-    from railsim.contact import multipoint
-
-    parts = [multipoint._points(side, y[k:k + rows], roll[k:k + rows]) for k in range(0, y.size, rows)]
-    return {key: np.concatenate([part[key] for part in parts]) for key in parts[0]}
+    parts = semi_hertz.wheel_parts(model, rows_y, rows_roll, wheel_load, hertz.effective_modulus(young, poisson))
+    out = {}
+    for side, rows in (("left", slice(0, n)), ("right", slice(n, 2 * n))):
+        out[side] = {}
+        for k, suffix in enumerate(("", "_second")):
+            a, b = parts["a"][rows, k], parts["b"][rows, k]
+            loaded = a > 0
+            creep = hertz.creep_coefficients(np.where(loaded, a, 1.0), np.where(loaded, b, 1.0), poisson=poisson,
+                                             young=young)
+            out[side][suffix] = {"radius": parts["radius"][rows, k], "angle": parts["angle"][rows, k],
+                                 "lever": parts["lever"][rows, k], "share": parts["share"][rows, k],
+                                 "creep": {name: np.where(loaded, creep[name], 0.0)
+                                           for name in ("f11", "f22", "f23", "f33")}}
+    return out
 
 
 def lever_arms(geometry):

@@ -23,8 +23,8 @@ SIGNALS = {
     "YQ_left": ("1", "Y/Q of the left wheel"),
     "YQ_right": ("1", "Y/Q of the right wheel"),
     "sumY": ("N", "lateral force of the wheelset on the track, to the left"),
-    "Tgamma_left": ("N", "wear number of the left wheel, |F_x xi_x| + |F_y xi_y|"),
-    "Tgamma_right": ("N", "wear number of the right wheel, |F_x xi_x| + |F_y xi_y|"),
+    "Tgamma_left": ("N", "wear number of the left wheel, |F_x xi_x| + |F_y xi_y| summed over its contact points"),
+    "Tgamma_right": ("N", "wear number of the right wheel, |F_x xi_x| + |F_y xi_y| summed over its contact points"),
 }
 
 
@@ -60,6 +60,5 @@ def wheel_rail_signals(column):
     return {
         "Y_left": y_left, "Y_right": y_right, "Q_left": q_left, "Q_right": q_right,
         "YQ_left": y_left / q_left, "YQ_right": y_right / q_right, "sumY": -column["sum_y"],
-        **{f"Tgamma_{side}": np.abs(column[f"force_x_{side}"] * column[f"creepage_x_{side}"])
-           + np.abs(column[f"force_y_{side}"] * column["creepage_y"]) for side in ("left", "right")},
+        "Tgamma_left": column["wear_left"], "Tgamma_right": column["wear_right"],
     }

@@ -12,11 +12,13 @@ LINEAR_CRITICAL = 215.27
 NONLINEAR_PATH = 209.44
 # The car on S1002/UIC60 1:40 at 1435/1360 mm with Hertz-Kalker creep: its linear critical speed,
 # the same for the shipped rail and its mirror image drawn the other way round (tests/test_contact_faults.py).
-# 204.28 since each wheel's forces act at its own contact point (lever arm, the yawed contact point's
-# normal-force moment; issue 34) and carry its load with the creep force's vertical part (204.26
-# before that balance); 201.77 with the lever arms e and the knife-edge yaw moment before.
-# Kalker's spin (from_geometry(..., spin=True)) would give 103.13: its lateral force cancels 82 % of
-# the normal forces' lateral stiffness at the centre (docs/model.md).
-S1002_LINEAR_CRITICAL = 204.28
+# 145.41 since each wheel's points are the resultants of its semi-Hertzian patch (tread and flange,
+# issue 34): about the centre the wheel touches on one wide patch whose load moves between its two
+# dips as the wheelset moves: the tables' conicity at the centre (half the slope of delta r) is 0.26,
+# the rigid contact point's, at the dip of least gap, 0.11 (EN 15302's equivalent conicity of the pair:
+# 0.61 at 0.5 mm, 0.37 at 1 mm). 204.28 with that rigid point (each wheel's forces at its own contact
+# point and the creep force's vertical balance), 201.77 with the lever arms e and the knife-edge yaw
+# moment before.
+S1002_LINEAR_CRITICAL = 145.41
 # The equivalent conicity of that pair at 3 mm (EN 15302 Annex B), [-].
 S1002_CONICITY_3MM = 0.1836
