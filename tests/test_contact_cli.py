@@ -156,8 +156,8 @@ def test_profile_options_without_contact_are_refused_by_every_command(run_cli, t
 def test_simulate_and_comfort_run_on_the_profiles(run_cli, tmp_path):
     """simulate and comfort take --contact too. A run records that it ran the car's contact-table form
     on S1002/UIC60; a wheelset displaced by 3 mm keeps hunting at 160 km/h, above the profiles'
-    nonlinear critical speed (118.13 km/h by path) though below the linear 204.28 km/h, and dies down
-    at 100 km/h, below both. (At 190 km/h the wheelsets strike their flanges and the run is not
+    nonlinear critical speed (145.40 km/h by path, the linear one 145.41 km/h), and dies down at
+    100 km/h, below it. (At 190 km/h the wheelsets strike their flanges and the run is not
     established against a tighter one: exit 3.)"""
 
     def last_second(kmh):

@@ -111,24 +111,18 @@ def test_brute_force_steps_through_irregular_hunting(with_k_oy):
 
 
 @pytest.mark.slow
-def test_the_cars_path_reaches_its_small_cycles_fold_on_real_profiles(table1):
-    """Table 1's car on S1002/UIC60 1:40 (1435/1360 mm, Hertz-Kalker creep). The Hopf branches fold
-    at once in flange contact (201 km/h); below the flange cycle (about 145 km/h) the car hunts on
-    a small cycle, 0.4-1 mm about the contact point's jumps near the centre, whose second Floquet
-    multiplier is 0.998 (the two bogies' relative phase). The path's answer must be that small
-    cycle's end, confirmed by runs either side, and meet brute force (5 km/h steps, time domain
-    only) within 2 km/h. Measured: path 118.13 km/h (completed by brute force from the cycle hunting
-    at 122.22 km/h); before each wheel's forces acted at its own contact point, path 115.19-115.21,
-    brute force 115.13 km/h (1 km/h steps).
-
-    Whether Newton closes the seeds of that small cycle depends on the last bits of the compiled
-    kernels: the same sources freshly compiled and loaded from numba's cache take different
-    routes (e7a2501 in one session: fresh, the path located the fold at 115.19 without help;
-    cached, Newton failed near 121.98 km/h and brute force from the cycle hunting at 132.98
-    completed it). So the route may be either, and the test checks the answer of each: a located
-    end confirmed by a hunting run 1 km/h above and a decaying one 1 km/h below, or brute force's
-    bracket of at most 0.1 km/h from a cycle the path followed. (The bogie alone, measured: path
-    115.44, brute force 115.45 km/h.)"""
+def test_the_cars_path_on_real_profiles_meets_brute_force(table1):
+    """Table 1's car on S1002/UIC60 1:40 (1435/1360 mm, Hertz-Kalker creep, the semi-Hertzian
+    contact's tread and flange points). The rolling-radius difference is smooth through the centre
+    (where the rigid contact point jumps, the patch's load moves continuously between its dips), so
+    there is no small cycle about a jump below the Hopf point any more: the branch folds 0.013 km/h
+    below it, at 0.04 mm. The path's answer must be confirmed by runs either side (or brute force's
+    bracket of at most 0.1 km/h), meet brute force (5 km/h steps, time domain only) within 2 km/h,
+    and lie within 0.5 km/h of the linear critical speed, 145.41 km/h (tests/oracles/headline.py).
+    Measured: path 145.40 km/h, runs hunting at 146.40 (0.29 mm) and dying out at 144.40. With the
+    rigid contact point, a small cycle of 0.4-1 mm about its jumps set it far lower: path 118.13 km/h
+    (brute force from 122.22 km/h: 118.10-118.16), 115.19-115.21 before each wheel's forces acted at
+    its own contact point."""
     params = table1.with_contact(from_geometry(contact_geometry(), wheel_load=table1["Q"]))
     path = nonlinear_critical_speed(params, "path")
     check = path.details["confirmation"]
@@ -143,7 +137,7 @@ def test_the_cars_path_reaches_its_small_cycles_fold_on_real_profiles(table1):
     brute = brute_force(params, start_speed(params), step=5 / KMH, tolerance=0.5 / KMH)
     assert brute.speed is not None
     assert abs(path.speed - brute.speed) < AGREEMENT, (path.speed * KMH, brute.speed * KMH, endings)
-    assert path.speed < 130 / KMH, endings  # the small cycle's end, not the flange cycle's fold
+    assert abs(path.speed * KMH - headline.S1002_LINEAR_CRITICAL) < 0.5, endings  # the Hopf point's fold
 
 
 def test_a_run_that_has_decayed_below_the_linear_critical_speed_stops_with_the_full_runs_verdict(table1):

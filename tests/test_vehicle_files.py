@@ -87,6 +87,7 @@ def builtin_wagon_kmh():
             linear_critical_speed(params.with_values(k_ox=2 * params["k_ox"])).speed_kmh)
 
 
+@pytest.mark.slow  # generates the wagon twice, each time with its two-point contact form (minutes)
 def test_a_file_vehicle_is_the_builtin_it_copies_and_an_edit_reaches_the_next_run(tmp_path, builtin_wagon_kmh):
     """The user's wagon gives the built-in wagon's linear critical speed (same equations, other code:
     1e-9); with k_extra = k_ox in the TOML and then 2 k_ox written into the file instead, the built-in
