@@ -110,8 +110,8 @@ def test_flange_climb_at_small_angles_of_attack_is_above_nadal(wheelset):
 
 
 def point_oracle(tables, w, psi, w_rate, psi_rate, speed):
-    """Each wheel's (F_x, lateral force in the track) of docs/model.md's equations [N], summed over its
-    two points: each point at its share sigma of the load (the first 1 - sigma_2), Kalker's linear
+    """Each wheel's (F_x, lateral force in the track, wear number) of docs/model.md's equations [N],
+    summed over its two points (the wear number |F_x xi_x| + |F_2 eta| in each point's plane): each point at its share sigma of the load (the first 1 - sigma_2), Kalker's linear
     forces on its own coefficients, saturated on their resultant (Shen-Hedrick-Elkins) at its normal
     force sigma Q / cos(delta), then scaled by rho = sigma Q / (sigma Q + s F_2 sin(delta)) (no spin:
     the default tables). A second point without load (sigma_2 = 0) adds nothing."""
@@ -123,7 +123,7 @@ def point_oracle(tables, w, psi, w_rate, psi_rate, speed):
     out = {}
     for side, s in (("left", 1), ("right", -1)):
         second = at(f"share_second_{side}")
-        out[side] = np.zeros(2)
+        out[side] = np.zeros(3)
         for point, share in (("", 1 - second), ("_second", second)):
             if share <= 0:
                 continue
@@ -134,7 +134,8 @@ def point_oracle(tables, w, psi, w_rate, psi_rate, speed):
             u = math.hypot(F_x, F_2) * cos / (MU * share * Q)
             eps = 1 - u / 3 + u ** 2 / 27 if u < 3 else 1 / u
             rho = share * Q / (share * Q + s * eps * F_2 * tan * cos)
-            out[side] += rho * eps * F_x, rho * (-s * share * Q * tan + eps * F_2 * cos)
+            wear = abs(rho * eps * F_x * xi_x) + abs(rho * eps * F_2 * xi_y / cos)
+            out[side] += rho * eps * F_x, rho * (-s * share * Q * tan + eps * F_2 * cos), wear
     return out
 
 
@@ -142,7 +143,8 @@ def point_oracle(tables, w, psi, w_rate, psi_rate, speed):
 def test_each_wheel_sums_its_points_balanced(wheelset, w):
     """On the treads, at the centre (one merged patch), at 4.8 mm (tread and flange root at once) and on
     the flange (6.8 mm) each wheel's forces are the sums over its points of docs/model.md's equations,
-    each point saturated and balanced on its own share of the load, to 1e-9."""
+    each point saturated and balanced on its own share of the load, and its wear number the sum of
+    its points', to 1e-9."""
     params, _ = wheelset
     tables = params.contact
     state = dict(psi=1.5e-3, w_rate=0.02, psi_rate=-0.01, speed=30.0)
@@ -151,6 +153,7 @@ def test_each_wheel_sums_its_points_balanced(wheelset, w):
     for side in ("left", "right"):
         assert found[f"force_x_{side}"] == pytest.approx(expected[side][0], rel=1e-9, abs=1e-6)
         assert found[f"lateral_{side}"] == pytest.approx(expected[side][1], rel=1e-9, abs=1e-6)
+        assert found[f"wear_{side}"] == pytest.approx(expected[side][2], rel=1e-9, abs=1e-9)
     if w == 4.8e-3:
         assert 0.05 < np.interp(w, tables.w, tables.values["share_second_left"]) < 0.95  # the case is two points
 
