@@ -111,8 +111,9 @@ def test_flange_climb_at_small_angles_of_attack_is_above_nadal(wheelset):
 
 def point_oracle(tables, w, psi, w_rate, psi_rate, speed):
     """Each wheel's (F_x, lateral force in the track, wear number) of docs/model.md's equations [N],
-    summed over its two points (the wear number |F_x xi_x| + |F_2 eta| in each point's plane): each point at its share sigma of the load (the first 1 - sigma_2), Kalker's linear
-    forces on its own coefficients, saturated on their resultant (Shen-Hedrick-Elkins) at its normal
+    summed over its two points (the wear number |F_x xi_x| + |F_2 eta| in each point's plane): each
+    point at its share sigma of the load (the first 1 - sigma_2), Kalker's linear forces on its own
+    coefficients, saturated on their resultant (Shen-Hedrick-Elkins) at its normal
     force sigma Q / cos(delta), then scaled by rho = sigma Q / (sigma Q + s F_2 sin(delta)) (no spin:
     the default tables). A second point without load (sigma_2 = 0) adds nothing."""
     def at(name, order=0):

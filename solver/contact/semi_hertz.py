@@ -9,10 +9,16 @@ simulations", Vehicle System Dynamics 46(1-2), 2008, 27-48 (the "KP" method):
 
 1. The wheel approaches its rail vertically by dz from its rigid position. At each wheel strip j
    (the profile's samples, of arc length h_j) the normal interpenetration at the virtual
-   penetration EPSILON dz is g_j = (EPSILON dz - d_j) cos(delta_j), d_j the rigid vertical gap and
-   delta_j the contact angle in the track. The contact area is where g_j > 0, strip j reaching
-   |x| < x_j = sqrt(g_j / A_j) along the track, A_j = cos(gamma_j) / (2 r_j) the wheel's
-   longitudinal curvature there (gamma_j its slope, r_j its radius; the rail is straight).
+   penetration is g_j = (EPSILON (dz - m_j) - (d_j - m_j)) cos(delta_j), d_j the rigid vertical
+   gap, delta_j the contact angle in the track and m_j the bottom of the strip's valley
+   (`_basins`): a dip whose hump rises above its deeper neighbour's virtual penetration is a patch
+   of its own, measured from its own bottom, so that it starts to carry load where its real
+   approach does, as a Hertz point would; a dip with a lower hump is measured from its neighbour's
+   bottom, and in between m_j is interpolated linearly in the hump's height. (KP measure every
+   strip from the deepest point, with which a second patch starts at EPSILON dz already loaded.)
+   The contact area is where g_j > 0, strip j reaching |x| < x_j = sqrt(g_j / A_j) along the track,
+   A_j = cos(gamma_j) / (2 r_j) the wheel's longitudinal curvature there (gamma_j its slope, r_j
+   its radius; the rail is straight).
 2. The pressure is semi-elliptic along the track, p = C_j sqrt(x_j^2 - x^2): strip j carries
    P_j = C_j (pi / 2) x_j^2 h_j.
 3. C from the elastic approach: the half-space's normal displacement, (1 / (pi E*)) times the
@@ -27,12 +33,13 @@ simulations", Vehicle System Dynamics 46(1-2), 2008, 27-48 (the "KP" method):
    circular Hertz contact, where a constant C meets the condition at every point, is exact.
 4. dz from the wheel load: sum_j P_j cos(delta_j) = Q (the normal forces carry it).
 
-The strips are summed in two parts at a fixed place on the wheel, where its slope reaches ROOT_TAN (on S1002 between the
-tread's last stable contact point, tan 0.13, and the flange root's first, tan 0.30): the tread, and
-the flange with its root. Each part's resultant is what the tables carry as a contact point: its share of the load
-(the vertical components), the contact angle of its resultant normal force, its load-weighted
-rolling radius and lateral position, and Kalker's coefficients of the ellipse of its area with the
-largest half-length x_j as semi-axis along the track.
+The strips are summed in two parts at a fixed place on the wheel, where its slope reaches ROOT_TAN
+(on S1002 between the tread's last stable contact point, tan 0.13, and the flange root's first,
+tan 0.30): the tread, and the flange with its root. Each part's resultant is what the tables carry
+as a contact point: its share of the load (the vertical components), the contact angle of its
+resultant normal force, its load-weighted rolling radius and lateral position, and Kalker's
+coefficients of the ellipse of its area with the largest half-length x_j as semi-axis along the
+track.
 
 Piotrowski and Kik take EPSILON = 0.55; here EPSILON = 0.5, which reproduces a circular Hertz
 contact exactly (approach and area) and an elliptic one, for A/B from 0.17 to 4.3, to 2.5 % in the
