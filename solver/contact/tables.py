@@ -106,7 +106,8 @@ class ContactTables:
         return from_geometry(geometry, **options)
 
     def steepest_tangent(self, side):
-        """At each w, the largest |tan(delta)| of the wheel's points that carry load; shape (n,)."""
+        """At each w, the largest magnitude of tan(delta) among the wheel's points that carry load;
+        ndarray of shape (n,)."""
         second = self.values[f"share_second_{side}"]
         return np.maximum(np.where(second < 1, np.abs(self.values[f"tan_{side}"]), 0.0),
                           np.where(second > 0, np.abs(self.values[f"tan_second_{side}"]), 0.0))
@@ -167,9 +168,10 @@ def from_geometry(geometry, wheel_load=None, creep=None, young=None, poisson=Non
     ----------
     geometry : ContactGeometry
     wheel_load : float, optional
-        Vertical load per wheel [N], for the Hertz ellipses and Kalker's coefficients
-        (``railsim.contact.hertz``, at the normal force wheel_load / cos(delta)): lateral C22 G a b,
-        longitudinal C11 G a b [N], lateral-spin C23 G (a b)^1.5 [N m], spin-moment C33 G (a b)^2 [N m^2].
+        Vertical load per wheel [N], for each wheel's semi-Hertzian contact, its two points
+        (`contact_points`) and their Kalker coefficients on each point's equivalent ellipse:
+        lateral C22 G a b, longitudinal C11 G a b [N], lateral-spin C23 G (a b)^1.5 [N m],
+        spin-moment C33 G (a b)^2 [N m^2].
     creep : (float, float), optional
         Constant lateral and longitudinal creep coefficients [N] instead (e.g. a parameter set's
         f11 and f33), for a comparison with the constant-conicity model; the spin coefficients are
