@@ -234,8 +234,10 @@ def _generate(path, name, key, folder_name, say):
         if not isinstance(model, VehicleModel):
             raise RailsimInputError(f"{path}: build({form!r}) returned {type(model).__name__}; expected the "
                                     "VehicleModel of railsim.model.assembly.assemble", "path")
+    slow = [form for form in forms if form.endswith("-contact")]  # two contact points per wheel: minutes
     say(f"railsim: generating vehicle '{name}' from {path} (its first use, or the file or railsim changed): "
-        f"deriving the equations of {len(forms)} forms, some seconds each")
+        f"deriving the equations of {len(forms)} forms, "
+        + (f"{', '.join(slow)} in some minutes" if slow else "some seconds each"))
     folder = _writable_root() / folder_name
     staging = Path(tempfile.mkdtemp(prefix=f".{folder.name}.", dir=folder.parent))
     try:
