@@ -59,7 +59,6 @@ TARGET_STRIDE = 4   # every so many strips of the wheel, where loaded, imposes t
 HAT = 2e-3          # m of arc between the nodes of the pressure amplitude C(s)
 SMOOTHING = 1e-3    # weight of C's differences between neighbouring nodes, relative to the largest equation's
 RIDGE = 1e-9        # and of C itself: it fixes a node without a target strip
-FLANGE_TAN = 0.5    # a contact angle steeper than this (27 deg) is on the flange, off the tread [1]
 ROOT_TAN = 0.2      # the wheel's slope (11 deg) that divides its tread from its flange and the flange's root
 STRIP = 1e-4        # m of the wheel's arc per strip
 PART_FIELDS = ("share", "angle", "radius", "lever", "a", "b")
@@ -158,16 +157,16 @@ class WheelStrips:
         half_length[on] = x
         return loads, half_length
 
-    def vertical(self, approach, e_star):
-        """The vertical force the strips carry at approach dz [N]."""
-        return float(np.dot(self.loads(approach, e_star)[0], self.cos))
-
     def solve(self, wheel_load, e_star):
         """The approach dz [m] at which the strips carry ``wheel_load`` [N], and the loads there: the
         secant method on log(vertical force) against log(dz), which is nearly linear (Hertz: slope
         1.5), bracketed by bisection where a step leaves the bracket."""
+        last = {}
+
         def error(log_dz):
-            return math.log(self.vertical(math.exp(log_dz), e_star) / wheel_load)
+            last["approach"] = math.exp(log_dz)
+            last["loads"] = self.loads(last["approach"], e_star)
+            return math.log(float(np.dot(last["loads"][0], self.cos)) / wheel_load)
 
         lo, hi = math.log(1e-6), math.log(2e-6)
         f_lo, f_hi = error(lo), error(hi)
@@ -189,8 +188,7 @@ class WheelStrips:
             a, f_a, b, f_b = b, f_b, step, f_step
             if abs(f_step) < 1e-12 or hi - lo < 1e-12:
                 break
-        approach = math.exp(b)
-        return approach, *self.loads(approach, e_star)
+        return last["approach"], *last["loads"]  # the last step evaluated is b
 
     def parts(self, wheel_load, e_star):
         """The tread's and the flange's resultants at ``wheel_load`` [N] (`PART_FIELDS`, each a pair:

@@ -14,12 +14,12 @@ import numpy as np
 from scipy.interpolate import PchipInterpolator
 
 from railsim.checks import in_range, instance, number
-from railsim.contact.semi_hertz import FLANGE_TAN
 from railsim.errors import RailsimInputError
 from railsim.layout import DEFAULT_VEHICLE, sidecar
 
 # The quantities, in the generated models' order (model.wheel_rail.TABLE_QUANTITIES).
 TABLE_QUANTITIES = tuple(sidecar(DEFAULT_VEHICLE + "-contact")["table_quantities"])
+FLANGE_TAN = 0.5  # a contact angle steeper than this (27 deg) is on the flange, off the tread [1]
 ROLL_LIMIT = 0.2  # rad, model.wheel_rail.SMALL_ANGLE: the models' cos and sin of the roll hold to 3e-14
 SYMMETRY_TOLERANCE = 1e-6  # relative: a table must give no force at w = 0 (a symmetric profile pair)
 
