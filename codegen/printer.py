@@ -91,8 +91,10 @@ class NumbaPrinter(PythonCodePrinter):
     def _print_TableNode(self, expr):
         # Datum j of table k: the value (j = 0) and slope (1) at node i, the value (2) and slope (3)
         # at node i + 1; per table n values, then n slopes, after the first datum `start`.
+        # The index is cast to unsigned: it is never negative, and numba then reads p without the
+        # wraparound of negative indices (a compare and select per read, a third of the rhs on tables).
         k, j, start, n = expr.args
-        return f"p[{self._print(start)} + {2 * int(k) + int(j) % 2} * {self._print(n)} + {int(j) // 2}]"
+        return f"p[np.uint64({self._print(start)} + {2 * int(k) + int(j) % 2} * {self._print(n)} + {int(j) // 2})]"
 
     def _print_TableBasis(self, expr):
         j, order, s, i = expr.args
@@ -219,7 +221,11 @@ def function_source(name, args, docstring, assignments, sources, zero_fill=None,
                                      symbols=sympy.numbered_symbols("c"), order="canonical")
     names = {symbol for symbol, _ in inner}
     used = set().union(*(expr.free_symbols for _, expr in inner + nonzero)) - names
-    lines = ['@numba.njit(cache=True, error_model="numpy")', f"def {name}({args}):",
+    # Table reads are sums of four products: fused multiply-adds ("contract") take a quarter off the
+    # rhs on tables; no other fastmath assumption (NaN and inf keep their meaning).
+    reads_tables = any(expr.has(TableNode) for _, expr in inner + nonzero)
+    options = 'error_model="numpy", fastmath={"contract"}' if reads_tables else 'error_model="numpy"'
+    lines = [f"@numba.njit(cache=True, {options})", f"def {name}({args}):",
              f'    """{docstring}"""']
     for symbol, source in sources.items():
         if symbol in used and source != str(symbol):

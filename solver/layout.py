@@ -20,6 +20,7 @@ from railsim.errors import RailsimInputError
 from railsim.model.vehicles import CONTACT, DEFAULT as DEFAULT_VEHICLE, generated_module
 
 MANIFEST = "vehicle.json"  # in the folder of a vehicle generated from a user's file (railsim.vehicle_files)
+DEFERRED = "contact"  # its subfolder of the forms on contact tables, derived on their first use
 _from_files = {}  # vehicle or form name -> the folder of a vehicle generated from a user's file, and its file
 
 
@@ -70,9 +71,35 @@ def add_generated(folder, file=None):
     folder = Path(folder)
     manifest = json.loads((folder / MANIFEST).read_text())
     name = check_name_free(manifest["name"], file or folder, folder)
+    deferred = manifest.get("deferred", {})
     for form in manifest["forms"]:
-        _from_files[form] = {"folder": folder, "file": file, "base": name, "key": manifest["key"]}
+        _from_files[form] = {"folder": folder / DEFERRED if form in deferred else folder, "file": file, "base": name,
+                             "key": manifest["key"], "summary": deferred.get(form)}
     return name
+
+
+def pending(vehicle):
+    """Whether ``vehicle`` is a user's form on contact tables whose code is not derived yet (it is on
+    its first use, ``railsim.vehicle_files.generate_deferred``)."""
+    entry = _from_files.get(str(vehicle))
+    return entry is not None and entry["summary"] is not None and not (entry["folder"] / MANIFEST).is_file()
+
+
+def _derived(vehicle):
+    """The entry of a vehicle from a user's file (None for a built-in one), its code derived first if it
+    is `pending`."""
+    if pending(vehicle):
+        from railsim.vehicle_files import generate_deferred
+
+        generate_deferred(str(vehicle))
+    return _from_files.get(str(vehicle))
+
+
+def summary(vehicle):
+    """``title``, ``internal`` and ``parameter_vector`` of a vehicle or form, without deriving a
+    `pending` one (its ``parameter_vector`` is then a superset, ``railsim.vehicle_files.deferred_summary``)."""
+    vehicle = check_vehicle(vehicle)
+    return _from_files[vehicle]["summary"] if pending(vehicle) else sidecar(vehicle)
 
 
 def check_name_free(name, file, folder=None):
@@ -164,7 +191,7 @@ def form_for(vehicle, values):
 def generated(vehicle=DEFAULT_VEHICLE):
     """The generated module of ``vehicle`` (its numba kernels and layout constants)."""
     module = generated_module(check_vehicle(vehicle))
-    entry = _from_files.get(str(vehicle))
+    entry = _derived(vehicle)
     if entry is None:
         return importlib.import_module(f"railsim.generated.{module}")
     dotted = f"railsim_vehicles.{module}_{entry['key'][:16]}"
@@ -186,7 +213,7 @@ def sidecar(vehicle=DEFAULT_VEHICLE):
         ``make generate``.
     """
     module = generated_module(check_vehicle(vehicle))
-    entry = _from_files.get(str(vehicle))
+    entry = _derived(vehicle)
     folder = resources.files("railsim.generated") if entry is None else entry["folder"]
     info = json.loads(folder.joinpath(f"{module}.json").read_text())
     if info["model_sha256"] != generated(vehicle).MODEL_SHA256:

@@ -23,7 +23,7 @@ from railsim.model.parameters import COORDINATE_MINIMUM, KIND_RANGES, SPEED_RANG
 
 from railsim.checks import number
 from railsim.errors import ParameterError, RailsimInputError, RailsimWarning
-from railsim.layout import (DEFAULT_VEHICLE, form_for, from_file, parameter_sets, sidecar, vehicle_of_form,
+from railsim.layout import (DEFAULT_VEHICLE, form_for, from_file, parameter_sets, sidecar, summary, vehicle_of_form,
                             vehicles)
 from railsim.units import KMH
 from railsim.vehicle import Vehicle
@@ -175,7 +175,7 @@ def used_parameters(vehicle=DEFAULT_VEHICLE, given=()):
 def _in_equations(vehicle):
     variants = sidecar(vehicle)["variants"]
     return frozenset(sidecar(vehicle)["parameter_vector"]).union(
-        *(set(sidecar(form)["parameter_vector"]) | set(needs) for form, needs in variants.items()))
+        *(set(summary(form)["parameter_vector"]) | set(needs) for form, needs in variants.items()))
 
 
 @functools.cache

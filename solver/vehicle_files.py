@@ -8,8 +8,10 @@ its own parameters (``PARAMETERS``: name -> (unit, kind, description)) and furth
 (``VARIANTS``, ``TITLES``) as the built-in vehicles do. Its parameter set is the TOML file beside it
 (``coach.py`` -> ``coach.toml``).
 
-`load_file` derives the vehicle's equations and writes their code (each form, and each on contact
-tables) into ``ROOT/<name>-<key>/``, where the key is the sha256 of the file, the vehicle's name,
+`load_file` derives the vehicle's equations and writes their code (each form) into
+``ROOT/<name>-<key>/``; the forms on contact tables, whose two contact points per wheel take minutes
+to derive, follow on their first use (`generate_deferred`) into its subfolder ``contact/``. The key
+is the sha256 of the file, the vehicle's name,
 railsim's ``model/`` and ``codegen/`` and the sympy version: an edit of any of them means a new
 folder, so the generated code is never stale, and two files of one name never collide. ROOT is the
 first writable of ``$RAILSIM_CACHE_DIR``, ``$XDG_CACHE_HOME`` (or ``~/.cache``)``/railsim/vehicles``
@@ -33,7 +35,7 @@ import traceback
 from pathlib import Path
 
 from railsim.errors import RailsimInputError
-from railsim.layout import MANIFEST, add_generated, check_name_free
+from railsim.layout import DEFERRED, MANIFEST, add_generated, check_name_free
 from railsim.model.vehicles import CONTACT
 
 ENTRY_POINTS = "railsim.vehicles"
@@ -146,11 +148,68 @@ def load_file(path, name=None, extra_files=(), say=None):
     check_name_free(name, path, cached)
     if cached is not None:
         return add_generated(cached, path)
-    say = say or (lambda text: print(text, file=sys.stderr, flush=True))
+    say = say or _say
     start = time.perf_counter()
-    folder = _generate(path, name, key, folder_name, say)
+    folder = _generate(path, name, key, folder_name, extra_files, say)
     say(f"railsim: generated vehicle '{name}' in {time.perf_counter() - start:.1f} s, cached in {folder}")
     return add_generated(folder, path)
+
+
+def _say(text):
+    print(text, file=sys.stderr, flush=True)
+
+
+def generate_deferred(form, say=None):
+    """Derive the forms on contact tables of a vehicle from a user's file into its folder's
+    ``contact/`` (written whole or not at all), on the first use of one of them (``form``).
+
+    Raises
+    ------
+    RailsimInputError
+        If the file has changed since this process loaded the vehicle (its generated code would not be
+        the loaded version's), or the vehicle's folder is not writable.
+    """
+    from railsim.codegen.generate import write
+    from railsim.layout import from_file
+
+    entry = from_file(form)
+    folder = entry["folder"]
+    if (folder / MANIFEST).is_file():
+        return folder
+    main = folder.parent
+    manifest = json.loads((main / MANIFEST).read_text())
+    path, name, key = Path(entry["file"]), entry["base"], entry["key"]
+    if not path.is_file() or content_key(path, name, [Path(f) for f in manifest["extra_files"]]) != key:
+        raise RailsimInputError(f"{path} has changed since this process loaded its vehicle '{name}'; a process runs "
+                                f"one version of a vehicle: start a new one to run the edited file ({form})", "vehicle")
+    forms = list(manifest["deferred"])
+    say = say or _say
+    say(f"railsim: generating {', '.join(forms)} of vehicle '{name}' (its first run on contact tables: two contact "
+        "points per wheel, some minutes; then cached)")
+    start = time.perf_counter()
+    _register(path, name, key)
+    try:
+        staging = Path(tempfile.mkdtemp(prefix=f".{DEFERRED}.", dir=main))
+    except OSError as exc:
+        raise RailsimInputError(f"cannot write the contact forms of vehicle '{name}' into {main} ({exc.strerror}); "
+                                "set RAILSIM_CACHE_DIR to a writable folder", "RAILSIM_CACHE_DIR") from None
+    try:
+        write(staging, vehicles=forms, everything=True, initializer=_register, initargs=(str(path), name, key))
+        (staging / MANIFEST).write_text(json.dumps({"name": name, "key": key, "forms": forms}, indent=2) + "\n")
+        _publish(staging, folder)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+    say(f"railsim: generated {', '.join(forms)} in {time.perf_counter() - start:.1f} s, cached in {folder}")
+    return folder
+
+
+def _publish(staging, folder):
+    """Rename the complete ``staging`` to ``folder``; another process may just have written the same."""
+    try:
+        staging.rename(folder)
+    except OSError:  # same key, same content
+        if not (folder / MANIFEST).is_file():
+            raise
 
 
 def _user_error(exc, path):
@@ -217,42 +276,57 @@ def _register(path, name, key):
     return module
 
 
-def _generate(path, name, key, folder_name, say):
-    """Check the user's file, then derive every form of its vehicle into ``folder_name`` of the cache,
-    written whole or not at all; the folder."""
+def _generate(path, name, key, folder_name, extra_files, say):
+    """Check the user's file, then derive its vehicle's forms into ``folder_name`` of the cache,
+    written whole or not at all; the folder. The forms on contact tables are only checked and
+    summarised (`deferred_summary`): `generate_deferred` derives them on their first use."""
     from railsim.codegen.generate import write
     from railsim.model.assembly import VehicleModel
     from railsim.model.vehicles import build_model, forms as further_forms
 
-    _register(path, name, key)
+    module = _register(path, name, key)
     forms = [name, *further_forms(name)]
+    models = {}
     for form in forms:  # the user's errors here, in this process, with their line: not in a worker
         try:
-            model = build_model(form)
+            models[form] = build_model(form)
         except Exception as exc:  # a user's code: any error is theirs
             raise _user_error(exc, path) from None
-        if not isinstance(model, VehicleModel):
-            raise RailsimInputError(f"{path}: build({form!r}) returned {type(model).__name__}; expected the "
+        if not isinstance(models[form], VehicleModel):
+            raise RailsimInputError(f"{path}: build({form!r}) returned {type(models[form]).__name__}; expected the "
                                     "VehicleModel of railsim.model.assembly.assemble", "path")
-    slow = [form for form in forms if form.endswith("-contact")]  # two contact points per wheel: minutes
+    now = [form for form in forms if not form.endswith(CONTACT)]
     say(f"railsim: generating vehicle '{name}' from {path} (its first use, or the file or railsim changed): "
-        f"deriving the equations of {len(forms)} forms, "
-        + (f"{', '.join(slow)} in some minutes" if slow else "some seconds each"))
+        f"deriving the equations of {', '.join(now)}, some seconds each (the forms on contact tables on their first run)")
     folder = _writable_root() / folder_name
     staging = Path(tempfile.mkdtemp(prefix=f".{folder.name}.", dir=folder.parent))
     try:
-        write(staging, vehicles=forms, everything=True, initializer=_register, initargs=(path, name, key))
+        write(staging, vehicles=now, everything=True, initializer=_register, initargs=(path, name, key))
         base_title = json.loads((staging / f"{name.replace('-', '_')}.json").read_text())["title"]
-        manifest = {"name": name, "key": key, "forms": forms, "title": base_title, "file": str(path)}
+        deferred = {form: deferred_summary(models[form], module) for form in forms if form not in now}
+        manifest = {"name": name, "key": key, "forms": forms, "title": base_title, "file": str(path),
+                    "deferred": deferred, "extra_files": sorted(map(str, extra_files))}
         (staging / MANIFEST).write_text(json.dumps(manifest, indent=2) + "\n")
-        try:
-            staging.rename(folder)
-        except OSError:  # another process has just written the same folder: same key, same content
-            if not (folder / MANIFEST).is_file():
-                raise
+        _publish(staging, folder)
     finally:
         shutil.rmtree(staging, ignore_errors=True)
     return folder
+
+
+def deferred_summary(model, module):
+    """What is known of a form before its code is derived, from its symbolic model: its ``title``, its
+    ``internal`` coordinates, and ``parameter_vector``, the declared parameters its energies, forces and
+    nonlinear terms hold (in the order of the sidecar's; a superset of the generated vector's, which
+    leaves out those the equations cancel)."""
+    from railsim.model.parameters import PARAMETERS
+    from railsim.model.vehicles import title
+
+    held = set().union(*(expr.free_symbols for expr in (model.kinetic_energy, model.potential_energy,
+                                                       model.dissipation, model.generalized_forces,
+                                                       *model.nonlinear_terms.values())))
+    declared = {**PARAMETERS, **getattr(module, "PARAMETERS", {})}
+    return {"title": title(model.name), "internal": [str(z.func) for z in model.internal],
+            "parameter_vector": [name for name in declared if model.parameters[name] in held]}
 
 
 def entry_point_vehicles():

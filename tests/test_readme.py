@@ -64,13 +64,7 @@ def test_the_guide_pages_checked_have_examples():
     assert set(GUIDE_PRINTS) <= {page.name for page in GUIDE_WITH_EXAMPLES}
 
 
-# Generating a vehicle derives its contact form with two points per wheel (1 to 3 minutes on two
-# cores): the page that does it runs in the full suite.
-GENERATES = {"your-own-vehicle.md"}
-
-
-@pytest.mark.parametrize("page", [pytest.param(page, marks=pytest.mark.slow) if page.name in GENERATES else page
-                                  for page in GUIDE_WITH_EXAMPLES], ids=lambda page: page.name)
+@pytest.mark.parametrize("page", GUIDE_WITH_EXAMPLES, ids=lambda page: page.name)
 def test_guide_examples(page, tmp_path, monkeypatch, capsys, own_registry):
     """A page's examples run in order in one namespace, as a reader pastes them one after another."""
     monkeypatch.chdir(tmp_path)  # the figures and files they save land here

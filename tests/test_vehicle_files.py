@@ -87,7 +87,6 @@ def builtin_wagon_kmh():
             linear_critical_speed(params.with_values(k_ox=2 * params["k_ox"])).speed_kmh)
 
 
-@pytest.mark.slow  # generates the wagon twice, each time with its two-point contact form (minutes)
 def test_a_file_vehicle_is_the_builtin_it_copies_and_an_edit_reaches_the_next_run(tmp_path, builtin_wagon_kmh):
     """The user's wagon gives the built-in wagon's linear critical speed (same equations, other code:
     1e-9); with k_extra = k_ox in the TOML and then 2 k_ox written into the file instead, the built-in
@@ -141,6 +140,61 @@ def test_the_api_loads_a_file_and_its_set(tmp_path, monkeypatch, builtin_wagon_k
     path.write_text(WAGON.replace('p["k_ox"] + p["k_extra"]', '2 * p["k_ox"] + p["k_extra"]'))
     with pytest.raises(RailsimInputError, match="has changed since this process loaded its vehicle 'wagon'"):
         Vehicle.from_file(path)  # one version per process: its kernels are loaded
+
+
+def test_the_contact_form_waits_for_its_first_run_and_an_edit_before_it_is_refused(tmp_path, monkeypatch,
+                                                                                   own_registry):
+    """`railsim generate` derives the forms off the tables alone and says when the contact form
+    follows; the catalogue of parameters and the forms' titles are known without it (from the symbolic
+    model: the summary the slow test below checks against the derived sidecar); a file edited before
+    the contact form's first run is refused, with nothing written."""
+    from railsim import RailsimInputError, Vehicle, layout
+    from railsim.parameters import load_parameter_set, unused_parameters
+
+    path = write_wagon(tmp_path / "work")
+    cache = tmp_path / "cache"
+    made = railsim(["generate", str(path)], tmp_path, cache)
+    assert made.returncode == 0, made.stderr
+    assert "deriving the equations of wagon, some seconds each (the forms on contact tables on their first run)" \
+        in made.stderr
+    assert "derived on their first run (or now: --contact): wagon-contact" in made.stdout
+    (folder,) = (cache / "vehicles").iterdir()
+    assert not (folder / "contact").exists()
+
+    monkeypatch.setenv("RAILSIM_CACHE_DIR", str(cache))
+    vehicle = Vehicle.from_file(path)
+    assert layout.pending("wagon-contact") and not layout.pending("wagon")
+    assert layout.summary("wagon-contact")["title"].endswith("on tabulated wheel-rail contact")
+    params = load_parameter_set(path.with_suffix(".toml"))
+    assert unused_parameters(["k_extra", "mu", "k_oy"], vehicle.name) == []  # the contact form's mu counts
+    assert not (folder / "contact").exists()
+    path.write_text(WAGON.replace('p["k_ox"] + p["k_extra"]', '2 * p["k_ox"] + p["k_extra"]'))
+    with pytest.raises(RailsimInputError, match="has changed since this process loaded its vehicle 'wagon'"):
+        layout.generated("wagon-contact")
+    assert not (folder / "contact").exists() and params.vehicle is vehicle
+    assert [p.name for p in folder.iterdir() if p.name.startswith(".")] == []  # no staging left
+
+
+@pytest.mark.slow  # derives the wagon's contact form (two points per wheel: two to three minutes)
+def test_the_contact_form_is_derived_on_its_first_run_as_the_builtin_one(tmp_path):
+    """The first run on contact tables derives the contact form, once, with a notice; it gives the
+    built-in two-axle wagon's answer on the same tables (1e-9), and its derived parameter vector is
+    the summary's the catalogue used before."""
+    path = write_wagon(tmp_path / "work")
+    cache = tmp_path / "cache"
+    args = ["critical-speed", "--linear", "--model", str(path), "--contact", "--json"]
+    first = railsim(args, tmp_path, cache)
+    assert first.returncode == 0, first.stderr
+    assert "generating wagon-contact of vehicle 'wagon' (its first run on contact tables" in first.stderr
+    again = railsim(args, tmp_path, cache)
+    assert "generat" not in again.stderr and linear_kmh(again) == linear_kmh(first)
+    builtin = railsim(["critical-speed", "--linear", "--model", "two-axle-wagon", "--contact", "--json"], tmp_path, cache)
+    assert linear_kmh(first) == pytest.approx(linear_kmh(builtin), rel=1e-9)
+    (folder,) = (cache / "vehicles").iterdir()
+    summary = json.loads((folder / "vehicle.json").read_text())["deferred"]["wagon-contact"]
+    derived = json.loads((folder / "contact" / "wagon_contact.json").read_text())
+    assert summary["parameter_vector"] == derived["parameter_vector"]
+    assert summary["title"] == derived["title"] and summary["internal"] == derived["internal"]
 
 
 @pytest.mark.slow  # compiles the time loop and the shooting flow for the user's vehicle (about a minute)

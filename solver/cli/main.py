@@ -24,7 +24,7 @@ def cli():
 def models(as_json):
     """List the vehicle models: their coordinates, inputs and parameter sets (the built-in ones, then those
     installed packages register)."""
-    from railsim.layout import check_vehicle, sidecar, vehicles
+    from railsim.layout import check_vehicle, sidecar, summary, vehicles
     from railsim.parameters import load_parameter_set
     from railsim.vehicle_files import entry_point_vehicles
 
@@ -32,7 +32,7 @@ def models(as_json):
         check_vehicle(name)
 
     def form(name, needs):
-        info = sidecar(name)
+        info = summary(name)  # a user's form on contact tables is derived on its first run, not here
         return {"vehicle": name, "title": info["title"], "when": [f"{p} > 0" for p in needs],
                 "internal_coordinates": info["internal"]}
 
