@@ -233,6 +233,7 @@ def build_sources(vehicle="paper"):
         "variants": {name: list(needs) for name, needs in forms(vehicle).items()} if variant_of(vehicle) == vehicle
         else {},
         "table_quantities": list(layout.table_quantities),
+        "table_flags": list(layout.table_flags),
         "floor_body": model.sensors.floor_body,
         "coordinates": list(COORDINATES),
         "internal": [str(z) for z in eom.z],

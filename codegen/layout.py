@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import sympy
 
 from railsim.model.kinematics import GRAVITY
-from railsim.model.wheel_rail import CONTACT_OUTPUTS, TABLE_NAMES
+from railsim.model.wheel_rail import CONTACT_OUTPUTS, TABLE_FLAGS, TABLE_NAMES
 
 
 @dataclass(frozen=True)
@@ -31,6 +31,8 @@ class Layout:
     table_quantities : tuple of str
         The contact quantities tabulated against w = y - eta (``model.wheel_rail.TABLE_NAMES``)
         where the wheelsets run on tables, else empty.
+    table_flags : tuple of str
+        The contact points the tables flag per interval (``model.wheel_rail.TABLE_FLAGS``), or empty.
     """
 
     coordinates: tuple
@@ -52,6 +54,7 @@ class Layout:
     wheelsets: list
     dampers: list
     table_quantities: tuple
+    table_flags: tuple
     body_positions: list
     curves: list
     contact: list
@@ -92,7 +95,8 @@ class Layout:
             f"CANT_INPUTS = {indices(self.cant_inputs)}  # u index of each body's cant ratio, cant / gauge [1]\n"
             f"GRAVITY = {GRAVITY!r}  # [m/s^2], in the accelerometers' specific force y'' + g phi\n"
             f"TABLE_QUANTITIES = {names(self.table_quantities)}  # contact tables of w = y - eta, if any\n"
-            f"TABLE_OFFSET = {n_parameters}  # p[TABLE_OFFSET:]: n, w0, dw, then each table's values and slopes\n"
+            f"TABLE_FLAGS = {names(self.table_flags)}  # contact points flagged per interval (1: loaded)\n"
+            f"TABLE_OFFSET = {n_parameters}  # p[TABLE_OFFSET:]: n, w0, dw, each table's values and slopes, the flags\n"
             f"CONTACT_OUTPUTS = {names(CONTACT_OUTPUTS)}  # the columns of wheel_rail_contact's rows\n"
         )
 
@@ -119,6 +123,7 @@ def build_layout(model, eom):
     qdd = tuple(sympy.Symbol(f"{name}_dd", real=True) for name in coordinates)
     second = {qi.diff(t, 2): s for qi, s in zip(model.q, qdd)}
     inputs = list(model.inputs)
+    on_tables = any(w.contact == "tables" for w in model.wheelsets)
 
     def plain(expr):
         return _plain(eom, second, sympy.sympify(expr))
@@ -172,7 +177,8 @@ def build_layout(model, eom):
                    for w in model.wheelsets],
         dampers=[{"element": d.element, "input": inputs.index(d.force_input), "upper_body": d.upper_body,
                   "lower_body": d.lower_body} for d in model.dampers],
-        table_quantities=TABLE_NAMES if any(w.contact == "tables" for w in model.wheelsets) else (),
+        table_quantities=TABLE_NAMES if on_tables else (),
+        table_flags=TABLE_FLAGS if on_tables else (),
         body_positions=[(f"out[{k}]", plain(position)) for k, (_, _, _, position) in enumerate(model.curves)],
         curves=[{"body": body, "curvature_input": inputs.index(kappa), "cant_input": inputs.index(cant)}
                 for body, kappa, cant, _ in model.curves],

@@ -3,7 +3,7 @@
 import sympy
 from sympy.printing.pycode import PythonCodePrinter
 
-from railsim.model.functions import HYPOT_FLOOR, ContactTable
+from railsim.model.functions import HYPOT_FLOOR, ContactFlag, ContactTable, Guarded
 
 HELPERS = f'''
 @numba.njit(cache=True, inline="always")
@@ -96,6 +96,10 @@ class NumbaPrinter(PythonCodePrinter):
         k, j, start, n = expr.args
         return f"p[np.uint64({self._print(start)} + {2 * int(k) + int(j) % 2} * {self._print(n)} + {int(j) // 2})]"
 
+    def _print_TableFlag(self, expr):
+        column, start, n = expr.args
+        return f"p[np.uint64({self._print(start)} + {int(column)} * {self._print(n)})]"
+
     def _print_TableBasis(self, expr):
         j, order, s, i = expr.args
         return f"_contact_basis(p, TABLE_OFFSET, {int(j)}, {int(order)}, {self._print(s)}, {self._print(i)})"
@@ -137,6 +141,12 @@ class TableNode(sympy.Function):
     nargs = 4
 
 
+class TableFlag(sympy.Function):
+    """Printing only: ``TableFlag(column, start, n)``, datum ``column`` at the first node of the interval."""
+
+    nargs = 3
+
+
 class TableBasis(sympy.Function):
     """Printing only: ``TableBasis(j, order, s, i)``, the interpolant's weight of node datum j."""
 
@@ -153,7 +163,42 @@ def _located(expr):
         start, n = TableStart(i), TableSize(i)
         return sympy.Add(*(TableBasis(j, order, s, i) * TableNode(k, j, start, n) for j in range(4)))
 
-    return expr.replace(ContactTable, read)
+    def flag(column, w):
+        i = TableIndex(TableLocation(w))
+        return TableFlag(column, TableStart(i), TableSize(i))
+
+    return expr.replace(ContactTable, read).replace(ContactFlag, flag)
+
+
+def _guards(inner, outputs):
+    """``inner`` and ``outputs`` (lists of (target, expr)) with each ``Guarded(flag, expr)`` replaced by a
+    local, and the guarded locals: list of (local, flag, expr). An intermediate that is a guarded
+    expression whole is its own local (the saturation factors)."""
+    whole = {expr: symbol for symbol, expr in inner if isinstance(expr, Guarded)}
+    found = {}
+
+    def local(flag, expr):
+        key = Guarded(flag, expr)
+        return found.setdefault(key, whole.get(key) or sympy.Symbol(f"guarded{len(found)}", real=True))
+
+    named = [(symbol, expr.replace(Guarded, local)) for symbol, expr in inner if not isinstance(expr, Guarded)]
+    outputs = [(target, expr.replace(Guarded, local)) for target, expr in outputs]
+    for expr in whole:
+        local(*(arg.replace(Guarded, local) for arg in expr.args))
+    return named, outputs, [(symbol, *guarded.args) for guarded, symbol in found.items()]
+
+
+def _users(temporaries, roots):
+    """Which roots each temporary serves, directly or through later temporaries: {symbol: set of root
+    labels}; ``roots`` (label, expr); cse's temporaries read only earlier ones."""
+    users = {symbol: set() for symbol, _ in temporaries}
+    for label, expr in roots:
+        for symbol in expr.free_symbols & users.keys():
+            users[symbol].add(label)
+    for symbol, expr in reversed(temporaries):
+        for other in expr.free_symbols & users.keys():
+            users[other] |= users[symbol]
+    return users
 
 
 def _fixed_reads(exprs):
@@ -184,6 +229,58 @@ def _in_order(assignments):
             raise ValueError(f"intermediates reading one another in a cycle: {[str(s) for s, _ in waiting]}")
         assignments = waiting
     return ordered
+
+
+def _body(printer, temporaries, inner, flags, guarded, read_everywhere):
+    """The lines assigning the temporaries, the intermediates and the guarded locals, each after what it
+    reads; the guarded ones of each flag in one block, ``if flag != 0.0``, with the temporaries only
+    they read (else the locals are 0).
+
+    Parameters
+    ----------
+    temporaries, inner : list of (sympy.Symbol, sympy.Expr)
+        cse's temporaries and the intermediates (reduced).
+    flags : list of (sympy.Expr, sympy.Expr)
+        Each flag and its reduced expression.
+    guarded : list of (sympy.Symbol, sympy.Expr, sympy.Expr)
+        Each guarded local, its flag, and its reduced expression.
+    read_everywhere : list of sympy.Expr
+        The reduced expressions evaluated unconditionally (intermediates, outputs, flags).
+    """
+    reduced_flag = dict(flags)
+    guards = {}  # per reduced flag: its guarded locals' assignments
+    for symbol, flag, expr in guarded:
+        guards.setdefault(reduced_flag[flag], []).append((symbol, expr))
+    roots = [(None, expr) for expr in read_everywhere]
+    roots += [(flag, expr) for flag, block in guards.items() for _, expr in block]
+    users = _users(temporaries, roots)
+    blocks = {flag: [] for flag in guards}  # the temporaries only a block reads, then its locals
+    for symbol, expr in temporaries:
+        if len(users[symbol]) == 1 and None not in users[symbol]:
+            blocks[next(iter(users[symbol]))].append((symbol, expr))
+    for flag, block in guards.items():
+        blocks[flag] += block
+    sunk = {symbol for block in blocks.values() for symbol, _ in block}
+    units = [(symbol, expr) for symbol, expr in temporaries if symbol not in sunk] + list(inner)
+    owner, unit_blocks = {}, {}  # a block is one unit of the order: a symbol reading what it reads
+    for k, (flag, block) in enumerate(blocks.items()):
+        unit = sympy.Symbol(f"block{k}")
+        defined = {symbol for symbol, _ in block}
+        reads = set().union(flag.free_symbols, *(expr.free_symbols for _, expr in block)) - defined
+        units.append((unit, sympy.Tuple(*sorted(reads, key=str))))
+        unit_blocks[unit] = flag, block
+        owner.update(dict.fromkeys(defined, unit))
+    lines, original = [], dict(units)
+    for symbol, _ in _in_order([(symbol, expr.xreplace(owner)) for symbol, expr in units]):
+        if symbol not in unit_blocks:
+            lines.append(f"    {symbol} = {printer.doprint(original[symbol])}")
+            continue
+        flag, block = unit_blocks[symbol]
+        lines.append(f"    if {printer.doprint(flag)} != 0.0:  # the contact point carries load here")
+        lines += [f"        {local} = {printer.doprint(expr)}" for local, expr in _in_order(block)]
+        lines.append("    else:")
+        lines += [f"        {local} = 0.0" for local, _ in guards[flag]]
+    return lines
 
 
 def function_source(name, args, docstring, assignments, sources, zero_fill=None, tail=(), intermediates=()):
@@ -217,10 +314,13 @@ def function_source(name, args, docstring, assignments, sources, zero_fill=None,
     nonzero = [(target, _located(expr.xreplace(fixed))) for target, expr in nonzero]
     inner = [(symbol, _located(read)) for read, symbol in fixed.items()]
     inner += [(symbol, _located(expr.xreplace(fixed))) for symbol, expr in intermediates]
-    temporaries, reduced = sympy.cse([expr for _, expr in inner + nonzero],
-                                     symbols=sympy.numbered_symbols("c"), order="canonical")
-    names = {symbol for symbol, _ in inner}
-    used = set().union(*(expr.free_symbols for _, expr in inner + nonzero)) - names
+    inner, nonzero, guarded = _guards(inner, nonzero)
+    flags = list(dict.fromkeys(flag for _, flag, _ in guarded))
+    every = inner + nonzero + [(None, flag) for flag in flags] + [(symbol, expr) for symbol, _, expr in guarded]
+    temporaries, reduced = sympy.cse([expr for _, expr in every], symbols=sympy.numbered_symbols("c"),
+                                     order="canonical")
+    names = {symbol for symbol, _ in inner} | {symbol for symbol, _, _ in guarded}
+    used = set().union(*(expr.free_symbols for _, expr in every)) - names
     # Table reads are sums of four products: fused multiply-adds ("contract") take a quarter off the
     # rhs on tables; no other fastmath assumption (NaN and inf keep their meaning).
     reads_tables = any(expr.has(TableNode) for _, expr in inner + nonzero)
@@ -230,11 +330,14 @@ def function_source(name, args, docstring, assignments, sources, zero_fill=None,
     for symbol, source in sources.items():
         if symbol in used and source != str(symbol):
             lines.append(f"    {symbol} = {source}")
-    for symbol, expr in _in_order(temporaries + [(symbol, expr) for (symbol, _), expr in zip(inner, reduced)]):
-        lines.append(f"    {symbol} = {printer.doprint(expr)}")
+    n_inner, n_out, n_flags = len(inner), len(nonzero), len(flags)
+    lines += _body(printer, temporaries, list(zip((symbol for symbol, _ in inner), reduced)),
+                   list(zip(flags, reduced[n_inner + n_out:n_inner + n_out + n_flags])),
+                   [(symbol, flag, expr) for (symbol, flag, _), expr in zip(guarded, reduced[n_inner + n_out + n_flags:])],
+                   reduced[:n_inner + n_out + n_flags])
     if zero_fill and not (assignments and len(nonzero) == len(assignments)):
         lines.append(f"    {zero_fill}")
-    for (target, _), expr in zip(nonzero, reduced[len(inner):]):
+    for (target, _), expr in zip(nonzero, reduced[n_inner:n_inner + n_out]):
         lines.append(f"    {target} = {printer.doprint(expr)}")
     lines.extend(f"    {line}" for line in tail)
     unknown = used - set(sources)

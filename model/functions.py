@@ -11,7 +11,10 @@ correct limit of every term it enters.
 
 ``ContactTable(k, order, w)`` is a contact quantity tabulated against the
 wheelset's position on the rail (real wheel and rail profiles), or one of its
-derivatives.
+derivatives. ``ContactFlag(column, w)`` says whether a contact point carries load
+on the tables' interval holding w, and ``Guarded(flag, expr)`` is an expression
+the generated code evaluates only where its flag is not 0 (a contact point's
+forces: 0 where it carries none).
 """
 
 import math
@@ -71,3 +74,33 @@ class ContactTable(sympy.Function):
             raise sympy.ArgumentIndexError(self, argindex)
         k, order, w = self.args
         return ContactTable(k, order + 1, w)
+
+
+class ContactFlag(sympy.Function):
+    """``ContactFlag(column, w)``: datum ``column`` of the contact tables' block at the interval holding
+    w, not interpolated: 1 where a contact point carries load on the interval, 0 where it carries none
+    (``railsim.contact.tables.loaded_intervals``). Constant between nodes: its derivative is 0."""
+
+    nargs = 2
+
+    def fdiff(self, argindex=2):
+        return sympy.S.Zero
+
+
+class Guarded(sympy.Function):
+    """``Guarded(flag, expr)``: expr where flag is not 0, else 0, for an expr that is 0 wherever its flag
+    is (a contact point's forces where it carries no load): the generated code skips its evaluation
+    there (``codegen.printer``). Its derivative is the guarded derivative."""
+
+    nargs = 2
+
+    @classmethod
+    def eval(cls, flag, expr):
+        if expr.is_zero:
+            return sympy.S.Zero
+        if flag.is_Number:
+            return expr if flag != 0 else sympy.S.Zero
+        return None
+
+    def _eval_derivative(self, symbol):
+        return Guarded(self.args[0], self.args[1].diff(symbol))

@@ -7,7 +7,7 @@ the state. The linear model is eps_i = 1, F_fl,i = 0 (docs/model.md).
 
 import sympy
 
-from .functions import ContactTable, Magnitude, SafeHypot
+from .functions import ContactFlag, ContactTable, Guarded, Magnitude, SafeHypot
 
 
 POLACH_SERIES = 1e-2  # below this epsilon Polach's factor is its series (no 0/0 in the Jacobian at u -> 0)
@@ -156,6 +156,9 @@ SIDES = (("left", 1), ("right", -1))  # each wheel and the sign of its track y (
 # its flange's ("_second", with its share of the load "share_second_{side}"), the resultants of its
 # semi-Hertzian contact (railsim.contact.tables.contact_points).
 POINTS = ("", "_second")
+# The contact points the tables' block flags per interval (1 where the point carries load), in the order
+# of `_contact_points`; their rows follow the quantities' values and slopes.
+TABLE_FLAGS = tuple(f"{point}_{side}".lstrip("_") for point in POINTS for side, _ in SIDES)
 # The saturation factors' placeholders of a wheelset, in `table_nonlinear_terms`' order: eps_{i}L ...
 SATURATION_SUFFIXES = tuple(f"{side[0].upper()}{'2' if point else ''}" for point in POINTS for side, _ in SIDES)
 SMALL_ANGLE = 0.2  # rad, the largest tabulated roll `small_angle_cos_sin` is exact for (to 3e-14)
@@ -181,6 +184,12 @@ def _tables(w):
     values = {name: ContactTable(k, 0, w) for k, name in enumerate(TABLE_NAMES)}
     values["roll_slope"] = ContactTable(TABLE_NAMES.index("roll"), 1, w)
     return values
+
+
+def _point_flags(w):
+    """{key(""): ContactFlag} of each contact point at w (``TABLE_FLAGS``)."""
+    first = 2 * len(TABLE_QUANTITIES)
+    return {key(""): ContactFlag(first + m, w) for m, (_, _, _, key) in enumerate(_contact_points())}
 
 
 def _contact_points():
@@ -314,31 +323,36 @@ def table_wheelset_forces(y, psi, eta, v, p, t, *eps, curvature=0):
     components M_n cos(delta); the normal forces' part, about Q psi sum(l tan(delta) - r tan(delta)^2),
     is restoring where r tan(delta) > l, on the flange. A flange is the steep rise of the contact
     angle, so there is no separate flange force. In a curve (``curvature``) the creepages and the
-    gyroscopic term take the absolute yaw rate (``wheelset_forces``).
+    gyroscopic term take the absolute yaw rate (``wheelset_forces``). Each point's forces are
+    `Guarded` by its flag (``TABLE_FLAGS``): where it carries no load they are 0, and the generated
+    code does not evaluate them.
     """
     forces, c = _table_point_forces(y, psi, eta, v, p, t, eps, curvature)
     gyro = p["I_oy"] * (v / p["r0"]) * c["roll_slope"]
     Q_y = p["gyro_lateral"] * gyro * absolute_yaw_rate(psi, v, t, curvature)
     Q_psi = -gyro * y.diff(t)
-    for point in forces.values():
-        Q_y += point["lateral"]
-        Q_psi += point["moment"]
+    for key, flag in _point_flags(y - eta).items():  # a point without load is skipped: its forces are 0
+        Q_y += Guarded(flag, forces[key]["lateral"])
+        Q_psi += Guarded(flag, forces[key]["moment"])
     return Q_y, Q_psi
 
 
-def table_nonlinear_terms(y, psi, eta, v, p, t, curvature=0):
+def table_nonlinear_terms(y, psi, eta, v, p, t, curvature=0, guarded=True):
     """Each contact point's saturation factor on tabulated contact (``saturation_factor``), in the
     order of `_contact_points`: u is the resultant of its linear creep forces in the contact plane,
     sqrt(F_x^2 + F_2^2), over mu share Q / cos(delta) (the limit at its share of the load before the
-    balance; a point without load has u = 0 and no force: SHARE_FLOOR)."""
+    balance; a point without load has u = 0 and no force: SHARE_FLOOR). ``guarded``: each factor is
+    `Guarded` by its point's flag (0 where the point carries no load), as the equations read it."""
     c = _table_creepages(y, psi, eta, v, p, t, curvature)
     forces = _table_creep_forces(c, (1,) * len(SATURATION_SUFFIXES))
+    flags = _point_flags(y - eta)
     factors = []
-    for _, _, point, key in _contact_points():
+    for _, _, _, key in _contact_points():
         F_x, F_2, _ = forces[key("")]
         share = c[key("share")] + SHARE_FLOOR  # no 0/0 where a point has no load
         normal = share * p["Q"] / c[key("cos")]
-        factors.append(saturation_factor(SafeHypot(F_x, F_2) / (p["mu"] * normal), p["polach"]))
+        factor = saturation_factor(SafeHypot(F_x, F_2) / (p["mu"] * normal), p["polach"])
+        factors.append(Guarded(flags[key("")], factor) if guarded else factor)
     return tuple(factors)
 
 
@@ -414,7 +428,7 @@ def table_contact_outputs(y, psi, eta, v, p, t, curvature=0, roll_moment=0):
     are its points' sums, the lateral one of the components F_2 cos(delta) across the contact
     planes; its creepages are its first point's, and its wear number sums each point's
     |F_x xi_x| + |F_2 eta| in its own contact plane."""
-    eps = table_nonlinear_terms(y, psi, eta, v, p, t, curvature)
+    eps = table_nonlinear_terms(y, psi, eta, v, p, t, curvature, guarded=False)
     forces, c = _table_point_forces(y, psi, eta, v, p, t, eps, curvature)
     placeholders = sympy.symbols(" ".join(f"eps_out{suffix}" for suffix in SATURATION_SUFFIXES), real=True)
     Q_y, _ = table_wheelset_forces(y, psi, eta, v, p, t, *placeholders, curvature=curvature)

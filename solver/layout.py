@@ -301,5 +301,6 @@ def check_parameters(p, name="parameter vector p", vehicle=DEFAULT_VEHICLE):
         raise RailsimInputError(f"{name} of vehicle '{vehicle}': expected N_PARAMETERS = {offset} values, then "
                                 "the contact tables' block (n >= 4 points, w0, dw > 0, the tables; "
                                 "railsim.contact.tables.ContactTables.block)")
-    return check_length(name, array, offset + 3 + 2 * int(nodes) * len(model.TABLE_QUANTITIES), vehicle)
+    columns = 2 * len(model.TABLE_QUANTITIES) + len(model.TABLE_FLAGS)
+    return check_length(name, array, offset + 3 + columns * int(nodes), vehicle)
 

@@ -20,7 +20,7 @@ from railsim.contact import geometry as geo
 from railsim.contact.geometry import contact_geometry
 from railsim.contact.profiles import Profile
 from railsim.contact.tables import from_geometry
-from railsim.model.functions import ContactTable
+from railsim.model.functions import ContactFlag, ContactTable
 from railsim.model.wheel_rail import SATURATION_SUFFIXES, TABLE_NAMES, table_wheelset_forces
 from tests.test_contact_geometry import round_rail
 
@@ -72,6 +72,7 @@ def normal_yaw_moment(tables, i, psi):
     def node(k, order, w):
         return sympy.Float(block[3 + 2 * n * int(k) + int(order) * n + i])
 
+    Q_psi = Q_psi.replace(ContactFlag, lambda column, w: 1)  # every point evaluated
     numbers = Q_psi.replace(ContactTable, node).subs({y: tables.w[i], yaw: psi, v: 50.0, p["r0"]: R0, p["Q"]: Q,
                                                        p["I_oy"]: 0, p["gyro_lateral"]: 0})
     return float(numbers)

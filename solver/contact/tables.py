@@ -17,8 +17,11 @@ from railsim.checks import in_range, instance, number
 from railsim.errors import RailsimInputError
 from railsim.layout import DEFAULT_VEHICLE, sidecar
 
-# The quantities, in the generated models' order (model.wheel_rail.TABLE_QUANTITIES).
+# The quantities, in the generated models' order (model.wheel_rail.TABLE_QUANTITIES), and the contact
+# points whose load the block flags per interval (model.wheel_rail.TABLE_FLAGS: "left", "second_left", ...).
 TABLE_QUANTITIES = tuple(sidecar(DEFAULT_VEHICLE + "-contact")["table_quantities"])
+TABLE_FLAGS = tuple(sidecar(DEFAULT_VEHICLE + "-contact")["table_flags"])
+LOADED_BY = ("f_lateral", "f_longitudinal", "f_spin", "f_spin_moment")  # with its share: a point's forces
 FLANGE_TAN = 0.5  # a contact angle steeper than this (27 deg) is on the flange, off the tread [1]
 ROLL_LIMIT = 0.2  # rad, model.wheel_rail.SMALL_ANGLE: the models' cos and sin of the roll hold to 3e-14
 SYMMETRY_TOLERANCE = 1e-6  # relative: a table must give no force at w = 0 (a symmetric profile pair)
@@ -130,13 +133,17 @@ class ContactTables:
         return float(self.w[1] - self.w[0])
 
     def block(self):
-        """The tail of the parameter vector: n, w0, dw, then per quantity n values and n slopes;
-        ndarray of shape (3 + 2 n len(TABLE_QUANTITIES),)."""
+        """The tail of the parameter vector: n, w0, dw, then per quantity n values and n slopes, then per
+        contact point of ``TABLE_FLAGS`` n flags (`loaded_intervals`); ndarray of shape
+        (3 + (2 len(TABLE_QUANTITIES) + len(TABLE_FLAGS)) n,)."""
         if self._block is None:
             parts = [np.array([self.w.size, self.w[0], self.step], dtype=float)]
+            data = {}
             for name in TABLE_QUANTITIES:
                 curve = PchipInterpolator(self.w, self.values[name])
-                parts += [np.asarray(self.values[name], dtype=float), curve.derivative()(self.w)]
+                data[name] = (np.asarray(self.values[name], dtype=float), curve.derivative()(self.w))
+                parts += data[name]
+            parts += [loaded_intervals(data, point) for point in TABLE_FLAGS]
             object.__setattr__(self, "_block", np.concatenate(parts))
         return self._block
 
@@ -148,6 +155,38 @@ class ContactTables:
     def conicity_at_centre(self):
         """Half the slope of Δr = r_left - r_right at w = 0 [1]."""
         return 0.5 * (self.slope_at_centre("r_left") - self.slope_at_centre("r_right"))
+
+
+def loaded_intervals(data, point):
+    """A contact point's flags, ndarray of shape (n,): 1 at node i where the point carries load
+    anywhere between nodes i and i + 1 (the last node: 1), else 0.
+
+    A point carries none on an interval where its share of the load and its creep coefficients
+    (``LOADED_BY``) have value and slope 0 at both nodes: their interpolants are 0 there, and so are the
+    point's normal and creep forces. The generated code skips the point on such intervals.
+
+    Parameters
+    ----------
+    data : dict of str to (ndarray, ndarray)
+        Each quantity's values and slopes at the nodes.
+    point : str
+        ``"left"``, ``"right"`` (the treads' points) or ``"second_left"``, ``"second_right"``.
+    """
+    side = point.rsplit("_", 1)[-1]
+    suffix = point.removesuffix(side)  # "" or "second_"
+    columns = [np.concatenate(data[f"{name}_{suffix}{side}"]).reshape(2, -1) for name in LOADED_BY]
+    share = data.get(f"share_second_{side}")
+    if share is not None:  # the tread's share is 1 - the flange's
+        value, slope = share
+        columns.append(np.array([value, slope]) if suffix else np.array([1.0 - value, -slope]))
+    elif suffix:
+        raise ValueError(f"contact point '{point}' without a share of the load in the tables")
+    else:
+        columns.append(np.ones((2, data["roll"][0].size)))  # one point per wheel: it carries the whole load
+    at_node = np.any(np.concatenate(columns) != 0.0, axis=0)
+    flags = np.ones(at_node.size)
+    flags[:-1] = at_node[:-1] | at_node[1:]
+    return flags
 
 
 def check_tables(value, argument="tables"):
