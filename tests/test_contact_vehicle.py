@@ -175,3 +175,21 @@ def test_yaw_dampers_with_series_stiffness_run_on_tables_too(cone):
     assert yaw.with_contact(cone).vehicle == "paper-yaw-dampers-series-contact"
     assert yaw.with_values(k_yd=0.0).with_contact(cone).vehicle == "paper-yaw-dampers-contact"
     assert yaw.with_contact(cone).with_contact(None).vehicle == "paper-yaw-dampers-series"
+
+
+def test_dop853_on_tables_bounds_its_step_by_the_flange_contact_modes(table1):
+    """dop853 bounds its step by the fastest modes (``step_bound``). On tables there is no flange
+    clearance delta_fl: the flange is the contact angle's rise, so the Jacobians sample shifts across
+    the tables' grid. The bound is finite and covers the linear model's modes at the centre (for
+    Table 1's car its fastest mode, 3922 1/s, is a suspension mode either way), and a short dop853
+    run on S1002/UIC60 finishes (it crashed on delta_fl's missing index before)."""
+    from railsim.linear.stability import state_matrix
+    from railsim.time.simulate import SimulationOptions, fastest_modes
+
+    params = table1.with_contact(from_geometry(contact_geometry(), wheel_load=table1["Q"]))
+    options = SimulationOptions(speed=40.0, duration=0.2, method="dop853", initial={"y_1": 0.005})
+    fastest = np.abs(fastest_modes(params.vector(), options, params.vehicle)).max()
+    centre = np.abs(np.linalg.eigvals(state_matrix(40.0, params.vector(), params.vehicle))).max()
+    assert np.isfinite(fastest) and fastest >= centre
+    result = railsim.simulate(params, options)
+    assert result.success

@@ -436,21 +436,27 @@ def fastest_modes(p, options, vehicle=DEFAULT_VEHICLE):
     """Eigenvalues of the linearised vehicle over the run's speeds [1/s], ndarray (m,) complex.
 
     The state matrix A(v) at ``RK4_SPEEDS`` speeds from the start to the end speed; for the
-    nonlinear model also the Jacobian with every wheelset in flange contact (1 mm past
-    delta_fl), whose flange stiffness k_fl the linear model leaves out. Creep saturation only
-    lowers the creep forces' rates, so these bound the nonlinear model's fastest modes.
+    nonlinear model also the Jacobian with every wheelset in flange contact, whose stiffness the
+    linear model leaves out: on cones 1 mm past delta_fl (the flange stiffness k_fl), on contact
+    tables, whose flange is the contact angle's rise, at eight shifts across the tables' grid. Creep
+    saturation only lowers the creep forces' rates, so these bound the nonlinear model's fastest modes.
     """
     end = options.speed + options.acceleration * options.duration
     values = []
     model = generated(vehicle)
     n2 = model.N_STATES
     contact = np.zeros(n2)
-    delta = p[sidecar(vehicle)["parameters"]["delta_fl"]["index"]]
-    contact[model.WHEELSET_LATERAL] = delta + 1e-3
+    clearance = sidecar(vehicle)["parameters"]["delta_fl"]["index"]
+    if clearance is not None:
+        shifts = [p[clearance] + 1e-3]
+    else:  # n, w0, dw of the tables' grid
+        nodes, start, step = p[model.TABLE_OFFSET:model.TABLE_OFFSET + 3]
+        shifts = np.linspace(0.0, start + (nodes - 1) * step, 9)[1:]
     jac = np.empty((n2, n2))
     for v in np.unique(np.linspace(options.speed, end, RK4_SPEEDS)):
         values.append(np.linalg.eigvals(state_matrix(v, p, vehicle)))
-        if not options.linear:
+        for shift in shifts if not options.linear else ():
+            contact[model.WHEELSET_LATERAL] = shift
             model.jacobian(0.0, contact, float(v), p, np.zeros(model.N_INPUTS), jac)
             values.append(np.linalg.eigvals(jac))
     return np.concatenate(values)
